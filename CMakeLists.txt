@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.20)
+project(mapg VERSION 0.1.0 DESCRIPTION "Multiple Action Policy Gradients: header-only C++20 RL for continuous control"
+        LANGUAGES CXX)
+
+string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" MAPG_TOP_LEVEL)
+option(MAPG_BUILD_TESTS "Build mapg's unit tests" ${MAPG_TOP_LEVEL})
+option(MAPG_BUILD_EXAMPLES "Build mapg's example programs" ${MAPG_TOP_LEVEL})
+option(MAPG_BUILD_BENCH "Build mapg's benchmarks" ${MAPG_TOP_LEVEL})
+option(MAPG_NATIVE "Compile mapg's own programs with -march=native (never applied to consumers)" ON)
+option(MAPG_INSTALL "Generate mapg's install and export rules" ${MAPG_TOP_LEVEL})
+
+if(MAPG_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# Before the target: its INSTALL_INTERFACE include directory is CMAKE_INSTALL_INCLUDEDIR.
+include(GNUInstallDirs)
+
+# The library: headers only. It carries the language level and Eigen, and no optimisation or warning flags.
+add_library(mapg INTERFACE)
+add_library(mapg::mapg ALIAS mapg)
+target_compile_features(mapg INTERFACE cxx_std_20)
+target_link_libraries(mapg INTERFACE Eigen3::Eigen)
+target_include_directories(mapg INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# Flags for mapg's own targets (tests, examples, benchmarks) only.
+add_library(mapg_project_options INTERFACE)
+target_compile_options(mapg_project_options INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+if(MAPG_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native MAPG_HAS_MARCH_NATIVE)
+  if(MAPG_HAS_MARCH_NATIVE)
+    target_compile_options(mapg_project_options INTERFACE -march=native)
+  endif()
+endif()
+
+if(MAPG_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/mapg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS mapg EXPORT mapgTargets)
+  install(EXPORT mapgTargets NAMESPACE mapg:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/mapg)
+  configure_package_config_file(cmake/mapgConfig.cmake.in ${PROJECT_BINARY_DIR}/mapgConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/mapg)
+  # Header-only: any architecture may use the package.
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/mapgConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${PROJECT_BINARY_DIR}/mapgConfig.cmake ${PROJECT_BINARY_DIR}/mapgConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/mapg)
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/mapg)
+endif()
+
+if(MAPG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MAPG_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(MAPG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

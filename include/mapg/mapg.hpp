@@ -1,0 +1,35 @@
+#pragma once
+// The umbrella header: everything in mapg's core (Eigen and the standard library only).
+//
+//   #include <mapg/mapg.hpp>
+//   mapg::Pendulum<> env;
+//   mapg::Rng rng(1);
+//   mapg::Mapg<mapg::Pendulum<>, 10> agent(env, mapg::MapgConfig{}, rng);
+
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/step.hpp"
+#include "mapg/core/types.hpp"
+
+#include "mapg/nn/activation.hpp"
+#include "mapg/nn/adam.hpp"
+#include "mapg/nn/critic.hpp"
+#include "mapg/nn/dense.hpp"
+#include "mapg/nn/mlp.hpp"
+#include "mapg/nn/multi_head.hpp"
+
+#include "mapg/noise/gaussian.hpp"
+#include "mapg/noise/no_noise.hpp"
+#include "mapg/noise/ornstein_uhlenbeck.hpp"
+
+#include "mapg/samplers/fixed_head.hpp"
+#include "mapg/samplers/greedy_head.hpp"
+#include "mapg/samplers/uniform_head.hpp"
+
+#include "mapg/replay/replay_buffer.hpp"
+
+#include "mapg/agents/mapg.hpp"
+#include "mapg/agents/mapg_config.hpp"
+
+#include "mapg/envs/pendulum.hpp"

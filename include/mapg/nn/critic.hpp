@@ -1,0 +1,182 @@
+#pragma once
+// The action-value network Q(s, a) of thesis §5.2.1: the state passes one dense layer, the action is
+// concatenated to that layer's output, then one more hidden layer and a linear output. One flat buffer.
+
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/nn/activation.hpp"
+#include "mapg/nn/dense.hpp"
+
+#include <array>
+#include <string>
+
+namespace mapg {
+
+/// Q(s, a) = w3ᵀ relu(W2 [relu(W1 s + b1); a] + b2) + b3, over batches (columns are samples).
+/// W2 is stored as one `hidden2 x (hidden1 + act)` matrix whose first hidden1 columns act on the state
+/// features and whose last act columns act on the action, so the concatenation is never materialised.
+template <Scalar S>
+class Critic {
+public:
+  using Scalar = S;
+
+  /// Buffers of one inference pass (no backward), reusable across calls of the same batch size.
+  struct Workspace {
+    Matrix<S> features, base, hidden;
+    Matrix<S> q;
+  };
+
+  Critic() = default;
+  Critic(Index observation_size, Index action_size, std::array<Index, 2> hidden = {64, 64})
+      : observation_size_(observation_size), action_size_(action_size) {
+    require(observation_size > 0, "Critic", "observation size must be positive", observation_size);
+    require(action_size > 0, "Critic", "action size must be positive", action_size);
+    require(hidden[0] > 0 && hidden[1] > 0, "Critic", "hidden widths must be positive",
+            std::to_string(hidden[0]) + "," + std::to_string(hidden[1]));
+    first_ = DenseLayer{observation_size, hidden[0], 0, Activation::relu};
+    second_ = DenseLayer{hidden[0] + action_size, hidden[1], first_.parameter_count(), Activation::relu};
+    output_ = DenseLayer{hidden[1], 1, second_.offset + second_.parameter_count(), Activation::linear};
+    const Index count = output_.offset + output_.parameter_count();
+    parameters_ = Vector<S>::Zero(count);
+    gradients_ = Vector<S>::Zero(count);
+  }
+
+  /// DDPG initialisation: hidden layers U(±1/√fan_in), the output layer U(±output_scale).
+  void initialize(Rng& rng, double output_scale = 3e-3) {
+    detail::dense_initialize(first_, parameters_.data(), detail::fan_in_scale(first_), rng);
+    detail::dense_initialize(second_, parameters_.data(), detail::fan_in_scale(second_), rng);
+    detail::dense_initialize(output_, parameters_.data(), output_scale, rng);
+  }
+
+  [[nodiscard]] Index observation_size() const noexcept { return observation_size_; }
+  [[nodiscard]] Index action_size() const noexcept { return action_size_; }
+  [[nodiscard]] Index parameter_count() const noexcept { return parameters_.size(); }
+  [[nodiscard]] VectorMap<S> parameters() noexcept { return {parameters_.data(), parameters_.size()}; }
+  [[nodiscard]] ConstVectorMap<S> parameters() const noexcept { return {parameters_.data(), parameters_.size()}; }
+  [[nodiscard]] VectorMap<S> gradients() noexcept { return {gradients_.data(), gradients_.size()}; }
+  [[nodiscard]] ConstVectorMap<S> gradients() const noexcept { return {gradients_.data(), gradients_.size()}; }
+  void zero_gradients() noexcept { gradients_.setZero(); }
+
+  /// Training forward pass: Q for each column of (observations, actions), as a `1 x batch` matrix.
+  template <class DerivedS, class DerivedA>
+  const Matrix<S>& forward(const Eigen::MatrixBase<DerivedS>& observations,
+                           const Eigen::MatrixBase<DerivedA>& actions) {
+    check(observations.rows(), actions.rows(), observations.cols(), actions.cols(), "Critic::forward");
+    observations_ = observations;
+    actions_ = actions;
+    features_.resize(first_.outputs, observations.cols());
+    detail::dense_forward(first_, p(), observations_, features_);
+    hidden_.resize(second_.outputs, observations.cols());
+    hidden_.noalias() = state_weights() * features_;
+    hidden_.noalias() += action_weights() * actions_;
+    hidden_.colwise() += second_.bias(p());
+    detail::activate(Activation::relu, hidden_);
+    q_.resize(1, observations.cols());
+    detail::dense_forward(output_, p(), hidden_, q_);
+    return q_;
+  }
+
+  /// Backward for the last forward with dq = dL/dQ (`1 x batch`): adds dL/dθ to gradients().
+  template <class Derived>
+  void backward(const Eigen::MatrixBase<Derived>& dq) {
+    hidden_delta(dq);
+    const Index batch = q_.cols();
+    output_.weights(g()).noalias() += dq * hidden_.transpose();
+    output_.bias(g())(0) += dq.sum();
+    auto w2 = second_.weights(g());
+    w2.leftCols(first_.outputs).noalias() += hidden_delta_ * features_.transpose();
+    w2.rightCols(action_size_).noalias() += hidden_delta_ * actions_.transpose();
+    second_.bias(g()).noalias() += hidden_delta_.rowwise().sum();
+    features_delta_.resize(first_.outputs, batch);
+    features_delta_.noalias() = state_weights().transpose() * hidden_delta_;
+    detail::multiply_derivative(Activation::relu, features_delta_, features_);
+    first_.weights(g()).noalias() += features_delta_ * observations_.transpose();
+    first_.bias(g()).noalias() += features_delta_.rowwise().sum();
+  }
+
+  /// dL/d(action) for the last forward with dq = dL/dQ, without touching the parameter gradients:
+  /// the actor update needs only this (thesis Algorithm 1: ∇_a Q(s, a)).
+  template <class Derived>
+  const Matrix<S>& action_gradient(const Eigen::MatrixBase<Derived>& dq) {
+    hidden_delta(dq);
+    action_gradient_.resize(action_size_, q_.cols());
+    action_gradient_.noalias() = action_weights().transpose() * hidden_delta_;
+    return action_gradient_;
+  }
+
+  /// Inference: Q for each column of (observations, actions), `1 x batch`, computed in `workspace`.
+  template <class DerivedS, class DerivedA>
+  const Matrix<S>& predict(const Eigen::MatrixBase<DerivedS>& observations,
+                           const Eigen::MatrixBase<DerivedA>& actions, Workspace& workspace) const {
+    check(observations.rows(), actions.rows(), observations.cols(), actions.cols(), "Critic::predict");
+    return predict_heads(observations, actions, 1, workspace);
+  }
+
+  /// Q for `heads` actions per state: `actions` is `act x (heads·batch)`, column i·heads + m being action m of
+  /// state i. Returns a `heads x batch` matrix. The state's path (first layer and its share of the second) is
+  /// computed once per state, not once per action, which makes the Eq. 4.2 mean over heads cheap.
+  template <class DerivedS, class DerivedA>
+  const Matrix<S>& predict_heads(const Eigen::MatrixBase<DerivedS>& observations,
+                                 const Eigen::MatrixBase<DerivedA>& actions, int heads,
+                                 Workspace& workspace) const {
+    const Index batch = observations.cols();
+    check(observations.rows(), actions.rows(), batch * heads, actions.cols(), "Critic::predict_heads");
+    workspace.features.resize(first_.outputs, batch);
+    detail::dense_forward(first_, p(), observations, workspace.features);
+    workspace.base.resize(second_.outputs, batch);
+    workspace.base.noalias() = state_weights() * workspace.features;
+    workspace.base.colwise() += second_.bias(p());
+    workspace.hidden.resize(second_.outputs, batch * heads);
+    workspace.hidden.noalias() = action_weights() * actions;
+    for (Index i = 0; i < batch; ++i) {
+      workspace.hidden.middleCols(i * heads, heads).colwise() += workspace.base.col(i);
+    }
+    detail::activate(Activation::relu, workspace.hidden);
+    workspace.q.resize(1, batch * heads);
+    detail::dense_forward(output_, p(), workspace.hidden, workspace.q);
+    workspace.q.resize(heads, batch);  // same storage: column-major (1, i·heads + m) is (m, i)
+    return workspace.q;
+  }
+
+private:
+  [[nodiscard]] const S* p() const noexcept { return parameters_.data(); }
+  [[nodiscard]] S* g() noexcept { return gradients_.data(); }
+  [[nodiscard]] auto state_weights() const { return second_.weights(p()).leftCols(first_.outputs); }
+  [[nodiscard]] auto action_weights() const { return second_.weights(p()).rightCols(action_size_); }
+
+  void check(Index observation_rows, Index action_rows, Index observation_cols, Index action_cols,
+             const char* where) const {
+    if (observation_rows != observation_size_) {
+      fail(where, "observations have ", observation_rows, " rows, the critic takes ", observation_size_);
+    }
+    if (action_rows != action_size_) {
+      fail(where, "actions have ", action_rows, " rows, the critic takes ", action_size_);
+    }
+    if (observation_cols != action_cols) {
+      fail(where, "expected ", observation_cols, " action columns, got ", action_cols);
+    }
+  }
+
+  template <class Derived>
+  void hidden_delta(const Eigen::MatrixBase<Derived>& dq) {
+    if (dq.rows() != 1 || dq.cols() != q_.cols()) {
+      fail("Critic::backward", "dq is ", dq.rows(), "x", dq.cols(), ", the last forward gave 1x", q_.cols());
+    }
+    hidden_delta_.resize(second_.outputs, q_.cols());
+    hidden_delta_.noalias() = output_.weights(p()).transpose() * dq;
+    detail::multiply_derivative(Activation::relu, hidden_delta_, hidden_);
+  }
+
+  Index observation_size_ = 0;
+  Index action_size_ = 0;
+  DenseLayer first_, second_, output_;
+  Vector<S> parameters_;
+  Vector<S> gradients_;
+  // Training tape of the last forward.
+  Matrix<S> observations_, actions_, features_, hidden_, q_;
+  Matrix<S> hidden_delta_, features_delta_, action_gradient_;
+};
+
+}  // namespace mapg

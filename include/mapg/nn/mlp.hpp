@@ -1,0 +1,172 @@
+#pragma once
+// A multilayer perceptron over batches (`features x batch`) with all parameters in one contiguous buffer.
+// Build it from layer widths, `initialize(rng)`, then forward/backward (training) or predict (inference).
+
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/nn/activation.hpp"
+#include "mapg/nn/dense.hpp"
+
+#include <span>
+#include <vector>
+
+namespace mapg {
+
+/// Dense layers `input → widths[0] → … → widths.back()`; hidden layers use `hidden`, the last `output`.
+/// Satisfies mapg::Network. `forward` keeps the activations for `backward`; `predict` writes into a caller's
+/// Workspace and keeps nothing, so a network can act on single observations between batched updates
+/// without resizing its training buffers (no allocation once each buffer has seen its batch size).
+template <Scalar S>
+class Mlp {
+public:
+  using Scalar = S;
+
+  /// Per-layer outputs of one inference pass; reusable across calls of the same batch size.
+  struct Workspace {
+    std::vector<Matrix<S>> outputs;
+  };
+
+  Mlp() = default;
+
+  Mlp(Index input, std::span<const Index> widths, Activation hidden, Activation output) : input_(input) {
+    require(input > 0, "Mlp", "input size must be positive", input);
+    require(!widths.empty(), "Mlp", "needs at least one layer; widths given", widths.size());
+    Index offset = 0;
+    Index previous = input;
+    for (std::size_t l = 0; l < widths.size(); ++l) {
+      require(widths[l] > 0, "Mlp", "every layer width must be positive", widths[l]);
+      const Activation f = l + 1 == widths.size() ? output : hidden;
+      layers_.push_back(DenseLayer{previous, widths[l], offset, f});
+      offset += layers_.back().parameter_count();
+      previous = widths[l];
+    }
+    parameters_ = Vector<S>::Zero(offset);
+    gradients_ = Vector<S>::Zero(offset);
+    outputs_.resize(layers_.size());
+    deltas_.resize(layers_.size());
+  }
+
+  Mlp(Index input, std::initializer_list<Index> widths, Activation hidden, Activation output)
+      : Mlp(input, std::span<const Index>(widths.begin(), widths.size()), hidden, output) {}
+
+  /// DDPG initialisation: hidden layers U(±1/√fan_in), the output layer U(±output_scale).
+  void initialize(Rng& rng, double output_scale = 3e-3) {
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      const double scale = l + 1 == layers_.size() ? output_scale : detail::fan_in_scale(layers_[l]);
+      detail::dense_initialize(layers_[l], parameters_.data(), scale, rng);
+    }
+  }
+
+  [[nodiscard]] Index input_size() const noexcept { return input_; }
+  [[nodiscard]] Index output_size() const noexcept { return layers_.empty() ? 0 : layers_.back().outputs; }
+  [[nodiscard]] Index parameter_count() const noexcept { return parameters_.size(); }
+  [[nodiscard]] std::span<const DenseLayer> layers() const noexcept { return layers_; }
+
+  [[nodiscard]] VectorMap<S> parameters() noexcept { return {parameters_.data(), parameters_.size()}; }
+  [[nodiscard]] ConstVectorMap<S> parameters() const noexcept { return {parameters_.data(), parameters_.size()}; }
+  [[nodiscard]] VectorMap<S> gradients() noexcept { return {gradients_.data(), gradients_.size()}; }
+  [[nodiscard]] ConstVectorMap<S> gradients() const noexcept { return {gradients_.data(), gradients_.size()}; }
+  void zero_gradients() noexcept { gradients_.setZero(); }
+
+  /// Views of layer l's weights and bias inside the parameter (or gradient) buffer.
+  [[nodiscard]] MatrixMap<S> weights(std::size_t l) { return layers_[l].weights(parameters_.data()); }
+  [[nodiscard]] VectorMap<S> bias(std::size_t l) { return layers_[l].bias(parameters_.data()); }
+  [[nodiscard]] ConstMatrixMap<S> weight_gradients(std::size_t l) const {
+    return layers_[l].weights(static_cast<const S*>(gradients_.data()));
+  }
+  [[nodiscard]] ConstVectorMap<S> bias_gradients(std::size_t l) const {
+    return layers_[l].bias(static_cast<const S*>(gradients_.data()));
+  }
+
+  /// Training forward pass: returns the output (`output_size() x batch`) and keeps activations for backward.
+  template <class Derived>
+  const Matrix<S>& forward(const Eigen::MatrixBase<Derived>& x) {
+    check_input(x.rows(), "Mlp::forward");
+    input_copy_ = x;  // backward needs it for the first layer's weight gradient
+    const Matrix<S>* previous = &input_copy_;
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      outputs_[l].resize(layers_[l].outputs, x.cols());
+      detail::dense_forward(layers_[l], parameters_.data(), *previous, outputs_[l]);
+      previous = &outputs_[l];
+    }
+    return outputs_.back();
+  }
+
+  /// Backward pass for the last forward: adds dL/dθ to gradients() and returns dL/d(input).
+  template <class Derived>
+  const Matrix<S>& backward(const Eigen::MatrixBase<Derived>& output_gradient) {
+    backpropagate(output_gradient, true);
+    return input_gradient_;
+  }
+
+  /// As backward, but skips dL/d(input) (one GEMM less) when the caller does not need it.
+  template <class Derived>
+  void backward_parameters(const Eigen::MatrixBase<Derived>& output_gradient) {
+    backpropagate(output_gradient, false);
+  }
+
+  /// Inference: the output for x, computed in `workspace`; the network's training state is untouched.
+  template <class Derived>
+  const Matrix<S>& predict(const Eigen::MatrixBase<Derived>& x, Workspace& workspace) const {
+    check_input(x.rows(), "Mlp::predict");
+    workspace.outputs.resize(layers_.size());
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      auto& y = workspace.outputs[l];
+      y.resize(layers_[l].outputs, x.cols());
+      if (l == 0) {
+        detail::dense_forward(layers_[l], parameters_.data(), x, y);
+      } else {
+        detail::dense_forward(layers_[l], parameters_.data(), workspace.outputs[l - 1], y);
+      }
+    }
+    return workspace.outputs.back();
+  }
+
+private:
+  void check_input(Index rows, const char* where) const {
+    if (rows != input_) fail(where, "input has ", rows, " rows, the network takes ", input_);
+  }
+
+  template <class Derived>
+  void backpropagate(const Eigen::MatrixBase<Derived>& output_gradient, bool want_input_gradient) {
+    const Index batch = input_copy_.cols();
+    if (output_gradient.rows() != output_size() || output_gradient.cols() != batch) {
+      fail("Mlp::backward", "output gradient is ", output_gradient.rows(), "x", output_gradient.cols(),
+           ", the last forward produced ", output_size(), "x", batch);
+    }
+    const std::size_t last = layers_.size() - 1;
+    deltas_[last] = output_gradient;
+    for (std::size_t l = last + 1; l-- > 0;) {
+      const DenseLayer& layer = layers_[l];
+      Matrix<S>& delta = deltas_[l];
+      detail::multiply_derivative(layer.activation, delta, outputs_[l]);
+      const Matrix<S>& layer_input = l == 0 ? input_copy_ : outputs_[l - 1];
+      layer.weights(gradients_.data()).noalias() += delta * layer_input.transpose();
+      layer.bias(gradients_.data()).noalias() += delta.rowwise().sum();
+      if (l > 0) {
+        deltas_[l - 1].resize(layers_[l - 1].outputs, batch);
+        deltas_[l - 1].noalias() = layer.weights(static_cast<const S*>(parameters_.data())).transpose() * delta;
+      } else if (want_input_gradient) {
+        input_gradient_.resize(input_, batch);
+        input_gradient_.noalias() = layer.weights(static_cast<const S*>(parameters_.data())).transpose() * delta;
+      }
+    }
+  }
+
+  Index input_ = 0;
+  std::vector<DenseLayer> layers_;
+  Vector<S> parameters_;
+  Vector<S> gradients_;
+  // Training tape, sized to the last batch.
+  Matrix<S> input_copy_;
+  std::vector<Matrix<S>> outputs_;
+  std::vector<Matrix<S>> deltas_;
+  Matrix<S> input_gradient_;
+};
+
+static_assert(Network<Mlp<float>>);
+static_assert(Network<Mlp<double>>);
+
+}  // namespace mapg

@@ -1,0 +1,11 @@
+# mapg's unit tests: one Catch2 binary built from tests/test_*.cpp, each test case registered with ctest.
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+file(GLOB MAPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(mapg_tests main.cpp ${MAPG_TEST_SOURCES})
+target_link_libraries(mapg_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
+catch_discover_tests(mapg_tests)
+
+# Header self-containment, the compile-fail test and the CMake consumer projects.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)

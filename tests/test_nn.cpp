@@ -1,0 +1,232 @@
+// Networks: finite-difference gradient checks (double) for every layer kind, the MLP, the critic's
+// parameter and action gradients and the multi-head mask; Adam and the soft target update by hand.
+
+#include <mapg/nn/adam.hpp>
+#include <mapg/nn/critic.hpp>
+#include <mapg/nn/mlp.hpp>
+#include <mapg/nn/multi_head.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+namespace {
+
+using Mat = mapg::Matrix<double>;
+using Vec = mapg::Vector<double>;
+
+Mat random_matrix(mapg::Index rows, mapg::Index cols, mapg::Rng& rng) {
+  Mat m(rows, cols);
+  for (mapg::Index i = 0; i < m.size(); ++i) m.data()[i] = mapg::uniform(rng, -1.0, 1.0);
+  return m;
+}
+
+// Central differences of `loss` with respect to every entry of `x` (changed in place and restored).
+template <class Derived>
+Vec numeric_gradient(Eigen::MatrixBase<Derived>& x, const std::function<double()>& loss, double h = 1e-6) {
+  Vec grad(x.size());
+  for (mapg::Index i = 0; i < x.size(); ++i) {
+    const double saved = x.derived().data()[i];
+    x.derived().data()[i] = saved + h;
+    const double plus = loss();
+    x.derived().data()[i] = saved - h;
+    const double minus = loss();
+    x.derived().data()[i] = saved;
+    grad[i] = (plus - minus) / (2 * h);
+  }
+  return grad;
+}
+
+double relative_error(const Vec& a, const Vec& b) {
+  return (a - b).norm() / std::max(1e-12, a.norm() + b.norm());
+}
+
+}  // namespace
+
+TEST_CASE("each dense layer kind matches finite differences", "[nn]") {
+  const auto activation = GENERATE(mapg::Activation::linear, mapg::Activation::relu, mapg::Activation::tanh);
+  INFO("activation " << mapg::to_string(activation));
+  mapg::Rng rng(7);
+  mapg::Mlp<double> layer(4, {3}, activation, activation);
+  layer.initialize(rng, 0.8);
+  Mat x = random_matrix(4, 5, rng);
+  const Mat weights = random_matrix(3, 5, rng);  // L = Σ weights ⊙ y
+  auto loss = [&] {
+    mapg::Mlp<double>::Workspace ws;
+    return layer.predict(x, ws).cwiseProduct(weights).sum();
+  };
+
+  layer.zero_gradients();
+  layer.forward(x);
+  const Vec input_grad = Eigen::Map<const Vec>(layer.backward(weights).data(), x.size());
+  const Vec param_grad = layer.gradients();
+
+  auto params = layer.parameters();
+  CHECK(relative_error(param_grad, numeric_gradient(params, loss)) < 1e-7);
+  CHECK(relative_error(input_grad, numeric_gradient(x, loss)) < 1e-7);
+}
+
+TEST_CASE("MLP gradients match finite differences and accumulate", "[nn]") {
+  mapg::Rng rng(11);
+  mapg::Mlp<double> net(5, {8, 7, 3}, mapg::Activation::relu, mapg::Activation::tanh);
+  net.initialize(rng, 0.5);
+  REQUIRE(net.parameter_count() == (5 * 8 + 8) + (8 * 7 + 7) + (7 * 3 + 3));
+  Mat x = random_matrix(5, 6, rng);
+  const Mat weights = random_matrix(3, 6, rng);
+  auto loss = [&] {
+    mapg::Mlp<double>::Workspace ws;
+    return net.predict(x, ws).cwiseProduct(weights).sum();
+  };
+
+  net.zero_gradients();
+  net.forward(x);
+  const Vec input_grad = Eigen::Map<const Vec>(net.backward(weights).data(), x.size());
+  const Vec param_grad = net.gradients();
+  auto params = net.parameters();
+  CHECK(relative_error(param_grad, numeric_gradient(params, loss)) < 1e-6);
+  CHECK(relative_error(input_grad, numeric_gradient(x, loss)) < 1e-6);
+
+  SECTION("backward adds to the gradient buffer; backward_parameters gives the same parameter gradient") {
+    net.forward(x);
+    net.backward_parameters(weights);
+    CHECK(relative_error(Vec(net.gradients()), 2 * param_grad) < 1e-12);
+  }
+  SECTION("predict and forward agree") {
+    mapg::Mlp<double>::Workspace ws;
+    const Mat predicted = net.predict(x, ws);
+    CHECK((net.forward(x) - predicted).norm() == 0.0);
+  }
+  SECTION("a wrong input size is an error naming both sizes") {
+    CHECK_THROWS_WITH(net.forward(Mat::Zero(4, 2)), Catch::Contains("4 rows") && Catch::Contains("takes 5"));
+  }
+}
+
+TEST_CASE("critic parameter and action gradients match finite differences", "[nn]") {
+  mapg::Rng rng(3);
+  mapg::Critic<double> critic(4, 2, {6, 5});
+  critic.initialize(rng, 0.7);
+  REQUIRE(critic.parameter_count() == (4 * 6 + 6) + ((6 + 2) * 5 + 5) + (5 + 1));
+  Mat s = random_matrix(4, 7, rng);
+  Mat a = random_matrix(2, 7, rng);
+  const Mat weights = random_matrix(1, 7, rng);
+  auto loss = [&] {
+    mapg::Critic<double>::Workspace ws;
+    return critic.predict(s, a, ws).cwiseProduct(weights).sum();
+  };
+
+  critic.zero_gradients();
+  critic.forward(s, a);
+  critic.backward(weights);
+  const Vec param_grad = critic.gradients();
+  const Vec action_grad = Eigen::Map<const Vec>(critic.action_gradient(weights).data(), a.size());
+  auto params = critic.parameters();
+  CHECK(relative_error(param_grad, numeric_gradient(params, loss)) < 1e-6);
+  CHECK(relative_error(action_grad, numeric_gradient(a, loss)) < 1e-6);
+
+  SECTION("action_gradient leaves the parameter gradients alone") {
+    critic.forward(s, a);
+    critic.action_gradient(weights);
+    CHECK(relative_error(Vec(critic.gradients()), param_grad) < 1e-15);
+  }
+}
+
+TEST_CASE("critic evaluates M actions per state exactly as M separate passes", "[nn]") {
+  mapg::Rng rng(5);
+  mapg::Critic<double> critic(3, 2, {8, 8});
+  critic.initialize(rng, 0.5);
+  const int heads = 4;
+  const Mat s = random_matrix(3, 5, rng);
+  const Mat actions = random_matrix(2, 5 * heads, rng);  // column i·heads + m: action m of state i
+  mapg::Critic<double>::Workspace ws;
+  const Mat q = critic.predict_heads(s, actions, heads, ws);
+  REQUIRE(q.rows() == heads);
+  REQUIRE(q.cols() == 5);
+  for (int m = 0; m < heads; ++m) {
+    Mat a(2, 5);
+    for (int i = 0; i < 5; ++i) a.col(i) = actions.col(i * heads + m);
+    mapg::Critic<double>::Workspace single;
+    const Mat expected = critic.predict(s, a, single);
+    CHECK((q.row(m) - expected).norm() < 1e-12);
+  }
+}
+
+TEST_CASE("multi-head mask: gradient reaches only the executed head's branch", "[nn]") {
+  const int heads = 3;
+  const mapg::Index act = 2;
+  mapg::Rng rng(9);
+  mapg::MultiHead layout(heads, act);
+  mapg::Mlp<double> actor(4, {6, heads * act}, mapg::Activation::relu, mapg::Activation::tanh);
+  actor.initialize(rng, 0.5);
+  Mat x = random_matrix(4, 5, rng);
+  const Mat weights = random_matrix(act, 5, rng);  // L = Σ_i weights_i · ρ_{j_i}(x_i)
+  const std::vector<int> head{2, 0, 2, 2, 0};      // head 1 is never executed
+
+  auto loss = [&] {
+    mapg::Mlp<double>::Workspace ws;
+    Mat selected(act, 5);
+    layout.select(actor.predict(x, ws), head, selected);
+    return selected.cwiseProduct(weights).sum();
+  };
+  actor.zero_gradients();
+  const Mat stacked = actor.forward(x);
+  Mat selected(act, 5);
+  layout.select(stacked, head, selected);
+  for (int i = 0; i < 5; ++i) CHECK(selected.col(i) == stacked.col(i).segment(head[i] * act, act));
+  Mat stacked_grad(heads * act, 5);
+  layout.scatter(weights, head, stacked_grad);
+  actor.backward_parameters(stacked_grad);
+  auto params = actor.parameters();
+  CHECK(relative_error(Vec(actor.gradients()), numeric_gradient(params, loss)) < 1e-6);
+
+  // Head 1's rows of the last layer (weights and bias) got exactly zero; heads 0 and 2 did not.
+  const auto w_grad = actor.weight_gradients(1);
+  const auto b_grad = actor.bias_gradients(1);
+  CHECK(w_grad.middleRows(1 * act, act).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(b_grad.segment(1 * act, act).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(w_grad.middleRows(0, act).cwiseAbs().maxCoeff() > 0.0);
+  CHECK(w_grad.middleRows(2 * act, act).cwiseAbs().maxCoeff() > 0.0);
+
+  SECTION("bad head indices are errors") {
+    const std::vector<int> bad{0, 3, 0, 0, 0};
+    CHECK_THROWS_WITH(layout.select(stacked, bad, selected), Catch::Contains("head index 3"));
+  }
+}
+
+TEST_CASE("Adam matches the paper's update written out by hand", "[nn]") {
+  mapg::AdamConfig config{.learning_rate = 0.1, .beta1 = 0.9, .beta2 = 0.999, .epsilon = 1e-8};
+  mapg::Adam<double> adam(2, config);
+  Vec theta(2);
+  theta << 1.0, -2.0;
+  double m0 = 0, m1 = 0, v0 = 0, v1 = 0, t0 = 1.0, t1 = -2.0;
+  for (int t = 1; t <= 3; ++t) {
+    Vec g(2);
+    g << 0.5 * t, -0.25;
+    adam.step(theta, g);
+    m0 = 0.9 * m0 + 0.1 * g[0];
+    m1 = 0.9 * m1 + 0.1 * g[1];
+    v0 = 0.999 * v0 + 0.001 * g[0] * g[0];
+    v1 = 0.999 * v1 + 0.001 * g[1] * g[1];
+    const double c1 = 1 - std::pow(0.9, t), c2 = 1 - std::pow(0.999, t);
+    t0 -= 0.1 * (m0 / c1) / (std::sqrt(v0 / c2) + 1e-8);
+    t1 -= 0.1 * (m1 / c1) / (std::sqrt(v1 / c2) + 1e-8);
+  }
+  CHECK(theta[0] == Approx(t0).epsilon(1e-12));
+  CHECK(theta[1] == Approx(t1).epsilon(1e-12));
+  CHECK(adam.steps() == 3);
+}
+
+TEST_CASE("bad Adam settings are rejected with the field name", "[nn]") {
+  CHECK_THROWS_WITH((mapg::Adam<float>(3, {.learning_rate = -1})), Catch::Contains("AdamConfig.learning_rate"));
+  CHECK_THROWS_WITH((mapg::Adam<float>(3, {.beta2 = 1.0})), Catch::Contains("AdamConfig.beta2"));
+}
+
+TEST_CASE("soft target update is Eq. 2.10", "[nn]") {
+  Vec target(3), source(3);
+  target << 1, 2, 3;
+  source << 5, 6, 7;
+  mapg::soft_update(Eigen::Map<Vec>(target.data(), 3), source, 0.25);
+  CHECK(target[0] == Approx(0.75 * 1 + 0.25 * 5));
+  CHECK(target[2] == Approx(0.75 * 3 + 0.25 * 7));
+}
