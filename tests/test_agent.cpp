@@ -1,0 +1,377 @@
+// The MAPG/DDPG agent: one update checked against a hand computation, the Eq. 4.2 target, the head mask,
+// M = 1 ≡ DDPG, configuration errors and determinism.
+
+#include <mapg/agents/mapg.hpp>
+#include <mapg/noise/no_noise.hpp>
+#include <mapg/samplers/greedy_head.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string_view>
+
+namespace {
+
+using Vec = mapg::Vector<double>;
+using Mat = mapg::Matrix<double>;
+
+// A two-dimensional observation, one action in [−2, 2]; only its sizes and bounds matter here.
+struct TinyEnv {
+  using Scalar = double;
+  Vec low = Vec::Constant(1, -2.0), high = Vec::Constant(1, 2.0);
+  std::string_view name() const { return "tiny"; }
+  mapg::Index observation_size() const { return 2; }
+  mapg::Index action_size() const { return 1; }
+  const Vec& action_low() const { return low; }
+  const Vec& action_high() const { return high; }
+  Vec reset(mapg::Rng&) { return Vec::Zero(2); }
+  mapg::Step<double> step(const Vec&) { return {Vec::Zero(2), 0.0, false, false}; }
+};
+static_assert(mapg::Env<TinyEnv>);
+
+mapg::MapgConfig tiny_config() {
+  mapg::MapgConfig config;
+  config.actor_hidden = {2};
+  config.critic_hidden = {2, 2};
+  config.actor_lr = 0.01;
+  config.critic_lr = 0.02;
+  config.gamma = 0.9;
+  config.tau = 0.1;
+  config.batch_size = 1;
+  config.replay_capacity = 1;
+  return config;
+}
+
+Vec fill(mapg::Index n, double start, double step) {
+  Vec v(n);
+  for (mapg::Index i = 0; i < n; ++i) v[i] = start + step * static_cast<double>(i) * (i % 2 ? -1.0 : 1.0);
+  return v;
+}
+
+double relu(double x) { return x > 0 ? x : 0; }
+
+// The hand computation: networks of the layouts documented in dense.hpp/critic.hpp, written as scalar loops.
+// Actor (obs 2 → 2 relu → M tanh):   W1 (2x2) b1 (2) W2 (Mx2) b2 (M)
+// Critic (obs 2 → 2 relu, + action → 2 relu → 1): V1 (2x2) c1 (2) V2 (2x3; columns 0,1 state, 2 action) c2 (2) v3 (1x2) c3
+struct HandActor {
+  Vec p;
+  int heads;
+  double w1(int o, int i) const { return p[o + 2 * i]; }
+  double b1(int o) const { return p[4 + o]; }
+  double w2(int o, int i) const { return p[6 + o + heads * i]; }
+  double b2(int o) const { return p[6 + 2 * heads + o]; }
+  double hidden(const Vec& s, int o) const { return relu(w1(o, 0) * s[0] + w1(o, 1) * s[1] + b1(o)); }
+  double out(const Vec& s, int m) const { return std::tanh(w2(m, 0) * hidden(s, 0) + w2(m, 1) * hidden(s, 1) + b2(m)); }
+};
+struct HandCritic {
+  Vec p;
+  double v1(int o, int i) const { return p[o + 2 * i]; }
+  double c1(int o) const { return p[4 + o]; }
+  double v2(int o, int i) const { return p[6 + o + 2 * i]; }
+  double c2(int o) const { return p[12 + o]; }
+  double v3(int i) const { return p[14 + i]; }
+  double c3() const { return p[16]; }
+  double f(const Vec& s, int o) const { return relu(v1(o, 0) * s[0] + v1(o, 1) * s[1] + c1(o)); }
+  double g_pre(const Vec& s, double a, int o) const { return v2(o, 0) * f(s, 0) + v2(o, 1) * f(s, 1) + v2(o, 2) * a + c2(o); }
+  double q(const Vec& s, double a) const { return v3(0) * relu(g_pre(s, a, 0)) + v3(1) * relu(g_pre(s, a, 1)) + c3(); }
+  // dQ/dθ in the buffer's order, and dQ/da.
+  Vec grad(const Vec& s, double a) const {
+    Vec d = Vec::Zero(17);
+    double dg[2];
+    for (int o = 0; o < 2; ++o) {
+      const double pre = g_pre(s, a, o);
+      d[14 + o] = relu(pre);
+      dg[o] = pre > 0 ? v3(o) : 0.0;
+    }
+    d[16] = 1;
+    for (int o = 0; o < 2; ++o) {
+      d[6 + o + 0] = dg[o] * f(s, 0);
+      d[6 + o + 2] = dg[o] * f(s, 1);
+      d[6 + o + 4] = dg[o] * a;
+      d[12 + o] = dg[o];
+    }
+    for (int k = 0; k < 2; ++k) {  // first layer unit k
+      const double pre = v1(k, 0) * s[0] + v1(k, 1) * s[1] + c1(k);
+      const double df = pre > 0 ? dg[0] * v2(0, k) + dg[1] * v2(1, k) : 0.0;
+      d[k + 0] = df * s[0];
+      d[k + 2] = df * s[1];
+      d[4 + k] = df;
+    }
+    return d;
+  }
+  double action_grad(const Vec& s, double a) const {
+    double d = 0;
+    for (int o = 0; o < 2; ++o) d += g_pre(s, a, o) > 0 ? v3(o) * v2(o, 2) : 0.0;
+    return d;
+  }
+};
+
+// Adam's first step from zero moments: θ − lr · g / (|g| + ε).
+Vec first_adam_step(const Vec& theta, const Vec& g, double lr) {
+  return theta.array() - lr * g.array() / (g.array().abs() + 1e-8);
+}
+
+template <class Agent>
+void set_parameters(Agent& agent, const Vec& actor, const Vec& critic, const Vec& target_actor, const Vec& target_critic) {
+  agent.actor().parameters() = actor;
+  agent.critic().parameters() = critic;
+  agent.target_actor().parameters() = target_actor;
+  agent.target_critic().parameters() = target_critic;
+}
+
+}  // namespace
+
+TEST_CASE("shipped agent types satisfy the concepts they are built on", "[agent][concepts]") {
+  STATIC_REQUIRE(mapg::Env<TinyEnv>);
+  STATIC_REQUIRE(mapg::Noise<mapg::OrnsteinUhlenbeck>);
+  STATIC_REQUIRE(mapg::Noise<mapg::NoNoise>);
+  STATIC_REQUIRE(mapg::Sampler<mapg::UniformHead>);
+  STATIC_REQUIRE(mapg::Sampler<mapg::GreedyHead>);
+  STATIC_REQUIRE(mapg::Sampler<mapg::FixedHead>);
+  STATIC_REQUIRE(mapg::Network<mapg::Mlp<double>>);
+  STATIC_REQUIRE_FALSE(mapg::Env<int>);
+  STATIC_REQUIRE_FALSE(mapg::Noise<mapg::UniformHead>);
+  STATIC_REQUIRE_FALSE(mapg::Sampler<mapg::OrnsteinUhlenbeck>);
+  STATIC_REQUIRE_FALSE(mapg::Network<mapg::Critic<double>>);  // two inputs: not a Network
+  STATIC_REQUIRE(std::is_same_v<mapg::Ddpg<TinyEnv>, mapg::Mapg<TinyEnv, 1, mapg::OrnsteinUhlenbeck, mapg::FixedHead>>);
+}
+
+TEST_CASE("one DDPG update equals the hand-computed update", "[agent]") {
+  TinyEnv env;
+  mapg::Rng rng(1);
+  mapg::Ddpg<TinyEnv, mapg::NoNoise> agent(env, tiny_config(), rng);
+  REQUIRE(agent.actor().parameter_count() == 9);
+  REQUIRE(agent.critic().parameter_count() == 17);
+
+  const Vec actor = fill(9, 0.3, 0.11), critic = fill(17, 0.4, 0.07);
+  const Vec target_actor = fill(9, 0.25, 0.13), target_critic = fill(17, 0.35, 0.09);
+  set_parameters(agent, actor, critic, target_actor, target_critic);
+
+  Vec s(2), s_next(2);
+  s << 0.5, -0.25;
+  s_next << -0.3, 0.8;
+  const double action = 1.2, reward = -0.7;  // env-scale action; the critic sees 1.2 / 2 = 0.6
+  const bool terminated = GENERATE(false, true);
+  agent.remember(s, Vec::Constant(1, action), 0, reward, s_next, terminated);
+  const mapg::UpdateStats stats = agent.update(rng);
+
+  // Target (Algorithm 1): y = r + γ (1 − terminated) Q'(s', π'(s')).
+  const HandActor pi_t{target_actor, 1};
+  const HandCritic q_t{target_critic};
+  const double y = reward + (terminated ? 0.0 : 0.9 * q_t.q(s_next, pi_t.out(s_next, 0)));
+  CHECK(agent.last_targets()(0, 0) == Approx(y).epsilon(1e-12));
+
+  // Critic: L = (Q(s, a) − y)², so dL/dθ = 2 (Q − y) dQ/dθ; then one Adam step.
+  const HandCritic q0{critic};
+  const double residual = q0.q(s, 0.6) - y;
+  CHECK(stats.critic_loss == Approx(residual * residual).epsilon(1e-12));
+  const Vec critic_grad = 2 * residual * q0.grad(s, 0.6);
+  CHECK((Vec(agent.critic().gradients()) - critic_grad).norm() < 1e-12);
+  const Vec critic_after = first_adam_step(critic, critic_grad, 0.02);
+  CHECK((Vec(agent.critic().parameters()) - critic_after).norm() < 1e-12);
+
+  // Actor: maximise Q(s, π(s)) under the updated critic: dL/dθ = −dQ/da · dπ/dθ.
+  const HandActor pi{actor, 1};
+  const HandCritic q1{critic_after};
+  const double a_pi = pi.out(s, 0);
+  const double dq_da = q1.action_grad(s, a_pi);
+  const double dz = -dq_da * (1 - a_pi * a_pi);  // through tanh
+  Vec actor_grad = Vec::Zero(9);
+  for (int i = 0; i < 2; ++i) actor_grad[6 + i] = dz * pi.hidden(s, i);
+  actor_grad[8] = dz;
+  for (int k = 0; k < 2; ++k) {
+    const double pre = pi.w1(k, 0) * s[0] + pi.w1(k, 1) * s[1] + pi.b1(k);
+    const double dh = pre > 0 ? dz * pi.w2(0, k) : 0.0;
+    actor_grad[k] = dh * s[0];
+    actor_grad[k + 2] = dh * s[1];
+    actor_grad[4 + k] = dh;
+  }
+  CHECK(stats.mean_q == Approx(q1.q(s, a_pi)).epsilon(1e-12));
+  CHECK((Vec(agent.actor().gradients()) - actor_grad).norm() < 1e-12);
+  const Vec actor_after = first_adam_step(actor, actor_grad, 0.01);
+  CHECK((Vec(agent.actor().parameters()) - actor_after).norm() < 1e-12);
+
+  // Targets: θ' ← (1 − τ) θ' + τ θ (Eq. 2.10), with τ = 0.1.
+  CHECK((Vec(agent.target_actor().parameters()) - (0.9 * target_actor + 0.1 * actor_after)).norm() < 1e-12);
+  CHECK((Vec(agent.target_critic().parameters()) - (0.9 * target_critic + 0.1 * critic_after)).norm() < 1e-12);
+}
+
+TEST_CASE("the critic target averages the target critic over all heads (Eq. 4.2)", "[agent]") {
+  TinyEnv env;
+  mapg::Rng rng(2);
+  auto config = tiny_config();
+  mapg::Mapg<TinyEnv, 3, mapg::NoNoise> agent(env, config, rng);
+  REQUIRE(agent.actor().parameter_count() == 6 + 3 * 2 + 3);
+  Vec target_actor(15);  // W1, b1, then three clearly different heads
+  target_actor << 0.5, 0.2, -0.3, 0.4, 0.1, 0.2, 0.3, -0.5, 0.9, -0.2, 0.6, 0.1, 0.05, -0.1, 0.2;
+  const Vec target_critic = fill(17, 0.3, 0.08);
+  set_parameters(agent, fill(15, 0.1, 0.1), fill(17, 0.1, 0.1), target_actor, target_critic);
+
+  Vec s(2), s_next(2);
+  s << 0.1, 0.2;
+  s_next << 0.7, -0.4;
+  const bool terminated = GENERATE(false, true);
+  agent.remember(s, Vec::Constant(1, -0.5), 1, 2.0, s_next, terminated);
+  agent.update(rng);
+
+  const HandActor pi_t{target_actor, 3};
+  const HandCritic q_t{target_critic};
+  double mean = 0;
+  for (int m = 0; m < 3; ++m) mean += q_t.q(s_next, pi_t.out(s_next, m)) / 3;
+  // The three heads really differ, so the mean is not any single head's value.
+  REQUIRE(std::abs(pi_t.out(s_next, 0) - pi_t.out(s_next, 2)) > 0.05);
+  CHECK(agent.last_targets()(0, 0) == Approx(2.0 + (terminated ? 0.0 : 0.9 * mean)).epsilon(1e-12));
+
+  SECTION("the sampled-head option bootstraps from one of the heads") {
+    config.target = mapg::CriticTarget::sampled_head;
+    mapg::Mapg<TinyEnv, 3, mapg::NoNoise> sampled(env, config, rng);
+    set_parameters(sampled, fill(15, 0.1, 0.1), fill(17, 0.1, 0.1), target_actor, target_critic);
+    sampled.remember(s, Vec::Constant(1, -0.5), 1, 2.0, s_next, false);
+    sampled.update(rng);
+    const double y = sampled.last_targets()(0, 0);
+    bool matches_a_head = false;
+    for (int m = 0; m < 3; ++m) matches_a_head |= std::abs(y - (2.0 + 0.9 * q_t.q(s_next, pi_t.out(s_next, m)))) < 1e-12;
+    CHECK(matches_a_head);
+  }
+}
+
+TEST_CASE("the policy gradient reaches only the stored head's branch", "[agent]") {
+  TinyEnv env;
+  mapg::Rng rng(3);
+  auto config = tiny_config();
+  config.batch_size = 4;
+  config.replay_capacity = 4;
+  mapg::Mapg<TinyEnv, 3, mapg::NoNoise> agent(env, config, rng);
+  set_parameters(agent, fill(15, 0.2, 0.1), fill(17, 0.3, 0.1), fill(15, 0.2, 0.1), fill(17, 0.3, 0.1));
+  for (int i = 0; i < 4; ++i) agent.remember(Vec::Constant(2, 0.1 * i + 0.3), Vec::Constant(1, 0.5), 2, 1.0, Vec::Constant(2, 0.2), false);
+  agent.update(rng);
+  const auto w = agent.actor().weight_gradients(1);  // last layer: 3 heads x 2 hidden
+  const auto b = agent.actor().bias_gradients(1);
+  CHECK(w.row(0).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(w.row(1).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(b[0] == 0.0);
+  CHECK(b[1] == 0.0);
+  CHECK(std::abs(b[2]) > 0.0);
+  CHECK(agent.actor().weight_gradients(0).cwiseAbs().maxCoeff() > 0.0);  // the shared layer learns every update
+}
+
+TEST_CASE("MAPG with one head is DDPG, step for step", "[agent]") {
+  TinyEnv env;
+  auto config = tiny_config();
+  config.batch_size = 8;
+  config.replay_capacity = 64;
+  mapg::Rng init_a(5), init_b(5);
+  mapg::Mapg<TinyEnv, 1, mapg::OrnsteinUhlenbeck, mapg::UniformHead> mapg1(env, config, init_a);
+  mapg::Ddpg<TinyEnv> ddpg(env, config, init_b);
+  mapg::Rng rng_a(6), rng_b(6), data(7);
+  for (int t = 0; t < 50; ++t) {
+    Vec s(2);
+    s << mapg::uniform(data, -1, 1), mapg::uniform(data, -1, 1);
+    const Vec& a1 = mapg1.explore(s, rng_a);
+    const Vec& a2 = ddpg.explore(s, rng_b);
+    REQUIRE(a1 == a2);
+    mapg1.remember(s, a1, mapg1.last_head(), s[0] - s[1], s * 0.5, t % 7 == 0);
+    ddpg.remember(s, a2, ddpg.last_head(), s[0] - s[1], s * 0.5, t % 7 == 0);
+    mapg1.update(rng_a);
+    ddpg.update(rng_b);
+  }
+  CHECK(Vec(mapg1.actor().parameters()) == Vec(ddpg.actor().parameters()));
+  CHECK(Vec(mapg1.critic().parameters()) == Vec(ddpg.critic().parameters()));
+}
+
+TEST_CASE("explore stays within bounds and act follows the sampler", "[agent]") {
+  TinyEnv env;
+  mapg::Rng rng(8);
+  auto config = tiny_config();
+  config.output_init_scale = 1.0;  // make the heads differ
+  mapg::Mapg<TinyEnv, 4> agent(env, config, rng, mapg::OrnsteinUhlenbeck({.sigma = 3.0}));
+  for (int t = 0; t < 200; ++t) {
+    const Vec& a = agent.explore(Vec::Constant(2, 0.3), rng);
+    REQUIRE(a[0] >= -2.0);
+    REQUIRE(a[0] <= 2.0);
+  }
+  const Vec s = Vec::Constant(2, 0.3);
+  mapg::FixedHead fixed{2};
+  const Vec a_fixed = agent.act(s, fixed, rng);
+  CHECK(agent.last_head() == 2);
+  CHECK(a_fixed == agent.proposals(s).col(2));
+  mapg::GreedyHead greedy;
+  agent.act(s, greedy, rng);
+  const Vec& q = agent.head_values(s);
+  Eigen::Index best = 0;
+  q.maxCoeff(&best);
+  CHECK(agent.last_head() == static_cast<int>(best));
+}
+
+TEST_CASE("bad configurations and inputs are rejected with the field and value", "[agent][errors]") {
+  TinyEnv env;
+  mapg::Rng rng(1);
+  auto config = tiny_config();
+  SECTION("gamma") {
+    config.gamma = 1.5;
+    CHECK_THROWS_WITH((mapg::Ddpg<TinyEnv>(env, config, rng)), Catch::Contains("MapgConfig.gamma") && Catch::Contains("1.5"));
+  }
+  SECTION("tau") {
+    config.tau = 0;
+    CHECK_THROWS_WITH((mapg::Ddpg<TinyEnv>(env, config, rng)), Catch::Contains("MapgConfig.tau"));
+  }
+  SECTION("batch larger than the replay") {
+    config.batch_size = 10;
+    config.replay_capacity = 5;
+    CHECK_THROWS_WITH((mapg::Ddpg<TinyEnv>(env, config, rng)), Catch::Contains("MapgConfig.replay_capacity") && Catch::Contains("5"));
+  }
+  SECTION("learning rate NaN") {
+    config.actor_lr = std::nan("");
+    CHECK_THROWS_WITH((mapg::Ddpg<TinyEnv>(env, config, rng)), Catch::Contains("MapgConfig.actor_lr"));
+  }
+  SECTION("empty hidden layers") {
+    config.actor_hidden.clear();
+    CHECK_THROWS_WITH((mapg::Ddpg<TinyEnv>(env, config, rng)), Catch::Contains("MapgConfig.actor_hidden"));
+  }
+  SECTION("bad env bounds") {
+    TinyEnv inverted;
+    inverted.low[0] = 3.0;
+    CHECK_THROWS_WITH((mapg::Ddpg<TinyEnv>(inverted, config, rng)), Catch::Contains("low < high"));
+  }
+  SECTION("update on an empty replay, out-of-bounds and NaN actions, a bad head") {
+    mapg::Mapg<TinyEnv, 2> agent(env, config, rng);
+    CHECK_THROWS_WITH(agent.update(rng), Catch::Contains("empty"));
+    CHECK_THROWS_WITH(agent.remember(Vec::Zero(2), Vec::Constant(1, 2.5), 0, 0.0, Vec::Zero(2), false),
+                      Catch::Contains("outside the env's bounds"));
+    CHECK_THROWS(agent.remember(Vec::Zero(2), Vec::Constant(1, std::nan("")), 0, 0.0, Vec::Zero(2), false));
+    CHECK_THROWS_WITH(agent.remember(Vec::Zero(2), Vec::Constant(1, 0.0), 2, 0.0, Vec::Zero(2), false),
+                      Catch::Contains("head 2"));
+    CHECK(agent.replay_size() == 0);  // nothing was stored
+  }
+}
+
+TEST_CASE("a diverged critic stops the update before training on it", "[agent][errors]") {
+  TinyEnv env;
+  mapg::Rng rng(1);
+  mapg::Ddpg<TinyEnv> agent(env, tiny_config(), rng);
+  agent.remember(Vec::Zero(2), Vec::Zero(1), 0, 1.0, Vec::Zero(2), false);
+  agent.target_critic().parameters()[16] = std::numeric_limits<double>::infinity();  // Q' = +inf
+  const Vec before = agent.critic().parameters();
+  CHECK_THROWS_WITH(agent.update(rng), Catch::Contains("not finite"));
+  CHECK(Vec(agent.critic().parameters()) == before);
+}
+
+TEST_CASE("the same seed gives the same agent, bit for bit", "[agent]") {
+  TinyEnv env;
+  auto config = tiny_config();
+  config.batch_size = 16;
+  config.replay_capacity = 100;
+  auto run = [&](std::uint64_t seed) {
+    mapg::Rng rng(seed);
+    mapg::Mapg<TinyEnv, 5> agent(env, config, rng);
+    for (int t = 0; t < 100; ++t) {
+      const Vec s = Vec::Constant(2, std::sin(t));
+      const Vec a = agent.explore(s, rng);
+      agent.remember(s, a, agent.last_head(), std::cos(t), s * 0.9, false);
+      agent.update(rng);
+    }
+    return Vec(agent.actor().parameters());
+  };
+  CHECK(run(42) == run(42));
+  CHECK(run(42) != run(43));
+}
