@@ -29,7 +29,9 @@ target_include_directories(mapg INTERFACE
 # Flags for mapg's own targets (tests, examples, benchmarks) only.
 add_library(mapg_project_options INTERFACE)
 target_compile_options(mapg_project_options INTERFACE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
+  # GCC 12 reports maybe-uninitialized inside its own AVX-512 intrinsics when inlining Eigen kernels.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(MAPG_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native MAPG_HAS_MARCH_NATIVE)

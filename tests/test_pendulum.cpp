@@ -105,7 +105,7 @@ TEST_CASE("Pendulum follows a scripted sequence of torques", "[env]") {
   CHECK(env.episode_step() == static_cast<int>(actions.size()));
 }
 
-TEST_CASE("Pendulum reward wraps the angle into [-pi, pi)", "[env]") {
+TEST_CASE("Pendulum reward wraps the angle into -pi..pi", "[env]") {
   Rng rng(4);
   Pendulum<double> env;
   SECTION("theta = 7.5 pi is -pi/2 from upright") {
@@ -191,7 +191,7 @@ TEST_CASE("Pendulum truncates exactly at max_episode_steps and never terminates"
   }
 }
 
-TEST_CASE("Pendulum rewards lie in [-16.2736044, 0]", "[env]") {
+TEST_CASE("Pendulum rewards lie between -16.2736044 and 0", "[env]") {
   // The worst case: |angle| = π, |θdot| = 8, |u| = 2 gives π² + 6.4 + 0.004 = 16.2736044.
   const double worst = -(pi * pi + 6.4 + 0.004);
   CHECK(worst == Approx(-16.2736044).margin(1e-7));
@@ -216,7 +216,7 @@ TEST_CASE("Pendulum rewards lie in [-16.2736044, 0]", "[env]") {
   CHECK(env.step(torque<double>(2.0)).reward == Approx(worst).margin(1e-12));
 }
 
-TEST_CASE("Pendulum reset draws theta in [-pi, pi) and theta_dot in [-1, 1)", "[env]") {
+TEST_CASE("Pendulum reset draws theta in -pi..pi and theta_dot in -1..1", "[env]") {
   Rng rng(9);
   Pendulum<double> env;
   const int n = 20000;
