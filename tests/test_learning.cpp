@@ -1,0 +1,47 @@
+// Learning checks: DDPG and MAPG<10> with the thesis's settings learn Pendulum-v1 within 30k steps.
+// Fixed seeds, printed; one run each, no retries. Evaluation is the thesis's protocol (100 episodes).
+
+#include <mapg/agents/mapg.hpp>
+#include <mapg/envs/pendulum.hpp>
+#include <mapg/train/evaluate.hpp>
+#include <mapg/train/loop.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+
+namespace {
+
+template <class Agent>
+mapg::Evaluation train_and_evaluate(const char* name, std::uint64_t seed) {
+  mapg::Pendulum<float> env;
+  mapg::Rng rng(seed);
+  Agent agent(env, mapg::MapgConfig{}, rng);  // thesis defaults: 64-64, lr 1e-4/1e-3, τ 0.001, batch 64, OU
+  mapg::TrainConfig train_config;
+  train_config.steps = 30000;
+  train_config.warmup_steps = 1000;
+  train_config.progress.quiet = true;
+  const mapg::TrainSummary summary = mapg::train(env, agent, train_config, rng);
+  mapg::Pendulum<float> eval_env;
+  mapg::Rng eval_rng(seed + 1000);
+  mapg::UniformHead sampler;
+  const mapg::Evaluation evaluation = mapg::evaluate(eval_env, agent, sampler, 100, eval_rng);
+  std::printf("learning: %s on pendulum, seed %llu, %lld steps in %.1f s: %s\n", name,
+              static_cast<unsigned long long>(seed), static_cast<long long>(summary.steps), summary.seconds,
+              mapg::format_evaluation(evaluation, "uniform").c_str());
+  return evaluation;
+}
+
+}  // namespace
+
+TEST_CASE("DDPG learns Pendulum within 30k steps", "[learning][slow]") {
+  const auto evaluation = train_and_evaluate<mapg::Ddpg<mapg::Pendulum<float>>>("ddpg", 1);
+  CHECK(evaluation.returns.size() == 100);
+  CHECK(evaluation.mean >= -250.0);
+}
+
+TEST_CASE("MAPG with 10 heads learns Pendulum within 30k steps", "[learning][slow]") {
+  const auto evaluation = train_and_evaluate<mapg::Mapg<mapg::Pendulum<float>, 10>>("mapg M=10", 1);
+  CHECK(evaluation.returns.size() == 100);
+  CHECK(evaluation.mean >= -250.0);
+}
