@@ -5,7 +5,8 @@ include(Catch)
 file(GLOB MAPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(mapg_tests main.cpp ${MAPG_TEST_SOURCES})
 target_link_libraries(mapg_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
-catch_discover_tests(mapg_tests)
+# -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
+catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
 
 # Header self-containment, the compile-fail test and the CMake consumer projects.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)

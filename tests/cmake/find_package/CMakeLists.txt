@@ -1,0 +1,34 @@
+# A project that uses an installed mapg: find_package(mapg CONFIG) and mapg::mapg, nothing else.
+# MAPG_EXPECTED_PREFIX and MAPG_EXPECTED_VERSION are set by run_consumer.cmake to check what was found.
+cmake_minimum_required(VERSION 3.20)
+project(mapg_consumer_find_package LANGUAGES CXX)
+
+find_package(mapg CONFIG REQUIRED)
+
+if(DEFINED MAPG_EXPECTED_VERSION AND NOT mapg_VERSION VERSION_EQUAL MAPG_EXPECTED_VERSION)
+  message(FATAL_ERROR "found mapg ${mapg_VERSION}, expected ${MAPG_EXPECTED_VERSION}")
+endif()
+if(DEFINED MAPG_EXPECTED_PREFIX)
+  cmake_path(IS_PREFIX MAPG_EXPECTED_PREFIX "${mapg_DIR}" NORMALIZE from_prefix)
+  if(NOT from_prefix)
+    message(FATAL_ERROR "mapg was found in ${mapg_DIR}, not in the fresh install under ${MAPG_EXPECTED_PREFIX}")
+  endif()
+  get_target_property(mapg_includes mapg::mapg INTERFACE_INCLUDE_DIRECTORIES)
+  if(NOT mapg_includes)
+    message(FATAL_ERROR "the installed mapg::mapg has no include directory")
+  endif()
+  foreach(dir IN LISTS mapg_includes)
+    cmake_path(IS_PREFIX MAPG_EXPECTED_PREFIX "${dir}" NORMALIZE from_prefix)
+    if(NOT from_prefix)
+      message(FATAL_ERROR "the installed mapg::mapg uses headers from ${dir}, outside ${MAPG_EXPECTED_PREFIX}")
+    endif()
+  endforeach()
+endif()
+# The library sets the language level only; warnings and -march are the consumer's business.
+get_target_property(mapg_options mapg::mapg INTERFACE_COMPILE_OPTIONS)
+if(mapg_options)
+  message(FATAL_ERROR "mapg::mapg imposes compile options on its users: ${mapg_options}")
+endif()
+
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE mapg::mapg)
