@@ -33,3 +33,7 @@
 #include "mapg/agents/mapg_config.hpp"
 
 #include "mapg/envs/pendulum.hpp"
+
+#include "mapg/train/evaluate.hpp"
+#include "mapg/train/loop.hpp"
+#include "mapg/train/records.hpp"

@@ -195,7 +195,9 @@ public:
   [[nodiscard]] N& noise() noexcept { return noise_; }
 
 private:
-  static AdamConfig adam(double learning_rate) { return {learning_rate, 0.9, 0.999, 1e-8}; }
+  [[nodiscard]] AdamConfig adam(double learning_rate) const {
+    return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
+  }
 
   void set_bounds(const Vector<Scalar>& low, const Vector<Scalar>& high, std::string_view env_name) {
     const std::string where = "Mapg(" + std::string(env_name) + ")";

@@ -1,0 +1,447 @@
+// train: trains a MAPG (or DDPG) agent on the pendulum swing-up and evaluates it as the thesis does.
+//
+// It shows the whole workflow of the library in one program: a runtime flag (--heads) dispatched to the
+// compile-time number of action heads M, the training loop with its progress display and per-episode
+// records, the evaluation protocol of thesis §5.3 (mean return ± 3σ over 100 noise-free episodes, with a
+// chosen head sampler, §5.5), and the run records: DIR/config.json (every setting), DIR/episodes.csv,
+// DIR/eval.csv and DIR/learning_curve.png (drawn by scripts/plot_learning_curve.py).
+//
+//   train --algo mapg --heads 10 --steps 30000 --seed 1
+//
+// Ctrl-C stops training cleanly: the agent trained so far is still evaluated and the records written.
+
+#include <mapg/mapg.hpp>
+#include <mapg/train/evaluate.hpp>
+#include <mapg/train/json_writer.hpp>
+#include <mapg/train/loop.hpp>
+#include <mapg/train/records.hpp>
+#include <mapg/train/train_config.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <type_traits>
+#include <vector>
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+extern char** environ;
+
+#ifndef MAPG_PLOT_SCRIPT
+#define MAPG_PLOT_SCRIPT "scripts/plot_learning_curve.py"
+#endif
+#ifndef MAPG_PYTHON
+#define MAPG_PYTHON "/usr/bin/python3"
+#endif
+
+namespace {
+
+constexpr int supported_heads[] = {1, 2, 5, 10, 20, 50};
+
+// Defaults of this program. The agent's settings default to MapgConfig's (the thesis's, §5.2.1); they
+// learn the pendulum well within 30k steps (mean evaluation return about −150 on every seed tried).
+struct Defaults {
+  static constexpr std::int64_t steps = 30000;
+  static constexpr int eval_episodes = 100;
+};
+
+struct Options {
+  std::string env = "pendulum";
+  std::string algo = "mapg";
+  int heads = 0;  // 0: the algorithm's default (10 for mapg, 1 for ddpg)
+  std::int64_t steps = Defaults::steps;
+  std::uint64_t seed = 1;
+  std::string out;
+  int eval_episodes = Defaults::eval_episodes;
+  std::string sampler = "uniform";  // uniform | greedy | fixed
+  int fixed_head = 0;
+  std::int64_t warmup = mapg::TrainConfig{}.warmup_steps;
+  std::int64_t train_every = mapg::TrainConfig{}.train_every;
+  std::int64_t updates_per_step = mapg::TrainConfig{}.updates_per_step;
+  std::optional<std::int64_t> batch;
+  std::optional<double> tau;
+  std::optional<double> actor_lr;
+  std::optional<double> critic_lr;
+  bool quiet = false;
+  bool plot = true;
+  bool help = false;
+};
+
+void print_usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: train [options]\n"
+               "\n"
+               "Trains MAPG or DDPG on the pendulum, evaluates it (mean return +- 3 sigma over N noise-free\n"
+               "episodes, thesis 5.3) and writes DIR/config.json, episodes.csv, eval.csv, learning_curve.png.\n"
+               "\n"
+               "  --env NAME             environment: pendulum (default pendulum)\n"
+               "  --algo NAME            mapg or ddpg (default mapg); ddpg is mapg with one head\n"
+               "  --heads M              action heads: 1, 2, 5, 10, 20 or 50 (default 10 for mapg, 1 for ddpg)\n"
+               "  --steps N              environment steps of training (default %lld)\n"
+               "  --seed S               seed of every random draw (default 1)\n"
+               "  --out DIR              where the records go (default runs/<env>-<algo>-M<M>-s<seed>)\n"
+               "  --eval-episodes N      evaluation episodes (default %d)\n"
+               "  --sampler NAME         evaluation head choice: uniform, greedy or fixed[:k] (default uniform)\n"
+               "  --warmup N             steps before the first update (default %lld)\n"
+               "  --train-every K        update every K steps (default 1)\n"
+               "  --updates-per-step U   updates each time (default 1)\n"
+               "  --batch N              minibatch size (default %lld)\n"
+               "  --tau X                soft target update rate (default %g)\n"
+               "  --actor-lr X           actor learning rate (default %g)\n"
+               "  --critic-lr X          critic learning rate (default %g)\n"
+               "  --quiet                no progress display\n"
+               "  --no-plot              do not draw learning_curve.png\n"
+               "  --help                 this text\n",
+               static_cast<long long>(Defaults::steps), Defaults::eval_episodes,
+               static_cast<long long>(mapg::TrainConfig{}.warmup_steps), static_cast<long long>(mapg::MapgConfig{}.batch_size),
+               mapg::MapgConfig{}.tau, mapg::MapgConfig{}.actor_lr, mapg::MapgConfig{}.critic_lr);
+}
+
+// A bad command line: the message and the usage are printed, the exit status is 2.
+struct UsageError {
+  std::string message;
+};
+
+template <class T>
+T parse_integer(std::string_view flag, std::string_view text) {
+  T value{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size()) {
+    throw UsageError{std::string(flag) + " expects an integer, got '" + std::string(text) + "'"};
+  }
+  return value;
+}
+
+double parse_real(std::string_view flag, std::string_view text) {
+  double value{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size()) {
+    throw UsageError{std::string(flag) + " expects a number, got '" + std::string(text) + "'"};
+  }
+  return value;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  bool heads_given = false;
+  for (int i = 1; i < argc; ++i) {
+    std::string_view arg = argv[i];
+    std::optional<std::string_view> inline_value;
+    if (const auto eq = arg.find('='); arg.starts_with("--") && eq != std::string_view::npos) {
+      inline_value = arg.substr(eq + 1);
+      arg = arg.substr(0, eq);
+    }
+    const auto flag_only = [&] {
+      if (inline_value) throw UsageError{std::string(arg) + " takes no value"};
+    };
+    const auto value = [&]() -> std::string_view {
+      if (inline_value) return *inline_value;
+      if (i + 1 >= argc) throw UsageError{std::string(arg) + " needs a value"};
+      return argv[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      flag_only();
+      o.help = true;
+      return o;
+    } else if (arg == "--env") {
+      o.env = value();
+    } else if (arg == "--algo") {
+      o.algo = value();
+    } else if (arg == "--heads") {
+      o.heads = parse_integer<int>(arg, value());
+      heads_given = true;
+    } else if (arg == "--steps") {
+      o.steps = parse_integer<std::int64_t>(arg, value());
+    } else if (arg == "--seed") {
+      o.seed = parse_integer<std::uint64_t>(arg, value());
+    } else if (arg == "--out") {
+      o.out = value();
+      if (o.out.empty()) throw UsageError{"--out needs a non-empty directory"};
+    } else if (arg == "--eval-episodes") {
+      o.eval_episodes = parse_integer<int>(arg, value());
+    } else if (arg == "--sampler") {
+      const std::string_view name = value();
+      if (name == "uniform" || name == "greedy" || name == "fixed") {
+        o.sampler = name;
+        o.fixed_head = 0;
+      } else if (name.starts_with("fixed:")) {
+        o.sampler = "fixed";
+        o.fixed_head = parse_integer<int>("--sampler fixed:k", name.substr(6));
+      } else {
+        throw UsageError{"--sampler must be uniform, greedy or fixed[:k], got '" + std::string(name) + "'"};
+      }
+    } else if (arg == "--warmup") {
+      o.warmup = parse_integer<std::int64_t>(arg, value());
+    } else if (arg == "--train-every") {
+      o.train_every = parse_integer<std::int64_t>(arg, value());
+    } else if (arg == "--updates-per-step") {
+      o.updates_per_step = parse_integer<std::int64_t>(arg, value());
+    } else if (arg == "--batch") {
+      o.batch = parse_integer<std::int64_t>(arg, value());
+    } else if (arg == "--tau") {
+      o.tau = parse_real(arg, value());
+    } else if (arg == "--actor-lr") {
+      o.actor_lr = parse_real(arg, value());
+    } else if (arg == "--critic-lr") {
+      o.critic_lr = parse_real(arg, value());
+    } else if (arg == "--quiet") {
+      flag_only();
+      o.quiet = true;
+    } else if (arg == "--no-plot") {
+      flag_only();
+      o.plot = false;
+    } else {
+      throw UsageError{"unknown argument '" + std::string(argv[i]) + "'"};
+    }
+  }
+
+  if (o.env != "pendulum") throw UsageError{"--env '" + o.env + "' is not available; the environments are: pendulum"};
+  if (o.algo != "mapg" && o.algo != "ddpg") throw UsageError{"--algo must be mapg or ddpg, got '" + o.algo + "'"};
+  if (!heads_given) o.heads = o.algo == "ddpg" ? 1 : 10;
+  if (o.algo == "ddpg" && o.heads != 1) {
+    throw UsageError{"--algo ddpg has one head (got --heads " + std::to_string(o.heads) +
+                     "); use --algo mapg for more"};
+  }
+  if (std::find(std::begin(supported_heads), std::end(supported_heads), o.heads) == std::end(supported_heads)) {
+    throw UsageError{"--heads " + std::to_string(o.heads) +
+                     " is not compiled in; M is a compile-time number, this program has 1, 2, 5, 10, 20 and 50"};
+  }
+  if (o.eval_episodes <= 0) throw UsageError{"--eval-episodes must be > 0, got " + std::to_string(o.eval_episodes)};
+  if (o.sampler == "fixed" && (o.fixed_head < 0 || o.fixed_head >= o.heads)) {
+    throw UsageError{"--sampler fixed:" + std::to_string(o.fixed_head) + " names no head: the policy has " +
+                     std::to_string(o.heads) + " (valid 0.." + std::to_string(o.heads - 1) + ")"};
+  }
+  if (o.out.empty()) {
+    o.out = "runs/" + o.env + "-" + o.algo + "-M" + std::to_string(o.heads) + "-s" + std::to_string(o.seed);
+  }
+  return o;
+}
+
+std::string sampler_label(const Options& o) {
+  return o.sampler == "fixed" ? "fixed:" + std::to_string(o.fixed_head) : o.sampler;
+}
+
+mapg::TrainConfig train_config(const Options& o) {
+  mapg::TrainConfig config{.steps = o.steps,
+                           .warmup_steps = o.warmup,
+                           .train_every = o.train_every,
+                           .updates_per_step = o.updates_per_step};
+  config.progress.quiet = o.quiet;
+  config.progress.stream = stderr;
+  return config;
+}
+
+mapg::MapgConfig agent_config(const Options& o) {
+  mapg::MapgConfig config;
+  if (o.batch) config.batch_size = static_cast<mapg::Index>(*o.batch);
+  if (o.tau) config.tau = *o.tau;
+  if (o.actor_lr) config.actor_lr = *o.actor_lr;
+  if (o.critic_lr) config.critic_lr = *o.critic_lr;
+  return config;
+}
+
+void write_config_json(const std::filesystem::path& path, const Options& o, const mapg::PendulumConfig& env,
+                       const mapg::TrainConfig& train, const mapg::MapgConfig& agent,
+                       const mapg::OrnsteinUhlenbeckConfig& noise) {
+  mapg::JsonWriter json;
+  json.begin_object();
+  json.field("format", "mapg.train.config").field("version", 1);
+  json.field("program", "train").field("env", o.env).field("algo", o.algo).field("heads", o.heads);
+  json.field("seed", o.seed).field("scalar", "float");
+  json.key("env_config").begin_object();
+  json.field("gravity", env.gravity).field("max_episode_steps", env.max_episode_steps);
+  json.end_object();
+  json.key("train").begin_object();
+  json.field("steps", train.steps).field("warmup_steps", train.warmup_steps).field("train_every", train.train_every);
+  json.field("updates_per_step", train.updates_per_step).field("uniform_warmup", train.uniform_warmup);
+  json.end_object();
+  json.key("agent").begin_object();
+  json.key("actor_hidden").begin_array();
+  for (const auto width : agent.actor_hidden) json.value(width);
+  json.end_array();
+  json.key("critic_hidden").begin_array();
+  for (const auto width : agent.critic_hidden) json.value(width);
+  json.end_array();
+  json.field("actor_lr", agent.actor_lr).field("critic_lr", agent.critic_lr).field("gamma", agent.gamma);
+  json.field("tau", agent.tau).field("batch_size", agent.batch_size).field("replay_capacity", agent.replay_capacity);
+  json.field("target", mapg::to_string(agent.target));
+  json.field("adam_beta1", agent.adam_beta1).field("adam_beta2", agent.adam_beta2);
+  json.field("adam_epsilon", agent.adam_epsilon).field("output_init_scale", agent.output_init_scale);
+  json.field("train_sampler", o.heads == 1 ? "fixed:0" : "uniform");
+  json.end_object();
+  json.key("noise").begin_object();
+  json.field("type", "ornstein_uhlenbeck").field("mu", noise.mu).field("sigma", noise.sigma);
+  json.field("theta", noise.theta).field("dt", noise.dt);
+  json.end_object();
+  json.key("evaluation").begin_object();
+  json.field("episodes", o.eval_episodes).field("sampler", sampler_label(o));
+  json.end_object();
+  json.end_object();
+  json.save(path);
+}
+
+// Runs `python script dir`; returns an explanation of the failure, or nothing on success.
+std::optional<std::string> run_plot(const std::filesystem::path& dir) {
+  const std::string python = MAPG_PYTHON;
+  const std::string script = MAPG_PLOT_SCRIPT;
+  const std::string target = dir.string();
+  std::vector<char*> argv{const_cast<char*>(python.c_str()), const_cast<char*>(script.c_str()),
+                          const_cast<char*>(target.c_str()), nullptr};
+  pid_t pid = 0;
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const int spawned = ::posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
+  if (spawned != 0) return "cannot run " + python + ": " + std::strerror(spawned);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return "waiting for " + python + " failed: " + std::strerror(errno);
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return std::nullopt;
+  if (WIFEXITED(status)) return python + " " + script + " exited with status " + std::to_string(WEXITSTATUS(status));
+  return python + " " + script + " was killed by signal " + std::to_string(WTERMSIG(status));
+}
+
+std::atomic<bool> interrupted{false};
+
+extern "C" void on_interrupt(int) {
+  interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program at once
+}
+
+template <class Agent, class Env>
+mapg::Evaluation evaluate_with(const Options& o, Env& env, Agent& agent, mapg::Rng& rng) {
+  if (o.sampler == "greedy") {
+    mapg::GreedyHead sampler;
+    return mapg::evaluate(env, agent, sampler, o.eval_episodes, rng);
+  }
+  if (o.sampler == "fixed") {
+    mapg::FixedHead sampler{.head = o.fixed_head};
+    return mapg::evaluate(env, agent, sampler, o.eval_episodes, rng);
+  }
+  mapg::UniformHead sampler;
+  return mapg::evaluate(env, agent, sampler, o.eval_episodes, rng);
+}
+
+template <int M>
+int run(const Options& o) {
+  using Env = mapg::Pendulum<float>;
+  using Agent = std::conditional_t<M == 1, mapg::Ddpg<Env>, mapg::Mapg<Env, M>>;
+
+  const std::filesystem::path dir = o.out;
+  std::filesystem::create_directories(dir);
+
+  const mapg::PendulumConfig env_config{};
+  const mapg::TrainConfig train = train_config(o);
+  const mapg::MapgConfig agent_settings = agent_config(o);
+  const mapg::OrnsteinUhlenbeckConfig noise_settings{};
+
+  // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation.
+  mapg::Rng seed_rng(o.seed);
+  mapg::Rng init_rng = seed_rng.split();
+  mapg::Rng train_rng = seed_rng.split();
+  mapg::Rng eval_rng = seed_rng.split();
+
+  Env env(env_config);
+  Env eval_env(env_config);
+  Agent agent(env, agent_settings, init_rng, mapg::OrnsteinUhlenbeck(noise_settings));
+
+  write_config_json(dir / "config.json", o, env_config, train, agent.config(), noise_settings);
+  mapg::EpisodeLog episodes(dir / "episodes.csv");
+
+  std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", o.algo.c_str(), M, o.env.c_str(),
+              static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed));
+  std::fflush(stdout);
+  std::signal(SIGINT, on_interrupt);
+  const mapg::TrainSummary summary =
+      mapg::train(env, agent, train, train_rng,
+                  {.on_episode = [&](const mapg::EpisodeRecord& r) { episodes.write(r); }, .stop = &interrupted});
+  std::signal(SIGINT, SIG_DFL);
+  episodes.close();
+  if (summary.stopped) {
+    std::printf("interrupted at step %lld; evaluating the agent trained so far\n",
+                static_cast<long long>(summary.steps));
+  }
+  std::printf("trained %lld steps (%lld episodes, %lld updates) in %.1f s, %.0f steps/s\n",
+              static_cast<long long>(summary.steps), static_cast<long long>(summary.episodes),
+              static_cast<long long>(summary.updates), summary.seconds, summary.steps_per_second);
+
+  const mapg::Evaluation evaluation = evaluate_with(o, eval_env, agent, eval_rng);
+  mapg::save_evaluation_csv(dir / "eval.csv", evaluation);
+
+  std::optional<std::string> plot_problem;
+  const auto plot_path = dir / "learning_curve.png";
+  if (o.plot) {
+    plot_problem = run_plot(dir);
+    if (plot_problem) {
+      std::fprintf(stderr,
+                   "warning: no learning curve was drawn: %s\n"
+                   "         (it needs %s with matplotlib: apt-get install python3-matplotlib); "
+                   "the records are complete\n",
+                   plot_problem->c_str(), MAPG_PYTHON);
+    }
+  }
+
+  std::printf("evaluation: %s\n", mapg::format_evaluation(evaluation, sampler_label(o)).c_str());
+  std::printf("records:    %s\n", (dir / "config.json").string().c_str());
+  std::printf("            %s\n", (dir / "episodes.csv").string().c_str());
+  std::printf("            %s\n", (dir / "eval.csv").string().c_str());
+  if (o.plot && !plot_problem) std::printf("plot:       %s\n", plot_path.string().c_str());
+  return 0;
+}
+
+int dispatch(const Options& o) {
+  switch (o.heads) {
+    case 1: return run<1>(o);
+    case 2: return run<2>(o);
+    case 5: return run<5>(o);
+    case 10: return run<10>(o);
+    case 20: return run<20>(o);
+    case 50: return run<50>(o);
+    default: mapg::fail("train", "--heads ", o.heads, " is not compiled in");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  try {
+    options = parse(argc, argv);
+    if (options.help) {
+      print_usage(stdout);
+      return 0;
+    }
+    // Check the settings the library would reject before any file is written.
+    mapg::validate(train_config(options));
+    agent_config(options).validate();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "train: %s\n\n", e.message.c_str());
+    print_usage(stderr);
+    return 2;
+  } catch (const mapg::Error& e) {
+    std::fprintf(stderr, "train: %s\n\n", e.what());
+    print_usage(stderr);
+    return 2;
+  }
+  try {
+    return dispatch(options);
+  } catch (const mapg::Error& e) {
+    std::fprintf(stderr, "train: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "train: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,192 @@
+#pragma once
+// mapg::train, the off-policy training loop: explore, step the env, remember the transition, update on
+// the TrainConfig schedule, and report every finished episode (thesis Algorithm 1, outer loop).
+
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/train/off_policy_agent.hpp"
+#include "mapg/train/progress.hpp"
+#include "mapg/train/train_config.hpp"
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <limits>
+
+namespace mapg {
+
+/// What `mapg::train` reports when an episode ends (passed to `TrainHooks::on_episode`, written to
+/// episodes.csv by `EpisodeLog`). Episodes cut by the step budget or the stop flag are not reported.
+struct EpisodeRecord {
+  std::int64_t episode = 0;        ///< 0-based index of the episode in this run
+  std::int64_t end_step = 0;       ///< total env steps done when it ended
+  std::int64_t length = 0;         ///< its env steps
+  double episode_return = 0.0;     ///< undiscounted sum of its rewards
+  bool terminated = false;         ///< ended by the task (no bootstrap)
+  bool truncated = false;          ///< ended by the time limit (bootstrap)
+  double seconds = 0.0;            ///< wall-clock duration of the episode, updates included
+  double elapsed_seconds = 0.0;    ///< wall-clock time since the run started, at its end
+  std::int64_t updates = 0;        ///< gradient updates run during it
+  double mean_critic_loss = std::numeric_limits<double>::quiet_NaN();  ///< over its updates; NaN if none
+  double mean_q = std::numeric_limits<double>::quiet_NaN();            ///< over its updates; NaN if none
+};
+
+/// What `mapg::train` returns.
+struct TrainSummary {
+  std::int64_t steps = 0;         ///< env steps done (less than TrainConfig::steps if stopped)
+  std::int64_t episodes = 0;      ///< episodes finished (and reported)
+  std::int64_t updates = 0;       ///< gradient updates run
+  double seconds = 0.0;           ///< wall-clock duration
+  double steps_per_second = 0.0;  ///< steps / seconds
+  bool stopped = false;           ///< true if the stop flag ended the run early
+};
+
+/// Optional hooks of `mapg::train`.
+/// `on_episode` runs after each finished episode (write a CSV row there; an exception it throws ends
+/// the run and propagates). `stop` is read before every env step; setting it (from a signal handler or
+/// another thread) ends the run cleanly after the current step.
+struct TrainHooks {
+  std::function<void(const EpisodeRecord&)> on_episode{};
+  const std::atomic<bool>* stop = nullptr;
+};
+
+namespace detail {
+
+/// Mean of the returns of the last `capacity` episodes.
+class RecentReturns {
+public:
+  static constexpr int capacity = 10;
+
+  void add(double value) {
+    values_[static_cast<std::size_t>(next_)] = value;
+    next_ = (next_ + 1) % capacity;
+    count_ = std::min(count_ + 1, capacity);
+  }
+
+  [[nodiscard]] double mean() const {
+    if (count_ == 0) return std::numeric_limits<double>::quiet_NaN();
+    double sum = 0.0;
+    for (int i = 0; i < count_; ++i) sum += values_[static_cast<std::size_t>(i)];
+    return sum / count_;
+  }
+
+private:
+  std::array<double, capacity> values_{};
+  int next_ = 0;
+  int count_ = 0;
+};
+
+}  // namespace detail
+
+/// Trains `agent` on `env` for `config.steps` environment steps and returns a summary.
+/// Typical use: `auto summary = mapg::train(env, agent, {.steps = 30000}, rng, {.on_episode = log});`
+///
+/// Each episode starts with `env.reset(rng)` and `agent.begin_episode()`. Each step executes
+/// `agent.explore(obs, rng)` (or, with `uniform_warmup`, a uniform action during warm-up), stores the
+/// transition with the executed head and the `terminated` flag only — a truncation ends the episode
+/// but the critic target still bootstraps from the next state — and runs updates on the schedule of
+/// `TrainConfig`. All randomness comes from `rng`, so a seed reproduces the run.
+template <Env E, OffPolicyAgent<E> A>
+TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const TrainHooks& hooks = {}) {
+  using S = typename E::Scalar;
+  using Clock = std::chrono::steady_clock;
+  validate(config);
+
+  const auto start = Clock::now();
+  const auto seconds_since = [](Clock::time_point from) {
+    return std::chrono::duration<double>(Clock::now() - from).count();
+  };
+  const Index batch_size = static_cast<Index>(agent.config().batch_size);
+  const int heads = static_cast<int>(agent.heads());
+  Vector<S> random_action;
+  if (config.uniform_warmup) random_action.resize(env.action_size());
+
+  Progress progress(config.steps, config.progress);
+  detail::RecentReturns recent;
+  TrainSummary summary;
+
+  Vector<S> obs = env.reset(rng);
+  agent.begin_episode();
+  EpisodeRecord episode;
+  auto episode_start = start;
+  double loss_sum = 0.0;
+  double q_sum = 0.0;
+
+  for (std::int64_t t = 1; t <= config.steps; ++t) {
+    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) {
+      summary.stopped = true;
+      break;
+    }
+
+    const bool warming_up = t <= config.warmup_steps;
+    const Vector<S>* action = nullptr;
+    int head = 0;
+    if (config.uniform_warmup && warming_up) {
+      const Vector<S>& low = env.action_low();
+      const Vector<S>& high = env.action_high();
+      for (Index i = 0; i < random_action.size(); ++i) {
+        random_action[i] = static_cast<S>(uniform(rng, static_cast<double>(low[i]), static_cast<double>(high[i])));
+      }
+      head = static_cast<int>(uniform_index(rng, static_cast<std::uint64_t>(heads)));
+      action = &random_action;
+    } else {
+      action = &agent.explore(obs, rng);
+      head = static_cast<int>(agent.last_head());
+    }
+
+    auto result = env.step(*action);
+    agent.remember(obs, *action, head, result.reward, result.observation, result.terminated);
+    episode.episode_return += static_cast<double>(result.reward);
+    ++episode.length;
+    summary.steps = t;
+
+    if (!warming_up && t % config.train_every == 0 && static_cast<Index>(agent.replay_size()) >= batch_size) {
+      for (std::int64_t k = 0; k < config.updates_per_step; ++k) {
+        const auto stats = agent.update(rng);
+        loss_sum += static_cast<double>(stats.critic_loss);
+        q_sum += static_cast<double>(stats.mean_q);
+        ++episode.updates;
+      }
+      summary.updates += config.updates_per_step;
+    }
+
+    if (result.terminated || result.truncated) {
+      episode.episode = summary.episodes;
+      episode.end_step = t;
+      episode.terminated = result.terminated;
+      episode.truncated = result.truncated;
+      episode.seconds = seconds_since(episode_start);
+      episode.elapsed_seconds = seconds_since(start);
+      if (episode.updates > 0) {
+        episode.mean_critic_loss = loss_sum / static_cast<double>(episode.updates);
+        episode.mean_q = q_sum / static_cast<double>(episode.updates);
+      }
+      ++summary.episodes;
+      recent.add(episode.episode_return);
+      if (hooks.on_episode) hooks.on_episode(episode);
+
+      episode = EpisodeRecord{};
+      loss_sum = 0.0;
+      q_sum = 0.0;
+      episode_start = Clock::now();
+      if (t < config.steps) {  // no reset after the last step: nothing would use it
+        obs = env.reset(rng);
+        agent.begin_episode();
+      }
+    } else {
+      obs = std::move(result.observation);
+    }
+    if (!progress.quiet()) progress.update(t, recent.mean(), seconds_since(start));
+  }
+
+  summary.seconds = seconds_since(start);
+  summary.steps_per_second = summary.seconds > 0.0 ? static_cast<double>(summary.steps) / summary.seconds : 0.0;
+  progress.finish(summary.steps, recent.mean(), summary.seconds);
+  return summary;
+}
+
+}  // namespace mapg

@@ -1,0 +1,41 @@
+#pragma once
+// TrainConfig: the schedule of a training run (how many env steps, when updates start, how often and
+// how many), kept apart from the agent's own hyperparameters.
+
+#include "mapg/core/error.hpp"
+#include "mapg/train/progress.hpp"
+
+#include <cstdint>
+
+namespace mapg {
+
+/// The schedule `mapg::train` follows; validated when the loop starts (mapg::Error names the field).
+/// Use designated initialisers, e.g. `train(env, agent, {.steps = 30000, .warmup_steps = 1000}, rng);`.
+///
+/// After env step t (counted from 1), `updates_per_step` updates run when t > warmup_steps,
+/// t % train_every == 0 and the agent's replay holds at least one batch.
+struct TrainConfig {
+  std::int64_t steps = 30000;         ///< total environment steps (> 0)
+  std::int64_t warmup_steps = 1000;   ///< steps before the first update (>= 0, < steps)
+  std::int64_t train_every = 1;       ///< update every k env steps (>= 1)
+  std::int64_t updates_per_step = 1;  ///< updates each time (>= 1)
+  /// true: during warm-up the executed action is uniform in the env's bounds (and the stored head
+  /// uniform in [0, M)) instead of the policy's action with noise.
+  bool uniform_warmup = false;
+  ProgressOptions progress{};  ///< the progress display (default: stderr)
+};
+
+/// Throws mapg::Error naming the first bad field of `config` and its value.
+inline void validate(const TrainConfig& config) {
+  require(config.steps > 0, "TrainConfig.steps", "must be > 0", config.steps);
+  require(config.warmup_steps >= 0, "TrainConfig.warmup_steps", "must be >= 0", config.warmup_steps);
+  if (config.warmup_steps >= config.steps) {
+    fail("TrainConfig.warmup_steps", "must be < steps (", config.steps, "), or no update would ever run (got ",
+         config.warmup_steps, ")");
+  }
+  require(config.train_every >= 1, "TrainConfig.train_every", "must be >= 1", config.train_every);
+  require(config.updates_per_step >= 1, "TrainConfig.updates_per_step", "must be >= 1", config.updates_per_step);
+  validate(config.progress, "TrainConfig.progress");
+}
+
+}  // namespace mapg
