@@ -9,3 +9,7 @@ target_link_libraries(train PRIVATE mapg::mapg mapg_project_options)
 target_compile_definitions(train PRIVATE
   MAPG_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_learning_curve.py"
   MAPG_PYTHON="${MAPG_PYTHON}")
+
+# The README's usage example, kept identical to the README by the readme.example test.
+add_executable(quickstart quickstart.cpp)
+target_link_libraries(quickstart PRIVATE mapg::mapg mapg_project_options)

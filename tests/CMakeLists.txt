@@ -10,3 +10,14 @@ catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
 
 # Header self-containment, the compile-fail test and the CMake consumer projects.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)
+
+# The README's usage example is examples/quickstart.cpp, verbatim; when examples are built, it runs.
+add_test(NAME readme.example
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+    -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/quickstart.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
+set_tests_properties(readme.example PROPERTIES LABELS "checks")
+if(MAPG_BUILD_EXAMPLES)
+  add_test(NAME example.quickstart COMMAND quickstart)
+  set_tests_properties(example.quickstart PROPERTIES
+    LABELS "examples" PASS_REGULAR_EXPRESSION "mean ± 3σ over 100 episodes")
+endif()
