@@ -30,5 +30,6 @@ if(mapg_options)
   message(FATAL_ERROR "mapg::mapg imposes compile options on its users: ${mapg_options}")
 endif()
 
-add_executable(consumer main.cpp)
+add_executable(consumer ${CMAKE_CURRENT_SOURCE_DIR}/../consumer.cpp)
+target_compile_definitions(consumer PRIVATE MAPG_CONSUMER="find_package")
 target_link_libraries(consumer PRIVATE mapg::mapg)

@@ -1,5 +1,6 @@
-// A program outside mapg that uses it as a dependency obtained through find_package; it must build against
-// mapg::mapg alone and run. Driven by tests/cmake/run_consumer.cmake, which checks the last line it prints.
+// A program outside mapg that uses it as a dependency, obtained the way MAPG_CONSUMER names (find_package,
+// add_subdirectory or fetch_content); it must build against mapg::mapg alone and run. Driven by
+// tests/cmake/run_consumer.cmake, which checks the last line it prints.
 
 #include <mapg/mapg.hpp>
 
@@ -56,7 +57,21 @@ int main() {
     check(std::string(error.what()).find("-1") != std::string::npos, "mapg::Error names the value");
   }
 
+  // An agent trains a few hundred steps and its evaluation is finite.
+  {
+    mapg::MapgConfig config;
+    config.replay_capacity = 1000;
+    mapg::Mapg<mapg::Pendulum<>, 3> agent(env, config, a);
+    mapg::TrainConfig schedule{.steps = 400, .warmup_steps = 100};
+    schedule.progress.quiet = true;
+    const mapg::TrainSummary summary = mapg::train(env, agent, schedule, a);
+    check(summary.steps == 400 && summary.updates == 300, "train runs its schedule");
+    mapg::UniformHead sampler;
+    const mapg::Evaluation evaluation = mapg::evaluate(env, agent, sampler, 2, a);
+    check(std::isfinite(evaluation.mean), "evaluation gives a finite mean return");
+  }
+
   if (failures != 0) return 1;
-  std::printf("mapg consumer (find_package): ok\n");
+  std::printf("mapg consumer (%s): ok\n", MAPG_CONSUMER);
   return 0;
 }
