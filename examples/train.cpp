@@ -1,7 +1,7 @@
 // train: trains a MAPG (or DDPG) agent on the pendulum swing-up and evaluates it as the thesis does.
 //
-// It shows the whole workflow of the library in one program: a runtime flag (--heads) dispatched to the
-// compile-time number of action heads M, the training loop with its progress display and per-episode
+// It shows the whole workflow of the library in one program: a run-time head count M (--heads, through
+// Mapg<Env, mapg::dynamic_heads>), the training loop with its progress display and per-episode
 // records, the evaluation protocol of thesis §5.3 (mean return ± 3σ over 100 noise-free episodes, with a
 // chosen head sampler, §5.5), and the run records: DIR/config.json (every setting), DIR/episodes.csv,
 // DIR/eval.csv and DIR/learning_curve.png (drawn by scripts/plot_learning_curve.py).
@@ -27,6 +27,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -47,8 +48,6 @@ extern char** environ;
 #endif
 
 namespace {
-
-constexpr int supported_heads[] = {1, 2, 5, 10, 20, 50};
 
 // Defaults of this program. The agent's settings default to MapgConfig's (the thesis's, §5.2.1); they
 // learn the pendulum well within 30k steps (mean evaluation return about −150 on every seed tried).
@@ -88,7 +87,7 @@ void print_usage(std::FILE* out) {
                "\n"
                "  --env NAME             environment: pendulum (default pendulum)\n"
                "  --algo NAME            mapg or ddpg (default mapg); ddpg is mapg with one head\n"
-               "  --heads M              action heads: 1, 2, 5, 10, 20 or 50 (default 10 for mapg, 1 for ddpg)\n"
+               "  --heads M              action heads, >= 1 (default 10 for mapg, 1 for ddpg)\n"
                "  --steps N              environment steps of training (default %lld)\n"
                "  --seed S               seed of every random draw (default 1)\n"
                "  --out DIR              where the records go (default runs/<env>-<algo>-M<M>-s<seed>)\n"
@@ -214,10 +213,7 @@ Options parse(int argc, char** argv) {
     throw UsageError{"--algo ddpg has one head (got --heads " + std::to_string(o.heads) +
                      "); use --algo mapg for more"};
   }
-  if (std::find(std::begin(supported_heads), std::end(supported_heads), o.heads) == std::end(supported_heads)) {
-    throw UsageError{"--heads " + std::to_string(o.heads) +
-                     " is not compiled in; M is a compile-time number, this program has 1, 2, 5, 10, 20 and 50"};
-  }
+  if (o.heads < 1) throw UsageError{"--heads must be at least 1, got " + std::to_string(o.heads)};
   if (o.eval_episodes <= 0) throw UsageError{"--eval-episodes must be > 0, got " + std::to_string(o.eval_episodes)};
   if (o.sampler == "fixed" && (o.fixed_head < 0 || o.fixed_head >= o.heads)) {
     throw UsageError{"--sampler fixed:" + std::to_string(o.fixed_head) + " names no head: the policy has " +
@@ -252,7 +248,15 @@ mapg::MapgConfig agent_config(const Options& o) {
   return config;
 }
 
-void write_config_json(const std::filesystem::path& path, const Options& o, const mapg::PendulumConfig& env,
+// What the program knows of an environment: how to make one, and how to describe its settings in config.json.
+template <class Env>
+struct EnvEntry {
+  std::function<Env()> make;
+  std::function<void(mapg::JsonWriter&)> describe;
+};
+
+template <class Describe>
+void write_config_json(const std::filesystem::path& path, const Options& o, const Describe& describe_env,
                        const mapg::TrainConfig& train, const mapg::MapgConfig& agent,
                        const mapg::OrnsteinUhlenbeckConfig& noise) {
   mapg::JsonWriter json;
@@ -261,7 +265,7 @@ void write_config_json(const std::filesystem::path& path, const Options& o, cons
   json.field("program", "train").field("env", o.env).field("algo", o.algo).field("heads", o.heads);
   json.field("seed", o.seed).field("scalar", "float");
   json.key("env_config").begin_object();
-  json.field("gravity", env.gravity).field("max_episode_steps", env.max_episode_steps);
+  describe_env(json);
   json.end_object();
   json.key("train").begin_object();
   json.field("steps", train.steps).field("warmup_steps", train.warmup_steps).field("train_every", train.train_every);
@@ -334,17 +338,15 @@ mapg::Evaluation evaluate_with(const Options& o, Env& env, Agent& agent, mapg::R
   return mapg::evaluate(env, agent, sampler, o.eval_episodes, rng);
 }
 
-template <int M>
-int run(const Options& o) {
-  using Env = mapg::Pendulum<float>;
-  using Agent = std::conditional_t<M == 1, mapg::Ddpg<Env>, mapg::Mapg<Env, M>>;
-
+// One program for every M: ddpg is Ddpg<Env>, mapg the run-time head count Mapg<Env, dynamic_heads>.
+template <class Env, class Agent>
+int run(const Options& o, const EnvEntry<Env>& entry) {
   const std::filesystem::path dir = o.out;
   std::filesystem::create_directories(dir);
 
-  const mapg::PendulumConfig env_config{};
   const mapg::TrainConfig train = train_config(o);
-  const mapg::MapgConfig agent_settings = agent_config(o);
+  mapg::MapgConfig agent_settings = agent_config(o);
+  if constexpr (Agent::heads_at_compile_time == mapg::dynamic_heads) agent_settings.heads = o.heads;
   const mapg::OrnsteinUhlenbeckConfig noise_settings{};
 
   // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation.
@@ -353,14 +355,14 @@ int run(const Options& o) {
   mapg::Rng train_rng = seed_rng.split();
   mapg::Rng eval_rng = seed_rng.split();
 
-  Env env(env_config);
-  Env eval_env(env_config);
+  Env env = entry.make();
+  Env eval_env = entry.make();
   Agent agent(env, agent_settings, init_rng, mapg::OrnsteinUhlenbeck(noise_settings));
 
-  write_config_json(dir / "config.json", o, env_config, train, agent.config(), noise_settings);
+  write_config_json(dir / "config.json", o, entry.describe, train, agent.config(), noise_settings);
   mapg::EpisodeLog episodes(dir / "episodes.csv");
 
-  std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", o.algo.c_str(), M, o.env.c_str(),
+  std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", o.algo.c_str(), agent.heads(), o.env.c_str(),
               static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed));
   std::fflush(stdout);
   std::signal(SIGINT, on_interrupt);
@@ -401,16 +403,22 @@ int run(const Options& o) {
   return 0;
 }
 
+template <class Env>
+int run_on(const Options& o, const EnvEntry<Env>& entry) {
+  if (o.algo == "ddpg") return run<Env, mapg::Ddpg<Env>>(o, entry);
+  return run<Env, mapg::Mapg<Env, mapg::dynamic_heads>>(o, entry);
+}
+
 int dispatch(const Options& o) {
-  switch (o.heads) {
-    case 1: return run<1>(o);
-    case 2: return run<2>(o);
-    case 5: return run<5>(o);
-    case 10: return run<10>(o);
-    case 20: return run<20>(o);
-    case 50: return run<50>(o);
-    default: mapg::fail("train", "--heads ", o.heads, " is not compiled in");
+  if (o.env == "pendulum") {
+    const mapg::PendulumConfig config{};
+    return run_on<mapg::Pendulum<float>>(
+        o, {.make = [config] { return mapg::Pendulum<float>(config); },
+            .describe = [config](mapg::JsonWriter& json) {
+              json.field("gravity", config.gravity).field("max_episode_steps", config.max_episode_steps);
+            }});
   }
+  mapg::fail("train", "no environment named '", o.env, "'");
 }
 
 }  // namespace

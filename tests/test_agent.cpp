@@ -279,6 +279,37 @@ TEST_CASE("MAPG with one head is DDPG, step for step", "[agent]") {
   CHECK(Vec(mapg1.critic().parameters()) == Vec(ddpg.critic().parameters()));
 }
 
+TEST_CASE("a run-time head count runs the same code as a compile-time one", "[agent]") {
+  TinyEnv env;
+  auto config = tiny_config();
+  config.batch_size = 8;
+  config.replay_capacity = 64;
+  mapg::Rng init_a(5), init_b(5);
+  mapg::Mapg<TinyEnv, 4> fixed(env, config, init_a);
+  config.heads = 4;
+  mapg::Mapg<TinyEnv, mapg::dynamic_heads> dynamic(env, config, init_b);
+  REQUIRE(dynamic.heads() == 4);
+  mapg::Rng rng_a(6), rng_b(6);
+  for (int t = 0; t < 30; ++t) {
+    const Vec s = Vec::Constant(2, std::sin(t));
+    const Vec a = fixed.explore(s, rng_a);
+    REQUIRE(a == dynamic.explore(s, rng_b));
+    REQUIRE(fixed.last_head() == dynamic.last_head());
+    fixed.remember(s, a, fixed.last_head(), std::cos(t), s * 0.5, false);
+    dynamic.remember(s, a, dynamic.last_head(), std::cos(t), s * 0.5, false);
+    fixed.update(rng_a);
+    dynamic.update(rng_b);
+  }
+  CHECK(Vec(fixed.actor().parameters()) == Vec(dynamic.actor().parameters()));
+
+  SECTION("the head count must be given, and must agree with a compile-time M") {
+    config.heads = 0;
+    CHECK_THROWS_WITH((mapg::Mapg<TinyEnv, mapg::dynamic_heads>(env, config, rng_a)), Catch::Contains("MapgConfig.heads"));
+    config.heads = 3;
+    CHECK_THROWS_WITH((mapg::Mapg<TinyEnv, 4>(env, config, rng_a)), Catch::Contains("fixes M = 4"));
+  }
+}
+
 TEST_CASE("explore stays within bounds and act follows the sampler", "[agent]") {
   TinyEnv env;
   mapg::Rng rng(8);

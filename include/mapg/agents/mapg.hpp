@@ -35,9 +35,13 @@ struct UpdateStats {
 /// Actions are kept normalised to [−1, 1] inside the agent (the actor's tanh range, thesis §5.2.1): noise is
 /// added there, the replay stores them, the critic sees them. `explore` and `act` return env-scale actions,
 /// `remember` takes env-scale actions.
+///
+/// M is the number of heads, fixed at compile time, or `dynamic_heads` to take it from `MapgConfig::heads`
+/// (one instantiation for every M, e.g. in a program whose M is a command-line flag). Both run the same code.
 template <Env E, int M, Noise N = OrnsteinUhlenbeck, Sampler TrainSampler = UniformHead>
 class Mapg {
-  static_assert(M >= 1, "mapg::Mapg<E, M>: M, the number of action heads, must be at least 1");
+  static_assert(M >= 1 || M == dynamic_heads,
+                "mapg::Mapg<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
 
 public:
   using Environment = E;
@@ -50,7 +54,7 @@ public:
       : config_((config.validate(), std::move(config))),
         observation_size_(env.observation_size()),
         action_size_(env.action_size()),
-        heads_(M, env.action_size()),
+        heads_(head_count(config_), env.action_size()),
         noise_(std::move(noise)),
         sampler_(std::move(sampler)),
         replay_(config_.replay_capacity, env.observation_size(), env.action_size()) {
@@ -66,11 +70,11 @@ public:
     actor_optimizer_ = Adam<Scalar>(actor_.parameter_count(), adam(config_.actor_lr));
     critic_optimizer_ = Adam<Scalar>(critic_.parameter_count(), adam(config_.critic_lr));
     noise_.reset(action_size_);
-    q_heads_.resize(M);
+    q_heads_.resize(heads());
     sampled_heads_.resize(static_cast<std::size_t>(config_.batch_size));
   }
 
-  [[nodiscard]] static constexpr int heads() noexcept { return M; }
+  [[nodiscard]] int heads() const noexcept { return heads_.heads(); }
   [[nodiscard]] Index observation_size() const noexcept { return observation_size_; }
   [[nodiscard]] Index action_size() const noexcept { return action_size_; }
   [[nodiscard]] const MapgConfig& config() const noexcept { return config_; }
@@ -122,7 +126,7 @@ public:
   /// (`last_head()` after `explore`). Pass `terminated` only: a time-limit end still bootstraps.
   void remember(const Eigen::Ref<const Vector<Scalar>>& observation, const Eigen::Ref<const Vector<Scalar>>& action,
                 int head, Scalar reward, const Eigen::Ref<const Vector<Scalar>>& next_observation, bool terminated) {
-    if (head < 0 || head >= M) fail("Mapg::remember", "head ", head, " is outside [0, ", M, ")");
+    if (head < 0 || head >= heads()) fail("Mapg::remember", "head ", head, " is outside [0, ", heads(), ")");
     if (action.size() != action_size_) {
       fail("Mapg::remember", "action has ", action.size(), " entries, the env takes ", action_size_);
     }
@@ -195,6 +199,18 @@ public:
   [[nodiscard]] N& noise() noexcept { return noise_; }
 
 private:
+  static int head_count(const MapgConfig& config) {
+    if constexpr (M == dynamic_heads) {
+      require(config.heads >= 1, "MapgConfig.heads", "must be at least 1 for Mapg<E, dynamic_heads>", config.heads);
+      return config.heads;
+    } else {
+      if (config.heads != 0 && config.heads != M) {
+        fail("MapgConfig.heads", "is ", config.heads, " but the agent type fixes M = ", M, " (leave it 0)");
+      }
+      return M;
+    }
+  }
+
   [[nodiscard]] AdamConfig adam(double learning_rate) const {
     return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
   }
@@ -218,7 +234,8 @@ private:
   }
 
   void fill_head_values(const Eigen::Ref<const Vector<Scalar>>& observation, const Matrix<Scalar>& stacked) {
-    const Matrix<Scalar>& q = critic_.predict_heads(observation, heads_.as_actions(stacked), M, act_critic_workspace_);
+    const Matrix<Scalar>& q =
+        critic_.predict_heads(observation, heads_.as_actions(stacked), heads(), act_critic_workspace_);
     q_heads_ = q.col(0).template cast<double>();
   }
 
@@ -227,9 +244,9 @@ private:
              Rng& rng) {
     if constexpr (Smp::needs_q_values) {
       fill_head_values(observation, stacked);
-      return sampler.select(M, std::span<const double>(q_heads_.data(), M), rng);
+      return sampler.select(heads(), std::span<const double>(q_heads_.data(), heads()), rng);
     } else {
-      return sampler.select(M, std::span<const double>(), rng);
+      return sampler.select(heads(), std::span<const double>(), rng);
     }
   }
 
@@ -237,12 +254,12 @@ private:
   void compute_targets(Rng& rng) {
     const Index batch = config_.batch_size;
     const Matrix<Scalar>& next = target_actor_.predict(batch_.next_observation, target_actor_workspace_);
-    if (config_.target == CriticTarget::mean_over_heads || M == 1) {
-      const Matrix<Scalar>& q_next = target_critic_.predict_heads(batch_.next_observation, heads_.as_actions(next), M,
-                                                                  target_critic_workspace_);
+    if (config_.target == CriticTarget::mean_over_heads || heads() == 1) {
+      const Matrix<Scalar>& q_next = target_critic_.predict_heads(batch_.next_observation, heads_.as_actions(next),
+                                                                  heads(), target_critic_workspace_);
       targets_.noalias() = q_next.colwise().mean();
     } else {
-      for (auto& head : sampled_heads_) head = static_cast<int>(uniform_index(rng, M));
+      for (auto& head : sampled_heads_) head = static_cast<int>(uniform_index(rng, static_cast<std::uint64_t>(heads())));
       next_selected_.resize(action_size_, batch);
       heads_.select(next, sampled_heads_, next_selected_);
       targets_.noalias() = target_critic_.predict(batch_.next_observation, next_selected_, target_critic_workspace_);

@@ -22,8 +22,12 @@ enum class CriticTarget {
   return target == CriticTarget::mean_over_heads ? "mean_over_heads" : "sampled_head";
 }
 
+/// The M of `Mapg<E, dynamic_heads>`: the head count is read from `MapgConfig::heads` at run time.
+inline constexpr int dynamic_heads = 0;
+
 /// Hyper-parameters of Mapg (and so of Ddpg). Defaults: thesis §5.2.1 and the DDPG paper.
 struct MapgConfig {
+  int heads = 0;  ///< M for `Mapg<E, dynamic_heads>` (>= 1); with a compile-time M leave 0 or give M itself
   std::vector<Index> actor_hidden{64, 64};     ///< actor hidden widths, ReLU; the output is M·act with tanh
   std::array<Index, 2> critic_hidden{64, 64};  ///< critic: obs → [0], action joins, → [1] → 1
   double actor_lr = 1e-4;
@@ -40,6 +44,7 @@ struct MapgConfig {
 
   /// Throws mapg::Error naming the first field that is out of range, and its value.
   void validate() const {
+    require(heads >= 0, "MapgConfig.heads", "must be >= 0", heads);
     require(!actor_hidden.empty(), "MapgConfig.actor_hidden", "needs at least one hidden layer; size",
             actor_hidden.size());
     for (const Index width : actor_hidden) {
