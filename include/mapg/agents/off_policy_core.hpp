@@ -1,0 +1,279 @@
+#pragma once
+// The machinery the off-policy actor-critic agents (MAPG/DDPG, TD3, SVG(0)) share: a multi-head actor, one or
+// two critics, their targets and optimisers, the replay, and the pieces of an update. Each agent's update()
+// is a short composition of these steps, so no agent repeats another's update code.
+
+#include "mapg/agents/action_box.hpp"
+#include "mapg/agents/mapg_config.hpp"
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/nn/adam.hpp"
+#include "mapg/nn/critic.hpp"
+#include "mapg/nn/mlp.hpp"
+#include "mapg/nn/multi_head.hpp"
+#include "mapg/replay/replay_buffer.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace mapg {
+
+/// What one gradient update measured.
+struct UpdateStats {
+  double critic_loss = 0;  ///< mean squared TD error of the batch (first critic), before its step
+  double mean_q = 0;       ///< mean Q(s, ρ_j(s)) of the batch under the updated critic (−actor loss); NaN if the
+                           ///< actor was not updated this time (TD3's delay)
+};
+
+namespace detail {
+
+/// A critic with its target network, optimiser and inference workspace.
+template <class S>
+struct CriticSet {
+  Critic<S> net, target;
+  Adam<S> optimizer;
+  typename Critic<S>::Workspace workspace;
+};
+
+/// Shared state and steps of the off-policy agents. The actor maps `obs + extra_inputs` rows (SVG(0) feeds
+/// its noise ε there) to M stacked normalised actions; `critics` is 1 (MAPG, SVG(0)) or 2 (TD3).
+template <class S>
+class OffPolicyCore {
+public:
+  template <class E>
+  OffPolicyCore(const E& env, MapgConfig config, int heads, int critics, Index extra_inputs, Rng& rng)
+      : config_(std::move(config)),
+        observation_size_(env.observation_size()),
+        action_size_(env.action_size()),
+        box_(env.action_low(), env.action_high(), env.action_size(), env.name()),
+        heads_(heads, env.action_size()),
+        replay_(config_.replay_capacity, env.observation_size(), env.action_size()) {
+    std::vector<Index> widths = config_.actor_hidden;
+    widths.push_back(heads_.output_size());
+    actor_ = Mlp<S>(observation_size_ + extra_inputs, widths, Activation::relu, Activation::tanh);
+    actor_.initialize(rng, config_.output_init_scale);
+    target_actor_ = actor_;  // Algorithm 1: θ' ← θ
+    actor_optimizer_ = Adam<S>(actor_.parameter_count(), adam(config_.actor_lr));
+    critics_.resize(static_cast<std::size_t>(critics));
+    for (auto& critic : critics_) {
+      critic.net = Critic<S>(observation_size_, action_size_, config_.critic_hidden);
+      critic.net.initialize(rng, config_.output_init_scale);
+      critic.target = critic.net;
+      critic.optimizer = Adam<S>(critic.net.parameter_count(), adam(config_.critic_lr));
+    }
+    q_heads_.resize(heads);
+    sampled_heads_.resize(static_cast<std::size_t>(config_.batch_size));
+  }
+
+  [[nodiscard]] const MapgConfig& config() const noexcept { return config_; }
+  [[nodiscard]] int heads() const noexcept { return heads_.heads(); }
+  [[nodiscard]] Index observation_size() const noexcept { return observation_size_; }
+  [[nodiscard]] Index action_size() const noexcept { return action_size_; }
+  [[nodiscard]] const ActionBox<S>& box() const noexcept { return box_; }
+  [[nodiscard]] const MultiHead& layout() const noexcept { return heads_; }
+  [[nodiscard]] Mlp<S>& actor() noexcept { return actor_; }
+  [[nodiscard]] Mlp<S>& target_actor() noexcept { return target_actor_; }
+  [[nodiscard]] CriticSet<S>& critic(std::size_t k) noexcept { return critics_[k]; }
+  [[nodiscard]] const ReplayBuffer<S>& replay() const noexcept { return replay_; }
+  [[nodiscard]] const typename ReplayBuffer<S>::Batch& batch() const noexcept { return batch_; }
+  [[nodiscard]] const Matrix<S>& last_targets() const noexcept { return targets_; }
+  [[nodiscard]] long long updates() const noexcept { return updates_; }
+
+  // --- Acting ------------------------------------------------------------------------------------------
+
+  /// The actor's stacked normalised outputs (`M·act x 1`) for one actor input.
+  template <class Derived>
+  const Matrix<S>& propose(const Eigen::MatrixBase<Derived>& actor_input) {
+    return actor_.predict(actor_input, act_workspace_);
+  }
+
+  /// Q(s, ρ_m(s)) under the first critic for every head of `stacked`.
+  template <class Derived>
+  const Vector<double>& head_values(const Eigen::MatrixBase<Derived>& observation, const Matrix<S>& stacked) {
+    const Matrix<S>& q = critics_[0].net.predict_heads(observation, heads_.as_actions(stacked), heads(),
+                                                       act_critic_workspace_);
+    q_heads_ = q.col(0).template cast<double>();
+    return q_heads_;
+  }
+
+  /// The head `sampler` picks; it gets the Q values only if it asks for them.
+  template <class Smp, class Derived>
+  int choose(Smp& sampler, const Eigen::MatrixBase<Derived>& observation, const Matrix<S>& stacked, Rng& rng) {
+    if constexpr (Smp::needs_q_values) {
+      head_values(observation, stacked);
+      return sampler.select(heads(), std::span<const double>(q_heads_.data(), q_heads_.size()), rng);
+    } else {
+      return sampler.select(heads(), std::span<const double>(), rng);
+    }
+  }
+
+  /// Env-scale action of head `head` of `stacked`, plus `noise` (normalised units), kept within the box.
+  template <class DerivedNoise>
+  const Vector<S>& head_action(const Matrix<S>& stacked, int head, const Eigen::MatrixBase<DerivedNoise>& noise) {
+    normalized_ = stacked.col(0).segment(Index{head} * action_size_, action_size_) + noise;
+    normalized_ = normalized_.cwiseMax(S(-1)).cwiseMin(S(1));
+    action_ = box_.to_env(normalized_);
+    return action_;
+  }
+
+  /// All heads of `stacked`, env-scale, as an `act x M` matrix.
+  const Matrix<S>& env_proposals(const Matrix<S>& stacked) {
+    proposals_.resize(action_size_, heads());
+    box_.columns_to_env(heads_.as_actions(stacked), proposals_);
+    return proposals_;
+  }
+
+  void remember(const Eigen::Ref<const Vector<S>>& observation, const Eigen::Ref<const Vector<S>>& action, int head,
+                S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated, const char* where) {
+    if (head < 0 || head >= heads()) fail(where, "head ", head, " is outside [0, ", heads(), ")");
+    box_.to_normalized(action, normalized_, where);
+    replay_.push(observation, normalized_, head, reward, next_observation, terminated);
+  }
+
+  // --- The steps of an update ----------------------------------------------------------------------------
+
+  /// Draws the update's batch from the replay.
+  void sample_batch(Rng& rng, const char* where) {
+    if (replay_.size() == 0) fail(where, "the replay buffer is empty; remember a transition first");
+    replay_.sample(batch_, config_.batch_size, rng);
+  }
+
+  /// The target actor's stacked outputs for a batch of actor inputs.
+  template <class Derived>
+  const Matrix<S>& target_proposals(const Eigen::MatrixBase<Derived>& next_input) {
+    return target_actor_.predict(next_input, target_actor_workspace_);
+  }
+
+  /// Sets the critic targets y = r + γ c · V(s'), where V(s') combines the target critics' values of the heads
+  /// in `next_stacked` at s': the minimum over the first `critics_used` critics for each action (TD3; 1 = plain),
+  /// then the mean over heads (Eq. 4.2) or the value of one uniformly drawn head (CriticTarget::sampled_head).
+  void set_targets(const Matrix<S>& next_stacked, int critics_used, Rng& rng) {
+    const Index batch = config_.batch_size;
+    const auto& next_observation = batch_.next_observation;
+    if (config_.target == CriticTarget::mean_over_heads || heads() == 1) {
+      for (int k = 0; k < critics_used; ++k) {
+        auto& critic = critics_[static_cast<std::size_t>(k)];
+        const Matrix<S>& q = critic.target.predict_heads(next_observation, heads_.as_actions(next_stacked), heads(),
+                                                         critic.workspace);
+        if (k == 0) {
+          head_targets_ = q;
+        } else {
+          head_targets_ = head_targets_.cwiseMin(q);
+        }
+      }
+      targets_.noalias() = head_targets_.colwise().mean();
+    } else {
+      for (auto& head : sampled_heads_) head = static_cast<int>(uniform_index(rng, static_cast<std::uint64_t>(heads())));
+      next_selected_.resize(action_size_, batch);
+      heads_.select(next_stacked, sampled_heads_, next_selected_);
+      for (int k = 0; k < critics_used; ++k) {
+        auto& critic = critics_[static_cast<std::size_t>(k)];
+        const Matrix<S>& q = critic.target.predict(next_observation, next_selected_, critic.workspace);
+        if (k == 0) {
+          targets_ = q;
+        } else {
+          targets_ = targets_.cwiseMin(q);
+        }
+      }
+    }
+    targets_.array() = batch_.reward.array() + static_cast<S>(config_.gamma) * batch_.continuation.array() * targets_.array();
+  }
+
+  /// One Adam step of critic k on (1/B) Σ (y − Q_k(s, a))²; returns that loss. Throws, changing nothing, if it
+  /// is not finite.
+  double critic_step(std::size_t k, const char* where) {
+    auto& critic = critics_[k];
+    const S inverse_batch = S(1) / static_cast<S>(config_.batch_size);
+    critic.net.zero_gradients();
+    const Matrix<S>& q = critic.net.forward(batch_.observation, batch_.action);
+    residual_ = q - targets_;
+    const double loss = static_cast<double>(residual_.squaredNorm()) / static_cast<double>(config_.batch_size);
+    if (!std::isfinite(loss)) {
+      fail(where, "critic loss is not finite at update ", updates_, " (", loss,
+           "); the agent stopped before training on it");
+    }
+    residual_ *= S(2) * inverse_batch;
+    critic.net.backward(residual_);
+    critic.optimizer.step(critic.net.parameters(), critic.net.gradients());
+    return loss;
+  }
+
+  /// One Adam step of the actor ascending (1/B) Σ Q_0(s, ρ_j(actor_input)), j the stored head: only head j's
+  /// branch of the last layer gets the gradient (thesis §4.3). Returns the batch's mean Q.
+  template <class Derived>
+  double actor_step(const Eigen::MatrixBase<Derived>& actor_input, const char* where) {
+    const Index batch = config_.batch_size;
+    const S inverse_batch = S(1) / static_cast<S>(batch);
+    auto& critic = critics_[0].net;
+    actor_.zero_gradients();
+    const Matrix<S>& stacked = actor_.forward(actor_input);
+    selected_.resize(action_size_, batch);
+    heads_.select(stacked, batch_.head, selected_);
+    const Matrix<S>& q = critic.forward(batch_.observation, selected_);
+    const double mean_q = static_cast<double>(q.mean());
+    if (!std::isfinite(mean_q)) fail(where, "policy value is not finite at update ", updates_, " (", mean_q, ")");
+    policy_gradient_.setConstant(1, batch, -inverse_batch);
+    const Matrix<S>& action_gradient = critic.action_gradient(policy_gradient_);
+    stacked_gradient_.resize(heads_.output_size(), batch);
+    heads_.scatter(action_gradient, batch_.head, stacked_gradient_);
+    actor_.backward_parameters(stacked_gradient_);
+    actor_optimizer_.step(actor_.parameters(), actor_.gradients());
+    return mean_q;
+  }
+
+  /// Eq. 2.10 on the actor's target and every critic's.
+  void soft_update_targets() {
+    soft_update(target_actor_.parameters(), actor_.parameters(), config_.tau);
+    for (auto& critic : critics_) soft_update(critic.target.parameters(), critic.net.parameters(), config_.tau);
+  }
+
+  void count_update() noexcept { ++updates_; }
+
+private:
+  [[nodiscard]] AdamConfig adam(double learning_rate) const {
+    return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
+  }
+
+  MapgConfig config_;
+  Index observation_size_;
+  Index action_size_;
+  ActionBox<S> box_;
+  MultiHead heads_;
+  ReplayBuffer<S> replay_;
+  Mlp<S> actor_, target_actor_;
+  Adam<S> actor_optimizer_;
+  std::vector<CriticSet<S>> critics_;
+
+  // Preallocated working memory: acting, targets, the update.
+  typename Mlp<S>::Workspace act_workspace_, target_actor_workspace_;
+  typename Critic<S>::Workspace act_critic_workspace_;
+  Vector<S> normalized_, action_;
+  Matrix<S> proposals_;
+  Vector<double> q_heads_;
+  typename ReplayBuffer<S>::Batch batch_;
+  std::vector<int> sampled_heads_;
+  Matrix<S> head_targets_, targets_, residual_, policy_gradient_, selected_, next_selected_, stacked_gradient_;
+  long long updates_ = 0;
+};
+
+/// M from the template or, for `dynamic_heads`, from the config (validated).
+template <int M>
+int head_count(const MapgConfig& config, std::string_view where) {
+  if constexpr (M == dynamic_heads) {
+    require(config.heads >= 1, std::string(where) + ".heads", "must be at least 1 for dynamic_heads", config.heads);
+    return config.heads;
+  } else {
+    if (config.heads != 0 && config.heads != M) {
+      fail(std::string(where) + ".heads", "is ", config.heads, " but the agent type fixes M = ", M, " (leave it 0)");
+    }
+    return M;
+  }
+}
+
+}  // namespace detail
+}  // namespace mapg
