@@ -1,7 +1,9 @@
-// Learning checks: DDPG and MAPG<10> with the thesis's settings learn Pendulum-v1 within 30k steps.
+// Learning checks: DDPG, MAPG<10>, TD3 and SVG(0) learn Pendulum-v1 within 30k steps.
 // Fixed seeds, printed; one run each, no retries. Evaluation is the thesis's protocol (100 episodes).
 
 #include <mapg/agents/mapg.hpp>
+#include <mapg/agents/svg0.hpp>
+#include <mapg/agents/td3.hpp>
 #include <mapg/envs/pendulum.hpp>
 #include <mapg/train/evaluate.hpp>
 #include <mapg/train/loop.hpp>
@@ -13,13 +15,16 @@
 namespace {
 
 template <class Agent>
-mapg::Evaluation train_and_evaluate(const char* name, std::uint64_t seed) {
+mapg::Evaluation train_and_evaluate(const char* name, std::uint64_t seed,
+                                    typename Agent::Config config = typename Agent::Config{},
+                                    bool uniform_warmup = false) {
   mapg::Pendulum<float> env;
   mapg::Rng rng(seed);
-  Agent agent(env, mapg::MapgConfig{}, rng);  // thesis defaults: 64-64, lr 1e-4/1e-3, τ 0.001, batch 64, OU
+  Agent agent(env, config, rng);
   mapg::TrainConfig train_config;
   train_config.steps = 30000;
   train_config.warmup_steps = 1000;
+  train_config.uniform_warmup = uniform_warmup;
   train_config.progress.quiet = true;
   const mapg::TrainSummary summary = mapg::train(env, agent, train_config, rng);
   mapg::Pendulum<float> eval_env;
@@ -35,6 +40,7 @@ mapg::Evaluation train_and_evaluate(const char* name, std::uint64_t seed) {
 }  // namespace
 
 TEST_CASE("DDPG learns Pendulum within 30k steps", "[learning][slow]") {
+  // The thesis's settings: 64-64, lr 1e-4/1e-3, τ 0.001, batch 64, OU noise.
   const auto evaluation = train_and_evaluate<mapg::Ddpg<mapg::Pendulum<float>>>("ddpg", 1);
   CHECK(evaluation.returns.size() == 100);
   CHECK(evaluation.mean >= -250.0);
@@ -43,5 +49,17 @@ TEST_CASE("DDPG learns Pendulum within 30k steps", "[learning][slow]") {
 TEST_CASE("MAPG with 10 heads learns Pendulum within 30k steps", "[learning][slow]") {
   const auto evaluation = train_and_evaluate<mapg::Mapg<mapg::Pendulum<float>, 10>>("mapg M=10", 1);
   CHECK(evaluation.returns.size() == 100);
+  CHECK(evaluation.mean >= -250.0);
+}
+
+TEST_CASE("TD3 learns Pendulum within 30k steps", "[learning][slow]") {
+  // TD3's own defaults (lr 1e-3, τ 0.005, batch 100, Gaussian exploration σ 0.1) with its uniform warm-up.
+  const auto evaluation = train_and_evaluate<mapg::Td3<mapg::Pendulum<float>>>("td3", 1, {}, true);
+  CHECK(evaluation.mean >= -250.0);
+}
+
+TEST_CASE("SVG(0) learns Pendulum within 30k steps", "[learning][slow]") {
+  // The thesis's MAPG settings (§5.2.3: same networks), exploring through its own ε.
+  const auto evaluation = train_and_evaluate<mapg::Svg0<mapg::Pendulum<float>>>("svg0", 1);
   CHECK(evaluation.mean >= -250.0);
 }

@@ -29,8 +29,11 @@
 
 #include "mapg/replay/replay_buffer.hpp"
 
+#include "mapg/agents/action_box.hpp"
 #include "mapg/agents/mapg.hpp"
 #include "mapg/agents/mapg_config.hpp"
+#include "mapg/agents/svg0.hpp"
+#include "mapg/agents/td3.hpp"
 
 #include "mapg/envs/pendulum.hpp"
 

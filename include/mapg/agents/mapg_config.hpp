@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -42,34 +43,35 @@ struct MapgConfig {
   double adam_epsilon = 1e-8;
   double output_init_scale = 3e-3;  ///< output layers start in U(±scale) (DDPG paper §7)
 
-  /// Throws mapg::Error naming the first field that is out of range, and its value.
-  void validate() const {
-    require(heads >= 0, "MapgConfig.heads", "must be >= 0", heads);
-    require(!actor_hidden.empty(), "MapgConfig.actor_hidden", "needs at least one hidden layer; size",
+  /// Throws mapg::Error naming the first field that is out of range (as `name.field`), and its value.
+  void validate(std::string_view name = "MapgConfig") const {
+    const auto field = [name](std::string_view f) { return std::string(name) + "." + std::string(f); };
+    require(heads >= 0, field("heads"), "must be >= 0", heads);
+    require(!actor_hidden.empty(), field("actor_hidden"), "needs at least one hidden layer; size",
             actor_hidden.size());
     for (const Index width : actor_hidden) {
-      require(width > 0, "MapgConfig.actor_hidden", "widths must be positive", width);
+      require(width > 0, field("actor_hidden"), "widths must be positive", width);
     }
-    require(critic_hidden[0] > 0, "MapgConfig.critic_hidden[0]", "must be positive", critic_hidden[0]);
-    require(critic_hidden[1] > 0, "MapgConfig.critic_hidden[1]", "must be positive", critic_hidden[1]);
-    positive(actor_lr, "MapgConfig.actor_lr");
-    positive(critic_lr, "MapgConfig.critic_lr");
-    require(std::isfinite(gamma) && gamma >= 0 && gamma <= 1, "MapgConfig.gamma", "must be in [0, 1]", gamma);
-    require(std::isfinite(tau) && tau > 0 && tau <= 1, "MapgConfig.tau", "must be in (0, 1]", tau);
-    require(batch_size > 0, "MapgConfig.batch_size", "must be positive", batch_size);
-    require(replay_capacity >= batch_size, "MapgConfig.replay_capacity", "must hold at least one batch",
+    require(critic_hidden[0] > 0, field("critic_hidden[0]"), "must be positive", critic_hidden[0]);
+    require(critic_hidden[1] > 0, field("critic_hidden[1]"), "must be positive", critic_hidden[1]);
+    positive(actor_lr, field("actor_lr"));
+    positive(critic_lr, field("critic_lr"));
+    require(std::isfinite(gamma) && gamma >= 0 && gamma <= 1, field("gamma"), "must be in [0, 1]", gamma);
+    require(std::isfinite(tau) && tau > 0 && tau <= 1, field("tau"), "must be in (0, 1]", tau);
+    require(batch_size > 0, field("batch_size"), "must be positive", batch_size);
+    require(replay_capacity >= batch_size, field("replay_capacity"), "must hold at least one batch",
             replay_capacity);
-    require(replay_capacity < (Index{1} << 32), "MapgConfig.replay_capacity", "must be below 2^32",
+    require(replay_capacity < (Index{1} << 32), field("replay_capacity"), "must be below 2^32",
             replay_capacity);
-    require(adam_beta1 >= 0 && adam_beta1 < 1, "MapgConfig.adam_beta1", "must be in [0, 1)", adam_beta1);
-    require(adam_beta2 >= 0 && adam_beta2 < 1, "MapgConfig.adam_beta2", "must be in [0, 1)", adam_beta2);
-    positive(adam_epsilon, "MapgConfig.adam_epsilon");
-    require(std::isfinite(output_init_scale) && output_init_scale >= 0, "MapgConfig.output_init_scale",
+    require(adam_beta1 >= 0 && adam_beta1 < 1, field("adam_beta1"), "must be in [0, 1)", adam_beta1);
+    require(adam_beta2 >= 0 && adam_beta2 < 1, field("adam_beta2"), "must be in [0, 1)", adam_beta2);
+    positive(adam_epsilon, field("adam_epsilon"));
+    require(std::isfinite(output_init_scale) && output_init_scale >= 0, field("output_init_scale"),
             "must be finite and non-negative", output_init_scale);
   }
 
 private:
-  static void positive(double value, std::string_view field) {
+  static void positive(double value, const std::string& field) {
     require(std::isfinite(value) && value > 0, field, "must be positive and finite", value);
   }
 };

@@ -1,0 +1,390 @@
+#pragma once
+// A3c<E>: asynchronous advantage actor-critic (Mnih et al. 2016; thesis §3.2.4, §5.2.2) — a Gaussian policy
+// with one shared σ, a V critic, n-step returns, and worker threads that train one set of global parameters.
+
+#include "mapg/agents/a3c_config.hpp"
+#include "mapg/agents/action_box.hpp"
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/step.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/nn/adam.hpp"
+#include "mapg/nn/gaussian.hpp"
+#include "mapg/nn/mlp.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <mutex>
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace mapg {
+
+/// n-step returns of one rollout r_0 … r_{T−1} (thesis Eq. 3.9's R̂): R_t = r_t + γ R_{t+1}, with
+/// R_T = 0 if the episode terminated at its last step and R_T = `bootstrap_value` (V(s_T)) otherwise — a
+/// time-limit truncation, or a rollout cut after n steps, still bootstraps. Written into `out` (`1 x T`).
+template <class S>
+void n_step_returns(std::span<const S> rewards, double gamma, double bootstrap_value, bool terminated,
+                    RowVector<S>& out) {
+  out.resize(static_cast<Index>(rewards.size()));
+  double running = terminated ? 0.0 : bootstrap_value;
+  for (std::size_t t = rewards.size(); t-- > 0;) {
+    running = static_cast<double>(rewards[t]) + gamma * running;
+    out[static_cast<Index>(t)] = static_cast<S>(running);
+  }
+}
+
+/// What one A3C rollout's gradient computation measured (`A3cWorker::compute_gradients`).
+struct A3cStats {
+  double critic_loss = 0.0;  ///< mean (R_t − V(s_t))² over the rollout
+  double mean_value = 0.0;   ///< mean V(s_t) over the rollout
+  double mean_advantage = 0.0;
+  double sigma = 0.0;        ///< the σ the rollout was sampled with
+};
+
+/// One episode finished by a worker, as `A3cWorker::collect` reports it.
+struct A3cEpisode {
+  std::int64_t length = 0;
+  double episode_return = 0.0;  ///< undiscounted, unscaled sum of rewards
+  bool terminated = false;
+  bool truncated = false;
+};
+
+template <Env E>
+class A3cWorker;
+
+/// The A3C agent: the global parameters (actor, σ's parameter, critic), their Adam optimisers and the lock
+/// that guards them. Construct it from the env (sizes and bounds are read) and a config; train it with
+/// `mapg::train_a3c` (train/a3c_loop.hpp), which runs `config.threads` workers; evaluate it with `act`.
+///
+/// Policy (thesis §5.2.2): a ~ N(μ(s), σ² I) in normalised action units, μ(s) = tanh(actor(s)) ∈ [−1, 1] per
+/// dimension (the MAPG actor's output, §5.2.1), and one σ = floor + softplus(ρ) for all dimensions. A sample
+/// is clipped to [−1, 1] and scaled to the env's bounds only when sent to the env; its log-probability uses
+/// the unclipped sample. The critic V(s) has the same hidden layers and a linear output.
+///
+/// Synchronisation (thesis §3.2.4): each worker keeps a local copy of the parameters, runs up to n steps
+/// with it, computes its gradients locally, then — under the agent's lock — takes one Adam step of the global
+/// parameters with them and copies the new global parameters back. Every update is applied whole and none
+/// is lost, and no read sees a half-written update; the lock is held for the Adam step and one copy only,
+/// while rollouts and backpropagation run in parallel.
+template <Env E>
+class A3c {
+public:
+  using Environment = E;
+  using Scalar = typename E::Scalar;
+  using Config = A3cConfig;
+  using Worker = A3cWorker<E>;
+  static constexpr int heads_at_compile_time = 1;
+
+  A3c(const E& env, A3cConfig config, Rng& rng)
+      : config_((config.validate(), std::move(config))),
+        observation_size_(env.observation_size()),
+        action_size_(env.action_size()),
+        box_(env.action_low(), env.action_high(), env.action_size(), env.name()),
+        sigma_map_{config_.sigma_floor} {
+    std::vector<Index> actor_widths = config_.actor_hidden;
+    actor_widths.push_back(action_size_);
+    std::vector<Index> critic_widths = config_.critic_hidden;
+    critic_widths.push_back(1);
+    actor_ = Mlp<Scalar>(observation_size_, actor_widths, Activation::relu, Activation::tanh);
+    critic_ = Mlp<Scalar>(observation_size_, critic_widths, Activation::relu, Activation::linear);
+    actor_.initialize(rng, config_.output_init_scale);
+    critic_.initialize(rng, config_.output_init_scale);
+    rho_ = Vector<Scalar>::Constant(1, static_cast<Scalar>(sigma_map_.parameter_for(config_.initial_sigma)));
+    actor_optimizer_ = Adam<Scalar>(actor_.parameter_count(), adam(config_.actor_lr));
+    sigma_optimizer_ = Adam<Scalar>(1, adam(config_.actor_lr));
+    critic_optimizer_ = Adam<Scalar>(critic_.parameter_count(), adam(config_.critic_lr));
+  }
+
+  A3c(const A3c&) = delete;
+  A3c& operator=(const A3c&) = delete;
+
+  [[nodiscard]] const A3cConfig& config() const noexcept { return config_; }
+  [[nodiscard]] Index observation_size() const noexcept { return observation_size_; }
+  [[nodiscard]] Index action_size() const noexcept { return action_size_; }
+  [[nodiscard]] const ActionBox<Scalar>& box() const noexcept { return box_; }
+  [[nodiscard]] const SoftplusSigma& sigma_map() const noexcept { return sigma_map_; }
+
+  /// One policy head: A3C has a single mean action (for mapg::evaluate and the records).
+  [[nodiscard]] int heads() const noexcept { return 1; }
+  [[nodiscard]] int last_head() const noexcept { return 0; }
+
+  /// The evaluation action for `observation`: the policy's mean μ(s), scaled to the env's bounds (no noise).
+  /// The head sampler is ignored — there is one head — and so is `rng`; both are taken so that
+  /// `mapg::evaluate` runs A3C like the other agents. Safe while workers train (it reads the global actor
+  /// under the lock); the returned reference is valid until the next call, from one caller thread.
+  template <Sampler Smp>
+  const Vector<Scalar>& act(const Eigen::Ref<const Vector<Scalar>>& observation, Smp& sampler, Rng& rng) {
+    (void)sampler;
+    (void)rng;
+    std::lock_guard lock(mutex_);
+    const Matrix<Scalar>& mean = actor_.predict(observation, act_workspace_);
+    action_ = box_.to_env(mean.col(0));
+    return action_;
+  }
+
+  /// σ of the global policy now (normalised action units).
+  [[nodiscard]] double sigma() const {
+    std::lock_guard lock(mutex_);
+    return sigma_map_.sigma(static_cast<double>(rho_[0]));
+  }
+
+  /// Updates applied to the global parameters so far (one per worker rollout).
+  [[nodiscard]] long long updates() const {
+    std::lock_guard lock(mutex_);
+    return updates_;
+  }
+
+  /// A worker on its own env and random stream, starting from the current global parameters. It keeps a
+  /// pointer to this agent, which must outlive it. `mapg::train_a3c` makes one per thread.
+  [[nodiscard]] Worker make_worker(E env, Rng rng) { return Worker(*this, std::move(env), std::move(rng)); }
+
+  // The global parameters, for checkpoints, analyses and tests. Not synchronised: use them only while no
+  // worker trains.
+  [[nodiscard]] Mlp<Scalar>& actor() noexcept { return actor_; }
+  [[nodiscard]] Mlp<Scalar>& critic() noexcept { return critic_; }
+  [[nodiscard]] Vector<Scalar>& sigma_parameter() noexcept { return rho_; }
+  [[nodiscard]] const Adam<Scalar>& actor_optimizer() const noexcept { return actor_optimizer_; }
+
+private:
+  friend class A3cWorker<E>;
+
+  [[nodiscard]] AdamConfig adam(double learning_rate) const {
+    return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
+  }
+
+  // A worker's local networks: copies of the global ones (shapes, parameters; fresh gradients and tapes).
+  void copy_networks(Mlp<Scalar>& actor, Mlp<Scalar>& critic, Vector<Scalar>& rho) const {
+    std::lock_guard lock(mutex_);
+    actor = actor_;
+    critic = critic_;
+    rho = rho_;
+  }
+
+  // One Adam step of the global parameters with a worker's gradients, then the new parameters back into
+  // the worker — both under the lock, so the update is applied whole and the copy is of one global state.
+  long long push_and_pull(Mlp<Scalar>& actor, Mlp<Scalar>& critic, Vector<Scalar>& rho,
+                          const Vector<Scalar>& rho_gradient) {
+    std::lock_guard lock(mutex_);
+    actor_optimizer_.step(actor_.parameters(), actor.gradients());
+    critic_optimizer_.step(critic_.parameters(), critic.gradients());
+    sigma_optimizer_.step(rho_, rho_gradient);
+    ++updates_;
+    copy_out(actor, critic, rho);
+    return updates_;
+  }
+
+  void copy_out(Mlp<Scalar>& actor, Mlp<Scalar>& critic, Vector<Scalar>& rho) const {
+    actor.parameters() = actor_.parameters();
+    critic.parameters() = critic_.parameters();
+    rho = rho_;
+  }
+
+  A3cConfig config_;
+  Index observation_size_;
+  Index action_size_;
+  ActionBox<Scalar> box_;
+  SoftplusSigma sigma_map_;
+
+  // Global state; every access after construction holds mutex_ (or happens while no worker runs).
+  mutable std::mutex mutex_;
+  Mlp<Scalar> actor_, critic_;
+  Vector<Scalar> rho_;
+  Adam<Scalar> actor_optimizer_, sigma_optimizer_, critic_optimizer_;
+  long long updates_ = 0;
+  typename Mlp<Scalar>::Workspace act_workspace_;
+  Vector<Scalar> action_;
+};
+
+/// One A3C worker: an env, a random stream and a local copy of the agent's parameters. Each step of
+/// training is `collect` (up to n env steps with the local policy), `compute_gradients` (the A3C loss on
+/// that rollout, locally) and `synchronize` (apply them to the global parameters and copy those back).
+/// Made by `A3c::make_worker`; a worker is used by one thread at a time.
+///
+/// Loss of a rollout of T steps, with R_t its n-step returns and A_t = R_t − V(s_t) (Eq. 3.9, no gradient
+/// through A_t into the actor):
+///   actor  −(1/T) Σ_t [A_t log N(a_t; μ(s_t), σ²I)] − β H(σ)      (Eq. 3.8 with the entropy bonus)
+///   critic  (1/T) Σ_t (R_t − V(s_t))²                              (R_t held fixed)
+template <Env E>
+class A3cWorker {
+public:
+  using Scalar = typename E::Scalar;
+
+  A3cWorker(A3c<E>& agent, E env, Rng rng)
+      : agent_(&agent), env_(std::move(env)), rng_(std::move(rng)) {
+    agent_->copy_networks(actor_, critic_, rho_);  // shapes and values, under the lock
+    const Index n = agent.config().n_steps;
+    observations_.resize(agent.observation_size(), n);
+    actions_.resize(agent.action_size(), n);
+    rewards_.resize(static_cast<std::size_t>(n));
+    sigma_gradient_ = Vector<Scalar>::Zero(1);
+  }
+
+  /// Runs up to n env steps with the local policy, calling `claim()` before each one (false: stop — the
+  /// step budget is spent or the run is stopping) and `on_episode(A3cEpisode)` when an episode ends; the
+  /// next collect then resets the env. Stops early at an episode's end. Returns the steps taken (0 when
+  /// the first claim fails) and leaves the rollout and its n-step returns for compute_gradients.
+  template <class Claim, class OnEpisode>
+  Index collect(Claim&& claim, OnEpisode&& on_episode) {
+    const A3cConfig& config = agent_->config();
+    const Index n = config.n_steps;
+    sigma_ = agent_->sigma_map().sigma(static_cast<double>(rho_[0]));
+    const auto sigma = static_cast<Scalar>(sigma_);
+    const auto reward_scale = static_cast<Scalar>(config.reward_scale);
+    steps_ = 0;
+    terminated_ = false;
+    while (steps_ < n && claim()) {
+      if (need_reset_) {
+        observation_ = env_.reset(rng_);
+        need_reset_ = false;
+        episode_ = A3cEpisode{};
+      }
+      observations_.col(steps_) = observation_;
+      const Matrix<Scalar>& mean = actor_.predict(observation_, actor_workspace_);
+      auto sample = actions_.col(steps_);
+      for (Index i = 0; i < sample.size(); ++i) {
+        sample[i] = mean(i, 0) + sigma * static_cast<Scalar>(standard_normal(rng_));
+      }
+      // Clipped only on the way to the env; the rollout keeps the sample its log-probability is of.
+      env_action_ = agent_->box().to_env(sample.cwiseMax(Scalar(-1)).cwiseMin(Scalar(1)));
+      Step<Scalar> result = env_.step(env_action_);
+      rewards_[static_cast<std::size_t>(steps_)] = reward_scale * result.reward;
+      episode_.episode_return += static_cast<double>(result.reward);
+      ++episode_.length;
+      ++steps_;
+      observation_ = std::move(result.observation);
+      if (result.done()) {
+        need_reset_ = true;
+        terminated_ = result.terminated;
+        episode_.terminated = result.terminated;
+        episode_.truncated = result.truncated;
+        on_episode(static_cast<const A3cEpisode&>(episode_));
+        break;
+      }
+    }
+    if (steps_ == 0) return 0;
+    // Bootstrap from V(s_T) unless the task ended: a truncation, a cut after n steps or a spent budget
+    // leaves the future value in place.
+    double bootstrap = 0.0;
+    if (!terminated_) bootstrap = static_cast<double>(critic_.predict(observation_, critic_workspace_)(0, 0));
+    n_step_returns(std::span<const Scalar>(rewards_.data(), static_cast<std::size_t>(steps_)), config.gamma,
+                   bootstrap, terminated_, returns_);
+    return steps_;
+  }
+
+  /// The A3C loss gradients of the last rollout into the local gradients (actor, σ's parameter, critic),
+  /// clipped to `max_gradient_norm` when that is set. Throws mapg::Error if the loss is not finite.
+  A3cStats compute_gradients() {
+    require(steps_ > 0, "A3cWorker::compute_gradients", "needs a rollout; steps collected", steps_);
+    const A3cConfig& config = agent_->config();
+    const Index steps = steps_;
+    const auto inverse_steps = Scalar(1) / static_cast<Scalar>(steps);
+
+    critic_.zero_gradients();
+    const Matrix<Scalar>& values = critic_.forward(observations_.leftCols(steps));
+    advantages_ = returns_ - values;
+    A3cStats stats;
+    stats.critic_loss = static_cast<double>(advantages_.squaredNorm()) / static_cast<double>(steps);
+    stats.mean_value = static_cast<double>(values.mean());
+    stats.mean_advantage = static_cast<double>(advantages_.mean());
+    stats.sigma = sigma_;
+    if (!std::isfinite(stats.critic_loss) || !std::isfinite(stats.mean_value)) {
+      fail("A3cWorker::compute_gradients", "critic loss is not finite (", stats.critic_loss,
+           "); the worker stopped before training on it");
+    }
+    value_gradient_ = advantages_ * (Scalar(-2) * inverse_steps);
+    critic_.backward_parameters(value_gradient_);
+
+    actor_.zero_gradients();
+    const Matrix<Scalar>& mean = actor_.forward(observations_.leftCols(steps));
+    weights_ = advantages_ * (-inverse_steps);
+    double d_sigma =
+        gaussian_log_density_gradient(actions_.leftCols(steps), mean, sigma_, weights_, mean_gradient_);
+    d_sigma -= config.entropy_weight * gaussian_entropy_gradient(agent_->action_size(), sigma_);
+    actor_.backward_parameters(mean_gradient_);
+    sigma_gradient_[0] = static_cast<Scalar>(d_sigma * agent_->sigma_map().derivative(static_cast<double>(rho_[0])));
+
+    if (config.max_gradient_norm > 0.0) clip_gradients(config.max_gradient_norm);
+    return stats;
+  }
+
+  /// Applies the local gradients to the global parameters (one Adam step, under the agent's lock) and
+  /// copies the result into the local networks. Returns the global update count after this update.
+  long long synchronize() { return agent_->push_and_pull(actor_, critic_, rho_, sigma_gradient_); }
+
+  /// The actor part of the loss on the last rollout with the current local parameters, A_t as computed
+  /// by the last compute_gradients (for gradient checks).
+  [[nodiscard]] double actor_loss() {
+    const Index steps = steps_;
+    const Matrix<Scalar>& mean = actor_.predict(observations_.leftCols(steps), check_workspace_);
+    const double sigma = agent_->sigma_map().sigma(static_cast<double>(rho_[0]));
+    gaussian_log_density(actions_.leftCols(steps), mean, sigma, log_density_);
+    double sum = 0.0;
+    for (Index t = 0; t < steps; ++t) sum += static_cast<double>(advantages_[t] * log_density_[t]);
+    return -sum / static_cast<double>(steps) -
+           agent_->config().entropy_weight * gaussian_entropy(agent_->action_size(), sigma);
+  }
+
+  /// The critic part of the loss on the last rollout with the current local parameters.
+  [[nodiscard]] double critic_loss() {
+    const Index steps = steps_;
+    const Matrix<Scalar>& values = critic_.predict(observations_.leftCols(steps), check_workspace_);
+    return static_cast<double>((returns_ - values).squaredNorm()) / static_cast<double>(steps);
+  }
+
+  // The last rollout (first `steps()` columns), for records and tests.
+  [[nodiscard]] Index steps() const noexcept { return steps_; }
+  [[nodiscard]] bool terminated() const noexcept { return terminated_; }
+  [[nodiscard]] auto observations() const { return observations_.leftCols(steps_); }
+  [[nodiscard]] auto actions() const { return actions_.leftCols(steps_); }  ///< unclipped, normalised
+  [[nodiscard]] const RowVector<Scalar>& returns() const noexcept { return returns_; }
+  [[nodiscard]] const RowVector<Scalar>& advantages() const noexcept { return advantages_; }
+  [[nodiscard]] double sigma() const noexcept { return sigma_; }  ///< σ of the last rollout
+
+  // Local parameters and gradients.
+  [[nodiscard]] Mlp<Scalar>& actor() noexcept { return actor_; }
+  [[nodiscard]] Mlp<Scalar>& critic() noexcept { return critic_; }
+  [[nodiscard]] Vector<Scalar>& sigma_parameter() noexcept { return rho_; }
+  [[nodiscard]] Vector<Scalar>& sigma_gradient() noexcept { return sigma_gradient_; }
+  [[nodiscard]] E& env() noexcept { return env_; }
+
+private:
+  void clip_gradients(double max_norm) {
+    const double squared = static_cast<double>(actor_.gradients().squaredNorm()) +
+                           static_cast<double>(critic_.gradients().squaredNorm()) +
+                           static_cast<double>(sigma_gradient_.squaredNorm());
+    const double norm = std::sqrt(squared);
+    if (norm > max_norm) {
+      const auto factor = static_cast<Scalar>(max_norm / norm);
+      actor_.gradients() *= factor;
+      critic_.gradients() *= factor;
+      sigma_gradient_ *= factor;
+    }
+  }
+
+  A3c<E>* agent_;
+  E env_;
+  Rng rng_;
+  Mlp<Scalar> actor_, critic_;
+  Vector<Scalar> rho_, sigma_gradient_;
+
+  // The episode in progress.
+  Vector<Scalar> observation_;
+  bool need_reset_ = true;
+  A3cEpisode episode_{};
+
+  // The last rollout.
+  Matrix<Scalar> observations_, actions_;
+  std::vector<Scalar> rewards_;
+  Index steps_ = 0;
+  bool terminated_ = false;
+  double sigma_ = 0.0;
+  RowVector<Scalar> returns_, advantages_, value_gradient_, weights_, log_density_;
+  Matrix<Scalar> mean_gradient_;
+  Vector<Scalar> env_action_;
+  typename Mlp<Scalar>::Workspace actor_workspace_, critic_workspace_, check_workspace_;
+};
+
+}  // namespace mapg

@@ -1,0 +1,172 @@
+#pragma once
+// mapg::train_a3c, the A3C training loop: `threads` workers, each on its own env and random stream, run
+// rollouts and update the agent's global parameters asynchronously until the shared step budget is spent.
+
+#include "mapg/agents/a3c.hpp"
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/train/loop.hpp"
+#include "mapg/train/progress.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <concepts>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace mapg {
+
+/// The schedule of `mapg::train_a3c`: the total env steps of all workers together, and the progress display.
+/// A3C updates after every rollout, so there is no warm-up or update schedule (TrainConfig's other fields).
+struct A3cTrainConfig {
+  std::int64_t steps = 1'000'000;  ///< env steps summed over all workers (> 0)
+  ProgressOptions progress{};      ///< the progress display (default: stderr)
+};
+
+/// Throws mapg::Error naming the first bad field of `config` and its value.
+inline void validate(const A3cTrainConfig& config) {
+  require(config.steps > 0, "A3cTrainConfig.steps", "must be > 0", config.steps);
+  validate(config.progress, "A3cTrainConfig.progress");
+}
+
+/// Trains `agent` with `agent.config().threads` asynchronous workers and returns a summary.
+/// Typical use: `auto summary = mapg::train_a3c([] { return Pendulum<float>(); }, agent, {.steps = 500000}, rng);`
+///
+/// `make_env()` is called once per worker, on the calling thread, before any worker starts; worker w gets
+/// the env of the w-th call and the w-th `rng.split()`. Every env step claims one step of the shared budget,
+/// so exactly `config.steps` steps are taken (fewer if stopped). With one thread a seed reproduces the run
+/// bit for bit; with more, the interleaving of updates depends on the scheduler (as in A3C itself).
+///
+/// Hooks as in `mapg::train`: `on_episode` runs for every finished episode, on the worker's thread but never
+/// two at once (the loop holds a lock around it, so it needs no locking of its own); in the record,
+/// `updates` counts that worker's updates during the episode, `mean_critic_loss` is the mean (R − V)² and
+/// `mean_q` the mean V(s) of their rollouts. `stop` is read before every env step. An exception in a worker
+/// (env error, non-finite loss, a throwing hook) stops all workers and is rethrown here.
+template <class MakeEnv, Env E>
+  requires std::same_as<std::remove_cvref_t<std::invoke_result_t<MakeEnv&>>, E>
+TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& config, Rng& rng,
+                       const TrainHooks& hooks = {}) {
+  using Clock = std::chrono::steady_clock;
+  validate(config);
+  const int threads = agent.config().threads;
+  const long long updates_before = agent.updates();
+
+  std::vector<A3cWorker<E>> workers;
+  workers.reserve(static_cast<std::size_t>(threads));
+  for (int w = 0; w < threads; ++w) {
+    E env = make_env();
+    workers.push_back(agent.make_worker(std::move(env), rng.split()));
+  }
+
+  const auto start = Clock::now();
+  const auto seconds_since = [](Clock::time_point from) {
+    return std::chrono::duration<double>(Clock::now() - from).count();
+  };
+  std::atomic<std::int64_t> claimed{0};
+  std::atomic<bool> failed{false};
+  std::atomic<bool> stopped{false};
+
+  // Records: episode numbering, the recent-return mean, the progress display and the first error.
+  std::mutex records_mutex;
+  Progress progress(config.steps, config.progress);
+  detail::RecentReturns recent;
+  std::int64_t episodes = 0;
+  std::exception_ptr error;
+
+  const auto claim = [&]() -> bool {
+    if (failed.load(std::memory_order_relaxed)) return false;
+    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) {
+      stopped.store(true, std::memory_order_relaxed);
+      return false;
+    }
+    return claimed.fetch_add(1, std::memory_order_relaxed) < config.steps;
+  };
+  const auto steps_done = [&] { return std::min(claimed.load(std::memory_order_relaxed), config.steps); };
+
+  const auto run_worker = [&](A3cWorker<E>& worker) {
+    try {
+      EpisodeRecord record;
+      auto episode_start = Clock::now();
+      double loss_sum = 0.0;
+      double value_sum = 0.0;
+      bool ended = false;
+      const auto on_episode = [&](const A3cEpisode& episode) {
+        record.length = episode.length;
+        record.episode_return = episode.episode_return;
+        record.terminated = episode.terminated;
+        record.truncated = episode.truncated;
+        ended = true;
+      };
+      for (;;) {
+        const Index steps = worker.collect(claim, on_episode);
+        if (steps == 0) break;
+        const A3cStats stats = worker.compute_gradients();
+        worker.synchronize();
+        loss_sum += stats.critic_loss;
+        value_sum += stats.mean_value;
+        ++record.updates;
+        if (ended) {
+          record.seconds = seconds_since(episode_start);
+          record.mean_critic_loss = loss_sum / static_cast<double>(record.updates);
+          record.mean_q = value_sum / static_cast<double>(record.updates);
+          {
+            std::lock_guard lock(records_mutex);
+            record.episode = episodes++;
+            record.end_step = steps_done();
+            record.elapsed_seconds = seconds_since(start);
+            recent.add(record.episode_return);
+            if (hooks.on_episode) hooks.on_episode(record);
+          }
+          record = EpisodeRecord{};
+          episode_start = Clock::now();
+          loss_sum = 0.0;
+          value_sum = 0.0;
+          ended = false;
+        }
+        if (!progress.quiet()) {
+          std::lock_guard lock(records_mutex);
+          progress.update(steps_done(), recent.mean(), seconds_since(start));
+        }
+      }
+    } catch (...) {
+      std::lock_guard lock(records_mutex);
+      if (!error) error = std::current_exception();
+      failed.store(true, std::memory_order_relaxed);
+    }
+  };
+
+  if (threads == 1) {
+    run_worker(workers.front());  // no thread to start: the calling thread is the worker
+  } else {
+    std::vector<std::jthread> pool;
+    pool.reserve(static_cast<std::size_t>(threads));
+    try {
+      for (auto& worker : workers) pool.emplace_back(run_worker, std::ref(worker));
+    } catch (...) {
+      failed.store(true);  // could not start every thread: stop those that run, then report
+      pool.clear();        // joins
+      throw;
+    }
+  }  // the jthreads join here
+
+  if (error) std::rethrow_exception(error);
+  TrainSummary summary;
+  summary.steps = steps_done();
+  summary.episodes = episodes;
+  summary.updates = agent.updates() - updates_before;
+  summary.seconds = seconds_since(start);
+  summary.steps_per_second = summary.seconds > 0.0 ? static_cast<double>(summary.steps) / summary.seconds : 0.0;
+  summary.stopped = stopped.load();
+  progress.finish(summary.steps, recent.mean(), summary.seconds);
+  return summary;
+}
+
+}  // namespace mapg
