@@ -1,4 +1,5 @@
-// train: trains a MAPG (or DDPG) agent on the pendulum swing-up and evaluates it as the thesis does.
+// train: trains a MAPG (or DDPG) agent on the pendulum swing-up, or on a MuJoCo locomotion task, and
+// evaluates it as the thesis does.
 //
 // It shows the whole workflow of the library in one program: a run-time head count M (--heads, through
 // Mapg<Env, mapg::dynamic_heads>), the training loop with its progress display and per-episode
@@ -7,6 +8,10 @@
 // DIR/eval.csv and DIR/learning_curve.png (drawn by scripts/plot_learning_curve.py).
 //
 //   train --algo mapg --heads 10 --steps 30000 --seed 1
+//   train --env hopper --algo ddpg --steps 300000 --seed 1
+//
+// The MuJoCo tasks (hopper, walker2d, halfcheetah, swimmer, humanoid: examples/mujoco/, Gymnasium v4
+// semantics) are compiled in when CMake finds MuJoCo (MAPG_WITH_MUJOCO); otherwise --env lists only pendulum.
 //
 // Ctrl-C stops training cleanly: the agent trained so far is still evaluated and the records written.
 
@@ -35,6 +40,14 @@
 #include <type_traits>
 #include <vector>
 
+#ifdef MAPG_WITH_MUJOCO
+#include "mujoco/half_cheetah.hpp"
+#include "mujoco/hopper.hpp"
+#include "mujoco/humanoid.hpp"
+#include "mujoco/swimmer.hpp"
+#include "mujoco/walker2d.hpp"
+#endif
+
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -59,7 +72,7 @@ struct Defaults {
 struct Options {
   std::string env = "pendulum";
   std::string algo = "mapg";
-  int heads = 0;  // 0: the algorithm's default (10 for mapg, 1 for ddpg)
+  int heads = 0;  // 0: the algorithm's default (10 for mapg, 1 otherwise)
   std::int64_t steps = Defaults::steps;
   std::uint64_t seed = 1;
   std::string out;
@@ -73,21 +86,40 @@ struct Options {
   std::optional<double> tau;
   std::optional<double> actor_lr;
   std::optional<double> critic_lr;
+  std::optional<bool> uniform_warmup;  // unset: the algorithm's default (uniform for td3)
   bool quiet = false;
   bool plot = true;
   bool help = false;
 };
 
+// The environments compiled into this program, as the --help text and the --env error list them.
+const char* env_list() {
+#ifdef MAPG_WITH_MUJOCO
+  return "pendulum, hopper, walker2d, halfcheetah, swimmer, humanoid";
+#else
+  return "pendulum (the MuJoCo tasks need MuJoCo at build time)";
+#endif
+}
+
+bool env_known(std::string_view name) {
+#ifdef MAPG_WITH_MUJOCO
+  if (name == "hopper" || name == "walker2d" || name == "halfcheetah" || name == "swimmer" || name == "humanoid") {
+    return true;
+  }
+#endif
+  return name == "pendulum";
+}
+
 void print_usage(std::FILE* out) {
   std::fprintf(out,
                "usage: train [options]\n"
                "\n"
-               "Trains MAPG or DDPG on the pendulum, evaluates it (mean return +- 3 sigma over N noise-free\n"
+               "Trains MAPG or DDPG on an environment, evaluates it (mean return +- 3 sigma over N noise-free\n"
                "episodes, thesis 5.3) and writes DIR/config.json, episodes.csv, eval.csv, learning_curve.png.\n"
                "\n"
-               "  --env NAME             environment: pendulum (default pendulum)\n"
-               "  --algo NAME            mapg or ddpg (default mapg); ddpg is mapg with one head\n"
-               "  --heads M              action heads, >= 1 (default 10 for mapg, 1 for ddpg)\n"
+               "  --env NAME             environment: %s (default pendulum)\n"
+               "  --algo NAME            mapg, ddpg, td3 or svg0 (default mapg); ddpg is mapg with one head\n"
+               "  --heads M              action heads, >= 1 (default 10 for mapg, 1 otherwise; ddpg has 1)\n"
                "  --steps N              environment steps of training (default %lld)\n"
                "  --seed S               seed of every random draw (default 1)\n"
                "  --out DIR              where the records go (default runs/<env>-<algo>-M<M>-s<seed>)\n"
@@ -102,8 +134,10 @@ void print_usage(std::FILE* out) {
                "  --critic-lr X          critic learning rate (default %g)\n"
                "  --quiet                no progress display\n"
                "  --no-plot              do not draw learning_curve.png\n"
+               "  --warmup-actions KIND  policy (with noise) or uniform random during warm-up\n"
+               "                         (default uniform for td3, as in its paper; policy otherwise)\n"
                "  --help                 this text\n",
-               static_cast<long long>(Defaults::steps), Defaults::eval_episodes,
+               env_list(), static_cast<long long>(Defaults::steps), Defaults::eval_episodes,
                static_cast<long long>(mapg::TrainConfig{}.warmup_steps), static_cast<long long>(mapg::MapgConfig{}.batch_size),
                mapg::MapgConfig{}.tau, mapg::MapgConfig{}.actor_lr, mapg::MapgConfig{}.critic_lr);
 }
@@ -201,14 +235,24 @@ Options parse(int argc, char** argv) {
     } else if (arg == "--no-plot") {
       flag_only();
       o.plot = false;
+    } else if (arg == "--warmup-actions") {
+      const std::string_view kind = value();
+      if (kind != "policy" && kind != "uniform") {
+        throw UsageError{"--warmup-actions must be policy or uniform, got '" + std::string(kind) + "'"};
+      }
+      o.uniform_warmup = kind == "uniform";
     } else {
       throw UsageError{"unknown argument '" + std::string(argv[i]) + "'"};
     }
   }
 
-  if (o.env != "pendulum") throw UsageError{"--env '" + o.env + "' is not available; the environments are: pendulum"};
-  if (o.algo != "mapg" && o.algo != "ddpg") throw UsageError{"--algo must be mapg or ddpg, got '" + o.algo + "'"};
-  if (!heads_given) o.heads = o.algo == "ddpg" ? 1 : 10;
+  if (!env_known(o.env)) {
+    throw UsageError{"--env '" + o.env + "' is not available; the environments are: " + env_list()};
+  }
+  if (o.algo != "mapg" && o.algo != "ddpg" && o.algo != "td3" && o.algo != "svg0") {
+    throw UsageError{"--algo must be mapg, ddpg, td3 or svg0, got '" + o.algo + "'"};
+  }
+  if (!heads_given) o.heads = o.algo == "mapg" ? 10 : 1;
   if (o.algo == "ddpg" && o.heads != 1) {
     throw UsageError{"--algo ddpg has one head (got --heads " + std::to_string(o.heads) +
                      "); use --algo mapg for more"};
@@ -233,14 +277,17 @@ mapg::TrainConfig train_config(const Options& o) {
   mapg::TrainConfig config{.steps = o.steps,
                            .warmup_steps = o.warmup,
                            .train_every = o.train_every,
-                           .updates_per_step = o.updates_per_step};
+                           .updates_per_step = o.updates_per_step,
+                           .uniform_warmup = o.uniform_warmup.value_or(o.algo == "td3")};
   config.progress.quiet = o.quiet;
   config.progress.stream = stderr;
   return config;
 }
 
+// The algorithm's own defaults (td3's differ: lr 1e-3, τ 0.005, batch 100), then the flags over them.
 mapg::MapgConfig agent_config(const Options& o) {
-  mapg::MapgConfig config;
+  mapg::MapgConfig config = o.algo == "td3" ? mapg::td3_actor_critic_defaults() : mapg::MapgConfig{};
+  config.heads = o.heads;
   if (o.batch) config.batch_size = static_cast<mapg::Index>(*o.batch);
   if (o.tau) config.tau = *o.tau;
   if (o.actor_lr) config.actor_lr = *o.actor_lr;
@@ -255,10 +302,10 @@ struct EnvEntry {
   std::function<void(mapg::JsonWriter&)> describe;
 };
 
-template <class Describe>
-void write_config_json(const std::filesystem::path& path, const Options& o, const Describe& describe_env,
+template <class DescribeEnv, class DescribeAlgo>
+void write_config_json(const std::filesystem::path& path, const Options& o, const DescribeEnv& describe_env,
                        const mapg::TrainConfig& train, const mapg::MapgConfig& agent,
-                       const mapg::OrnsteinUhlenbeckConfig& noise) {
+                       const DescribeAlgo& describe_algo) {
   mapg::JsonWriter json;
   json.begin_object();
   json.field("format", "mapg.train.config").field("version", 1);
@@ -283,12 +330,9 @@ void write_config_json(const std::filesystem::path& path, const Options& o, cons
   json.field("target", mapg::to_string(agent.target));
   json.field("adam_beta1", agent.adam_beta1).field("adam_beta2", agent.adam_beta2);
   json.field("adam_epsilon", agent.adam_epsilon).field("output_init_scale", agent.output_init_scale);
-  json.field("train_sampler", o.heads == 1 ? "fixed:0" : "uniform");
+  json.field("train_sampler", "uniform");
   json.end_object();
-  json.key("noise").begin_object();
-  json.field("type", "ornstein_uhlenbeck").field("mu", noise.mu).field("sigma", noise.sigma);
-  json.field("theta", noise.theta).field("dt", noise.dt);
-  json.end_object();
+  describe_algo(json);  // the algorithm's own settings and its exploration noise
   json.key("evaluation").begin_object();
   json.field("episodes", o.eval_episodes).field("sampler", sampler_label(o));
   json.end_object();
@@ -339,15 +383,13 @@ mapg::Evaluation evaluate_with(const Options& o, Env& env, Agent& agent, mapg::R
 }
 
 // One program for every M: ddpg is Ddpg<Env>, mapg the run-time head count Mapg<Env, dynamic_heads>.
-template <class Env, class Agent>
-int run(const Options& o, const EnvEntry<Env>& entry) {
+// One program for every algorithm and M: `make_agent(env, rng)` builds it, `describe_algo` records its settings.
+template <class Env, class MakeAgent, class DescribeAlgo>
+int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agent, const DescribeAlgo& describe_algo) {
   const std::filesystem::path dir = o.out;
   std::filesystem::create_directories(dir);
 
   const mapg::TrainConfig train = train_config(o);
-  mapg::MapgConfig agent_settings = agent_config(o);
-  if constexpr (Agent::heads_at_compile_time == mapg::dynamic_heads) agent_settings.heads = o.heads;
-  const mapg::OrnsteinUhlenbeckConfig noise_settings{};
 
   // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation.
   mapg::Rng seed_rng(o.seed);
@@ -357,9 +399,9 @@ int run(const Options& o, const EnvEntry<Env>& entry) {
 
   Env env = entry.make();
   Env eval_env = entry.make();
-  Agent agent(env, agent_settings, init_rng, mapg::OrnsteinUhlenbeck(noise_settings));
+  auto agent = make_agent(env, init_rng);
 
-  write_config_json(dir / "config.json", o, entry.describe, train, agent.config(), noise_settings);
+  write_config_json(dir / "config.json", o, entry.describe, train, agent.config(), describe_algo);
   mapg::EpisodeLog episodes(dir / "episodes.csv");
 
   std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", o.algo.c_str(), agent.heads(), o.env.c_str(),
@@ -403,13 +445,115 @@ int run(const Options& o, const EnvEntry<Env>& entry) {
   return 0;
 }
 
+// The agents, all with a run-time head count (ddpg is mapg with one head: the same code, see tests/test_agent.cpp).
 template <class Env>
 int run_on(const Options& o, const EnvEntry<Env>& entry) {
-  if (o.algo == "ddpg") return run<Env, mapg::Ddpg<Env>>(o, entry);
-  return run<Env, mapg::Mapg<Env, mapg::dynamic_heads>>(o, entry);
+  const mapg::MapgConfig common = agent_config(o);
+  if (o.algo == "td3") {
+    const mapg::Td3Config config{.actor_critic = common};
+    const mapg::GaussianNoiseConfig noise{};
+    return run(
+        o, entry,
+        [&](const Env& env, mapg::Rng& rng) {
+          return mapg::Td3<Env, mapg::dynamic_heads>(env, config, rng, mapg::GaussianNoise(noise));
+        },
+        [&](mapg::JsonWriter& json) {
+          json.key("td3").begin_object();
+          json.field("target_noise", config.target_noise).field("target_noise_clip", config.target_noise_clip);
+          json.field("policy_delay", config.policy_delay);
+          json.end_object();
+          json.key("noise").begin_object().field("type", "gaussian").field("sigma", noise.sigma).end_object();
+        });
+  }
+  if (o.algo == "svg0") {
+    const mapg::Svg0Config config{.actor_critic = common};
+    return run(
+        o, entry, [&](const Env& env, mapg::Rng& rng) { return mapg::Svg0<Env, mapg::dynamic_heads>(env, config, rng); },
+        [&](mapg::JsonWriter& json) {
+          json.key("svg0").begin_object().field("epsilon_scale", config.epsilon_scale).end_object();
+          json.key("noise").begin_object().field("type", "none").end_object();
+        });
+  }
+  const mapg::OrnsteinUhlenbeckConfig noise{};
+  return run(
+      o, entry,
+      [&](const Env& env, mapg::Rng& rng) {
+        return mapg::Mapg<Env, mapg::dynamic_heads>(env, common, rng, mapg::OrnsteinUhlenbeck(noise));
+      },
+      [&](mapg::JsonWriter& json) {
+        json.key("noise").begin_object();
+        json.field("type", "ornstein_uhlenbeck").field("mu", noise.mu).field("sigma", noise.sigma);
+        json.field("theta", noise.theta).field("dt", noise.dt);
+        json.end_object();
+      });
 }
 
+#ifdef MAPG_WITH_MUJOCO
+// A MuJoCo task: each env loads its model (the training and the evaluation env have their own Data).
+template <class Task, class DescribeTask>
+EnvEntry<mapg::mujoco::TaskEnv<Task>> mujoco_entry(Task task, DescribeTask describe_task) {
+  const mapg::mujoco::EnvOptions options{};
+  return {.make = [task, options] { return mapg::mujoco::TaskEnv<Task>(task, options); },
+          .describe = [task, options, describe_task](mapg::JsonWriter& json) {
+            json.field("model_file", std::string(Task::model_file)).field("semantics", "gymnasium-v4");
+            json.field("frame_skip", Task::frame_skip).field("max_episode_steps", options.max_episode_steps);
+            json.field("mujoco_version", mj_versionString());
+            describe_task(json, task);
+          }};
+}
+
+// Runs `name` if it is a MuJoCo task; returns nothing if it is not one.
+std::optional<int> dispatch_mujoco(const Options& o) {
+  namespace mj = mapg::mujoco;
+  if (o.env == "hopper") {
+    return run_on(o, mujoco_entry(mj::Hopper{}, [](mapg::JsonWriter& json, const mj::Hopper& t) {
+      json.field("forward_reward_weight", t.config.forward_reward_weight)
+          .field("ctrl_cost_weight", t.config.ctrl_cost_weight).field("healthy_reward", t.config.healthy_reward)
+          .field("healthy_z_low", t.config.healthy_z_low).field("healthy_angle_low", t.config.healthy_angle_low)
+          .field("healthy_angle_high", t.config.healthy_angle_high)
+          .field("reset_noise_scale", t.config.reset_noise_scale);
+    }));
+  }
+  if (o.env == "walker2d") {
+    return run_on(o, mujoco_entry(mj::Walker2d{}, [](mapg::JsonWriter& json, const mj::Walker2d& t) {
+      json.field("forward_reward_weight", t.config.forward_reward_weight)
+          .field("ctrl_cost_weight", t.config.ctrl_cost_weight).field("healthy_reward", t.config.healthy_reward)
+          .field("healthy_z_low", t.config.healthy_z_low).field("healthy_z_high", t.config.healthy_z_high)
+          .field("healthy_angle_low", t.config.healthy_angle_low)
+          .field("healthy_angle_high", t.config.healthy_angle_high)
+          .field("reset_noise_scale", t.config.reset_noise_scale);
+    }));
+  }
+  if (o.env == "halfcheetah") {
+    return run_on(o, mujoco_entry(mj::HalfCheetah{}, [](mapg::JsonWriter& json, const mj::HalfCheetah& t) {
+      json.field("forward_reward_weight", t.config.forward_reward_weight)
+          .field("ctrl_cost_weight", t.config.ctrl_cost_weight)
+          .field("reset_noise_scale", t.config.reset_noise_scale);
+    }));
+  }
+  if (o.env == "swimmer") {
+    return run_on(o, mujoco_entry(mj::Swimmer{}, [](mapg::JsonWriter& json, const mj::Swimmer& t) {
+      json.field("forward_reward_weight", t.config.forward_reward_weight)
+          .field("ctrl_cost_weight", t.config.ctrl_cost_weight)
+          .field("reset_noise_scale", t.config.reset_noise_scale);
+    }));
+  }
+  if (o.env == "humanoid") {
+    return run_on(o, mujoco_entry(mj::Humanoid{}, [](mapg::JsonWriter& json, const mj::Humanoid& t) {
+      json.field("forward_reward_weight", t.config.forward_reward_weight)
+          .field("ctrl_cost_weight", t.config.ctrl_cost_weight).field("healthy_reward", t.config.healthy_reward)
+          .field("healthy_z_low", t.config.healthy_z_low).field("healthy_z_high", t.config.healthy_z_high)
+          .field("reset_noise_scale", t.config.reset_noise_scale);
+    }));
+  }
+  return std::nullopt;
+}
+#endif
+
 int dispatch(const Options& o) {
+#ifdef MAPG_WITH_MUJOCO
+  if (const auto status = dispatch_mujoco(o)) return *status;
+#endif
   if (o.env == "pendulum") {
     const mapg::PendulumConfig config{};
     return run_on<mapg::Pendulum<float>>(
