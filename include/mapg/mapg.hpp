@@ -37,6 +37,8 @@
 
 #include "mapg/envs/pendulum.hpp"
 
+#include "mapg/analysis/head_spread.hpp"
+
 #include "mapg/train/evaluate.hpp"
 #include "mapg/train/loop.hpp"
 #include "mapg/train/records.hpp"
