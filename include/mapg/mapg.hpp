@@ -39,6 +39,7 @@
 
 #include "mapg/analysis/head_spread.hpp"
 
+#include "mapg/train/checkpoint.hpp"
 #include "mapg/train/evaluate.hpp"
 #include "mapg/train/loop.hpp"
 #include "mapg/train/records.hpp"

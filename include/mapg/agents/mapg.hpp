@@ -11,6 +11,7 @@
 #include "mapg/samplers/fixed_head.hpp"
 #include "mapg/samplers/uniform_head.hpp"
 
+#include <string_view>
 #include <utility>
 
 namespace mapg {
@@ -35,6 +36,7 @@ public:
   using NoiseType = N;
   using Config = MapgConfig;
   static constexpr int heads_at_compile_time = M;
+  static constexpr std::string_view checkpoint_kind = "mapg";
 
   Mapg(const E& env, MapgConfig config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
       : core_(env, (config.validate(), config), detail::head_count<M>(config, "MapgConfig"), 1, 0, rng),
@@ -111,6 +113,14 @@ public:
   [[nodiscard]] Critic<Scalar>& target_critic() noexcept { return core_.critic(0).target; }
   [[nodiscard]] const Matrix<Scalar>& last_targets() const noexcept { return core_.last_targets(); }
   [[nodiscard]] N& noise() noexcept { return noise_; }
+
+  /// The learning state for save_checkpoint / load_checkpoint (train/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint_fields(Archive& archive, bool include_replay) {
+    core_.checkpoint_fields(archive, include_replay);
+    detail::checkpoint_noise(archive, noise_);
+    archive.field("last_head", last_head_);
+  }
 
 private:
   detail::OffPolicyCore<Scalar> core_;

@@ -234,7 +234,76 @@ public:
 
   void count_update() noexcept { ++updates_; }
 
+  // --- Checkpoints -------------------------------------------------------------------------------------------
+
+  /// Visits every piece of learning state with a CheckpointWriter or CheckpointReader (train/checkpoint.hpp):
+  /// parameters of the actor, the critics and their targets, the Adam moments and step counts, the update
+  /// count and, if asked, the replay (by age, so sampling after a restore is the same as before).
+  template <class Archive>
+  void checkpoint_fields(Archive& archive, bool include_replay) {
+    const auto apply = [&archive] {
+      if constexpr (Archive::reading) return !archive.checking();
+      return false;
+    };
+    const auto buffer = [&](const std::string& name, auto&& view) {
+      Vector<S> copy = view;
+      archive.field(name, copy);
+      if (apply()) view = copy;
+    };
+    const auto optimizer = [&](const std::string& name, Adam<S>& adam) {
+      Vector<S> m = adam.first_moment(), v = adam.second_moment();
+      long long steps = adam.steps();
+      archive.field(name + ".m", m);
+      archive.field(name + ".v", v);
+      archive.field(name + ".steps", steps);
+      if (apply()) adam.restore(m, v, steps);
+    };
+    buffer("actor", actor_.parameters());
+    buffer("actor.target", target_actor_.parameters());
+    optimizer("actor.adam", actor_optimizer_);
+    for (std::size_t k = 0; k < critics_.size(); ++k) {
+      const std::string name = "critic" + std::to_string(k);
+      buffer(name, critics_[k].net.parameters());
+      buffer(name + ".target", critics_[k].target.parameters());
+      optimizer(name + ".adam", critics_[k].optimizer);
+    }
+    archive.field("updates", updates_);
+    if (include_replay) replay_fields(archive, apply());
+  }
+
+
 private:
+  template <class Archive>
+  void replay_fields(Archive& archive, bool apply) {
+    std::int64_t size = replay_.size();
+    typename ReplayBuffer<S>::Batch all;
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> heads;
+    if constexpr (!Archive::reading) {
+      std::vector<Index> ages(static_cast<std::size_t>(size));
+      for (Index i = 0; i < size; ++i) ages[static_cast<std::size_t>(i)] = i;
+      if (size > 0) replay_.gather(all, ages);
+      heads.resize(size);
+      for (Index i = 0; i < size; ++i) heads[i] = all.head[static_cast<std::size_t>(i)];
+    }
+    archive.field("replay.size", size);
+    archive.field("replay.observation", all.observation);
+    archive.field("replay.action", all.action);
+    archive.field("replay.next_observation", all.next_observation);
+    archive.field("replay.reward", all.reward);
+    archive.field("replay.continuation", all.continuation);
+    archive.field("replay.head", heads);
+    if (!apply) return;
+    if (size > replay_.capacity() || all.observation.cols() != size || heads.size() != size) {
+      fail("load_checkpoint", "the saved replay holds ", size, " transitions, the agent's capacity is ",
+           replay_.capacity());
+    }
+    replay_.clear();
+    for (Index i = 0; i < size; ++i) {
+      replay_.push(all.observation.col(i), all.action.col(i), static_cast<int>(heads[i]), all.reward[i],
+                   all.next_observation.col(i), all.continuation[i] == S(0));
+    }
+  }
+
   [[nodiscard]] AdamConfig adam(double learning_rate) const {
     return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
   }
@@ -260,6 +329,21 @@ private:
   Matrix<S> head_targets_, targets_, residual_, policy_gradient_, selected_, next_selected_, stacked_gradient_;
   long long updates_ = 0;
 };
+
+/// The state of a noise process that has one (Ornstein–Uhlenbeck's x), for checkpoints.
+template <class Archive, class N>
+void checkpoint_noise(Archive& archive, N& noise) {
+  if constexpr (requires(const Vector<double>& x) {
+                  noise.state();
+                  noise.set_state(x);
+                }) {
+    Vector<double> state = noise.state();
+    archive.field("noise.state", state);
+    if constexpr (Archive::reading) {
+      if (!archive.checking()) noise.set_state(state);
+    }
+  }
+}
 
 /// M from the template or, for `dynamic_heads`, from the config (validated).
 template <int M>

@@ -10,6 +10,7 @@
 #include "mapg/noise/no_noise.hpp"
 #include "mapg/samplers/uniform_head.hpp"
 
+#include <string_view>
 #include <utility>
 
 namespace mapg {
@@ -42,6 +43,7 @@ public:
   using NoiseType = N;
   using Config = Svg0Config;
   static constexpr int heads_at_compile_time = M;
+  static constexpr std::string_view checkpoint_kind = "svg0";
 
   Svg0(const E& env, Svg0Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
       : config_((config.validate(), std::move(config))),
@@ -120,6 +122,14 @@ public:
   [[nodiscard]] const Matrix<Scalar>& last_actor_input() const noexcept { return actor_input_; }
   [[nodiscard]] const typename ReplayBuffer<Scalar>::Batch& last_batch() const noexcept { return core_.batch(); }
   [[nodiscard]] N& noise() noexcept { return noise_; }
+
+  /// The learning state for save_checkpoint / load_checkpoint (train/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint_fields(Archive& archive, bool include_replay) {
+    core_.checkpoint_fields(archive, include_replay);
+    detail::checkpoint_noise(archive, noise_);
+    archive.field("last_head", last_head_);
+  }
 
 private:
   template <class Out>

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 #include <utility>
 
 namespace mapg {
@@ -60,6 +61,7 @@ public:
   using NoiseType = N;
   using Config = Td3Config;
   static constexpr int heads_at_compile_time = M;
+  static constexpr std::string_view checkpoint_kind = "td3";
 
   Td3(const E& env, Td3Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
       : config_((config.validate(), std::move(config))),
@@ -141,6 +143,14 @@ public:
   [[nodiscard]] const Matrix<Scalar>& last_smoothed_actions() const noexcept { return smoothed_; }
   [[nodiscard]] const typename ReplayBuffer<Scalar>::Batch& last_batch() const noexcept { return core_.batch(); }
   [[nodiscard]] N& noise() noexcept { return noise_; }
+
+  /// The learning state for save_checkpoint / load_checkpoint (train/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint_fields(Archive& archive, bool include_replay) {
+    core_.checkpoint_fields(archive, include_replay);
+    detail::checkpoint_noise(archive, noise_);
+    archive.field("last_head", last_head_);
+  }
 
 private:
   // Target policy smoothing: ã = clip(a' + clip(σ ε, −c, c), −1, 1), element-wise, ε ~ N(0, 1).

@@ -2,6 +2,7 @@
 // Random number engine and the few distributions mapg uses, written out so that a seed gives the same
 // numbers on every compiler and standard library (std:: distributions are implementation-defined).
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -42,6 +43,12 @@ public:
     state_[2] ^= t;
     state_[3] = std::rotl(state_[3], 45);
     return result;
+  }
+
+  /// The four state words, to save an engine and continue its stream later (checkpoints).
+  [[nodiscard]] std::array<std::uint64_t, 4> state() const noexcept { return {state_[0], state_[1], state_[2], state_[3]}; }
+  void set_state(const std::array<std::uint64_t, 4>& words) noexcept {
+    for (std::size_t i = 0; i < 4; ++i) state_[i] = words[i];
   }
 
   /// A new engine whose stream is independent of this one's (for a worker or an evaluation env).

@@ -58,6 +58,16 @@ public:
   }
 
   [[nodiscard]] long long steps() const noexcept { return steps_; }
+  /// Continues from saved moments and step count (checkpoints); sizes must match the optimiser's.
+  void restore(const Vector<S>& first_moment, const Vector<S>& second_moment, long long steps) {
+    if (first_moment.size() != m_.size() || second_moment.size() != v_.size() || steps < 0) {
+      fail("Adam::restore", "moments of sizes ", first_moment.size(), "/", second_moment.size(), " and step count ",
+           steps, " do not fit an optimiser of ", m_.size(), " parameters");
+    }
+    m_ = first_moment;
+    v_ = second_moment;
+    steps_ = steps;
+  }
   [[nodiscard]] const AdamConfig& config() const noexcept { return config_; }
   [[nodiscard]] const Vector<S>& first_moment() const noexcept { return m_; }
   [[nodiscard]] const Vector<S>& second_moment() const noexcept { return v_; }

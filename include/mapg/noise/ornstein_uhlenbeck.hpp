@@ -62,6 +62,11 @@ public:
 
   /// The current value (the last sample, or μ right after reset).
   [[nodiscard]] const Vector<double>& state() const noexcept { return state_; }
+  /// Continues the process from a saved state (checkpoints); the values must be finite.
+  void set_state(const Vector<double>& state) {
+    if (!state.allFinite()) fail("OrnsteinUhlenbeck.set_state", "state must be finite, got ", state.transpose());
+    state_ = state;
+  }
   [[nodiscard]] const OrnsteinUhlenbeckConfig& config() const noexcept { return config_; }
 
 private:

@@ -1,0 +1,314 @@
+#pragma once
+// Checkpoints: an agent's complete learning state (networks, targets, optimiser moments, counters, noise state,
+// the caller's engine and, optionally, the replay) in a versioned binary file with a checksum.
+// `save_checkpoint(path, agent, rng)` writes it atomically; `load_checkpoint(path, agent, rng)` restores it.
+
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/train/atomic_file.hpp"
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+namespace mapg {
+
+/// Checkpoint file layout (all integers little-endian):
+///   "MAPGCKPT" · u32 version · u32 header bytes · header (`key=value\n` lines: agent, env, scalar, heads,
+///   observation_size, action_size, replay) · u32 field count · fields · u64 FNV-1a of everything before.
+/// A field is u32 name length · name · u8 kind (1 = float, 2 = double, 3 = int64, 4 = uint64) · u64 rows ·
+/// u64 cols · the values, column-major.
+inline constexpr std::uint32_t checkpoint_version = 1;
+
+struct CheckpointOptions {
+  bool include_replay = false;  ///< the replay can be large (obs·capacity); without it, training resumes empty
+};
+
+namespace detail {
+
+inline constexpr char checkpoint_magic[8] = {'M', 'A', 'P', 'G', 'C', 'K', 'P', 'T'};
+
+inline std::uint64_t fnv1a(std::string_view bytes) {
+  std::uint64_t hash = 0xcbf29ce484222325ull;
+  for (const unsigned char c : bytes) hash = (hash ^ c) * 0x100000001b3ull;
+  return hash;
+}
+
+template <class T>
+constexpr std::uint8_t field_kind() {
+  if constexpr (std::is_same_v<T, float>) return 1;
+  else if constexpr (std::is_same_v<T, double>) return 2;
+  else if constexpr (std::is_same_v<T, std::int64_t>) return 3;
+  else return 4;
+}
+
+template <class T>
+void put(std::string& out, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
+
+}  // namespace detail
+
+/// Collects the header and the fields of a checkpoint, then writes them atomically.
+class CheckpointWriter {
+public:
+  static constexpr bool reading = false;
+
+  void header(std::string_view key, std::string_view value) {
+    header_ += std::string(key) + "=" + std::string(value) + "\n";
+  }
+
+  /// Records a matrix, vector or scalar field. (Non-const reference: the reader shares this signature.)
+  template <class Derived>
+  void field(std::string_view name, Eigen::PlainObjectBase<Derived>& values) {
+    using T = typename Derived::Scalar;
+    begin_field(name, detail::field_kind<T>(), values.rows(), values.cols());
+    fields_.append(reinterpret_cast<const char*>(values.data()), sizeof(T) * static_cast<std::size_t>(values.size()));
+  }
+  template <class T>
+    requires std::is_integral_v<T>
+  void field(std::string_view name, T& value) {
+    begin_field(name, std::is_signed_v<T> ? 3 : 4, 1, 1);
+    if constexpr (std::is_signed_v<T>) detail::put(fields_, static_cast<std::int64_t>(value));
+    else detail::put(fields_, static_cast<std::uint64_t>(value));
+  }
+
+  void save(const std::filesystem::path& path) const {
+    std::string out(detail::checkpoint_magic, sizeof detail::checkpoint_magic);
+    detail::put(out, checkpoint_version);
+    detail::put(out, static_cast<std::uint32_t>(header_.size()));
+    out += header_;
+    detail::put(out, count_);
+    out += fields_;
+    detail::put(out, detail::fnv1a(out));
+    write_file_atomically(path, out, "save_checkpoint");
+  }
+
+private:
+  void begin_field(std::string_view name, std::uint8_t kind, Index rows, Index cols) {
+    detail::put(fields_, static_cast<std::uint32_t>(name.size()));
+    fields_ += name;
+    detail::put(fields_, kind);
+    detail::put(fields_, static_cast<std::uint64_t>(rows));
+    detail::put(fields_, static_cast<std::uint64_t>(cols));
+    ++count_;
+  }
+
+  std::string header_;
+  std::string fields_;
+  std::uint32_t count_ = 0;
+};
+
+/// Reads and verifies a checkpoint file (magic, version, checksum, structure) on construction; then the agent's
+/// fields are visited twice: `checking` (every field present, of the right kind and shape) and applying, so a
+/// checkpoint that does not fit leaves the agent untouched.
+class CheckpointReader {
+public:
+  static constexpr bool reading = true;
+
+  explicit CheckpointReader(std::filesystem::path path) : path_(std::move(path)) {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) fail(where(), "cannot open the file");
+    bytes_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad()) fail(where(), "read error");
+    parse();
+  }
+
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+  [[nodiscard]] bool checking() const noexcept { return checking_; }
+  void set_checking(bool checking) noexcept { checking_ = checking; }
+
+  /// The header value for `key`; throws if absent.
+  [[nodiscard]] const std::string& header(const std::string& key) const {
+    const auto it = header_.find(key);
+    if (it == header_.end()) fail(where(), "the header has no '", key, "'");
+    return it->second;
+  }
+  [[nodiscard]] bool has_field(const std::string& name) const { return fields_.count(name) != 0; }
+
+  /// Refuses a checkpoint made for another agent, env, scalar or head count, naming what differs.
+  void expect(const std::string& key, std::string_view value) const {
+    const std::string& found = header(key);
+    if (found != value) fail(where(), "it was saved with ", key, " = ", found, ", this agent has ", key, " = ", value);
+  }
+
+  template <class Derived>
+  void field(std::string_view name, Eigen::PlainObjectBase<Derived>& values) {
+    using T = typename Derived::Scalar;
+    const Field& f = lookup(name, detail::field_kind<T>());
+    constexpr bool fixed_rows = Derived::RowsAtCompileTime != Eigen::Dynamic;
+    constexpr bool fixed_cols = Derived::ColsAtCompileTime != Eigen::Dynamic;
+    if ((fixed_rows && f.rows != static_cast<std::uint64_t>(Derived::RowsAtCompileTime)) ||
+        (fixed_cols && f.cols != static_cast<std::uint64_t>(Derived::ColsAtCompileTime))) {
+      fail(where(), "field '", name, "' has shape ", f.rows, "x", f.cols, ", which does not fit");
+    }
+    if (checking_) {
+      if (values.size() != 0 && (static_cast<std::uint64_t>(values.rows()) != f.rows ||
+                                 static_cast<std::uint64_t>(values.cols()) != f.cols)) {
+        fail(where(), "field '", name, "' is ", f.rows, "x", f.cols, ", the agent's is ", values.rows(), "x",
+             values.cols());
+      }
+      return;
+    }
+    values.resize(static_cast<Index>(f.rows), static_cast<Index>(f.cols));
+    std::memcpy(values.data(), bytes_.data() + f.offset, sizeof(T) * static_cast<std::size_t>(values.size()));
+  }
+  template <class T>
+    requires std::is_integral_v<T>
+  void field(std::string_view name, T& value) {
+    const Field& f = lookup(name, std::is_signed_v<T> ? 3 : 4);
+    if (f.rows != 1 || f.cols != 1) fail(where(), "field '", name, "' is not a single number");
+    if (checking_) return;
+    std::uint64_t raw = 0;
+    std::memcpy(&raw, bytes_.data() + f.offset, sizeof raw);
+    value = static_cast<T>(raw);
+  }
+
+private:
+  struct Field {
+    std::uint8_t kind;
+    std::uint64_t rows, cols;
+    std::size_t offset;
+  };
+
+  [[nodiscard]] std::string where() const { return "checkpoint " + path_.string(); }
+
+  const Field& lookup(std::string_view name, std::uint8_t kind) const {
+    const auto it = fields_.find(std::string(name));
+    if (it == fields_.end()) fail(where(), "has no field '", name, "'");
+    if (it->second.kind != kind) {
+      fail(where(), "field '", name, "' holds another number type (kind ", int{it->second.kind}, ", expected ",
+           int{kind}, "): saved with another scalar?");
+    }
+    return it->second;
+  }
+
+  template <class T>
+  T take(std::size_t& at, std::size_t end, const char* what) const {
+    if (end - at < sizeof(T)) fail(where(), "is truncated (in ", what, ")");
+    T value;
+    std::memcpy(&value, bytes_.data() + at, sizeof(T));
+    at += sizeof(T);
+    return value;
+  }
+
+  void parse() {
+    constexpr std::size_t trailer = sizeof(std::uint64_t);
+    if (bytes_.size() < sizeof detail::checkpoint_magic + trailer ||
+        std::memcmp(bytes_.data(), detail::checkpoint_magic, sizeof detail::checkpoint_magic) != 0) {
+      fail(where(), "is not a mapg checkpoint (no MAPGCKPT signature)");
+    }
+    const std::size_t end = bytes_.size() - trailer;
+    std::uint64_t stored = 0;
+    std::memcpy(&stored, bytes_.data() + end, trailer);
+    if (stored != detail::fnv1a(std::string_view(bytes_.data(), end))) {
+      fail(where(), "is corrupt or truncated: its checksum does not match");
+    }
+    std::size_t at = sizeof detail::checkpoint_magic;
+    const auto version = take<std::uint32_t>(at, end, "version");
+    if (version != checkpoint_version) {
+      fail(where(), "has format version ", version, "; this mapg reads version ", checkpoint_version);
+    }
+    const auto header_size = take<std::uint32_t>(at, end, "header");
+    if (end - at < header_size) fail(where(), "is truncated (in the header)");
+    std::string_view text(bytes_.data() + at, header_size);
+    at += header_size;
+    while (!text.empty()) {
+      const std::size_t newline = text.find('\n');
+      const std::string_view line = text.substr(0, newline);
+      const std::size_t eq = line.find('=');
+      if (eq == std::string_view::npos) fail(where(), "has a malformed header line '", line, "'");
+      header_[std::string(line.substr(0, eq))] = std::string(line.substr(eq + 1));
+      text = newline == std::string_view::npos ? std::string_view() : text.substr(newline + 1);
+    }
+    const auto count = take<std::uint32_t>(at, end, "field count");
+    for (std::uint32_t i = 0; i < count; ++i) {
+      const auto name_size = take<std::uint32_t>(at, end, "a field name");
+      if (end - at < name_size) fail(where(), "is truncated (in a field name)");
+      std::string name(bytes_.data() + at, name_size);
+      at += name_size;
+      Field f{};
+      f.kind = take<std::uint8_t>(at, end, name.c_str());
+      f.rows = take<std::uint64_t>(at, end, name.c_str());
+      f.cols = take<std::uint64_t>(at, end, name.c_str());
+      const std::size_t width = f.kind <= 1 ? 4 : 8;
+      if (f.kind < 1 || f.kind > 4) fail(where(), "field '", name, "' has an unknown kind ", int{f.kind});
+      if (f.rows != 0 && f.cols > (end - at) / width / f.rows) fail(where(), "is truncated (in field '", name, "')");
+      f.offset = at;
+      at += static_cast<std::size_t>(f.rows * f.cols) * width;
+      fields_[name] = f;
+    }
+    if (at != end) fail(where(), "has ", end - at, " unexpected bytes after its fields");
+  }
+
+  std::filesystem::path path_;
+  std::vector<char> bytes_;
+  std::map<std::string, std::string> header_;
+  std::map<std::string, Field> fields_;
+  bool checking_ = true;
+};
+
+namespace detail {
+
+template <class Agent>
+void write_checkpoint_header(CheckpointWriter& writer, const Agent& agent, std::string_view env_name,
+                             const CheckpointOptions& options) {
+  writer.header("agent", Agent::checkpoint_kind);
+  writer.header("env", env_name);
+  writer.header("scalar", std::is_same_v<typename Agent::Scalar, float> ? "float" : "double");
+  writer.header("heads", std::to_string(agent.heads()));
+  writer.header("observation_size", std::to_string(agent.observation_size()));
+  writer.header("action_size", std::to_string(agent.action_size()));
+  writer.header("replay", options.include_replay ? "1" : "0");
+}
+
+}  // namespace detail
+
+/// Saves `agent`'s learning state and `rng`'s state to `path` (written to a temporary file, then renamed, so
+/// a crash never leaves half a checkpoint in place of a good one). `env_name` is checked again on load.
+template <class Agent>
+void save_checkpoint(const std::filesystem::path& path, Agent& agent, const Rng& rng, std::string_view env_name,
+                     CheckpointOptions options = {}) {
+  CheckpointWriter writer;
+  detail::write_checkpoint_header(writer, agent, env_name, options);
+  agent.checkpoint_fields(writer, options.include_replay);
+  auto words = rng.state();
+  for (std::size_t i = 0; i < words.size(); ++i) writer.field("rng." + std::to_string(i), words[i]);
+  writer.save(path);
+}
+
+/// Restores what save_checkpoint wrote into `agent` and `rng`. A file that is corrupt, truncated, of another
+/// version, or saved for another agent kind, env, scalar, head count or size is refused with mapg::Error, and
+/// then neither `agent` nor `rng` has changed. Returns whether the replay was restored.
+template <class Agent>
+bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, std::string_view env_name) {
+  CheckpointReader reader(path);
+  reader.expect("agent", Agent::checkpoint_kind);
+  reader.expect("env", env_name);
+  reader.expect("scalar", std::is_same_v<typename Agent::Scalar, float> ? "float" : "double");
+  reader.expect("heads", std::to_string(agent.heads()));
+  reader.expect("observation_size", std::to_string(agent.observation_size()));
+  reader.expect("action_size", std::to_string(agent.action_size()));
+  const bool with_replay = reader.header("replay") == "1";
+  std::array<std::uint64_t, 4> words{};
+  for (const bool checking : {true, false}) {
+    reader.set_checking(checking);
+    agent.checkpoint_fields(reader, with_replay);
+    for (std::size_t i = 0; i < words.size(); ++i) reader.field("rng." + std::to_string(i), words[i]);
+  }
+  rng.set_state(words);
+  return with_replay;
+}
+
+}  // namespace mapg

@@ -1,0 +1,201 @@
+// Checkpoints: a saved and restored agent continues bit-identically; corrupt, truncated and mismatched files
+// are refused with a clear message and change nothing.
+
+#include <mapg/agents/mapg.hpp>
+#include <mapg/agents/svg0.hpp>
+#include <mapg/agents/td3.hpp>
+#include <mapg/envs/pendulum.hpp>
+#include <mapg/train/checkpoint.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+using Env = mapg::Pendulum<float>;
+
+std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("mapg_checkpoint_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+mapg::MapgConfig small_config() {
+  mapg::MapgConfig config;
+  config.replay_capacity = 2000;
+  config.batch_size = 32;
+  return config;
+}
+
+// Runs `steps` env steps with an update per step after 64; the agent, env and engine carry on from where they are.
+template <class Agent>
+void run(Agent& agent, Env& env, mapg::Vector<float>& observation, mapg::Rng& rng, int steps) {
+  for (int t = 0; t < steps; ++t) {
+    const auto& action = agent.explore(observation, rng);
+    const mapg::Step<float> step = env.step(action);
+    agent.remember(observation, action, agent.last_head(), step.reward, step.observation, step.terminated);
+    observation = step.observation;
+    if (step.done()) {
+      observation = env.reset(rng);
+      agent.begin_episode();
+    }
+    if (agent.replay_size() >= 64) agent.update(rng);
+  }
+}
+
+template <class Agent>
+mapg::Vector<float> all_parameters(Agent& agent) {
+  mapg::Vector<float> out(agent.actor().parameter_count() + agent.target_critic().parameter_count());
+  out << agent.actor().parameters(), agent.target_critic().parameters();
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a restored agent with its replay continues bit-identically", "[checkpoint]") {
+  const auto path = scratch("mapg.ckpt");
+  Env env;
+  mapg::Rng rng(1);
+  mapg::Mapg<Env, 4> agent(env, small_config(), rng);
+  mapg::Vector<float> observation = env.reset(rng);
+  run(agent, env, observation, rng, 200);  // mid-episode: 200 steps of 200 end one exactly, then reset
+  mapg::save_checkpoint(path, agent, rng, env.name(), {.include_replay = true});
+
+  // The original goes on...
+  mapg::Rng rng_a = rng;
+  Env env_a = env;
+  mapg::Vector<float> obs_a = observation;
+  run(agent, env_a, obs_a, rng_a, 150);
+
+  // ...and an agent built from another seed, restored from the file, goes on the same way.
+  mapg::Rng other(99);
+  mapg::Mapg<Env, 4> restored(env, small_config(), other);
+  mapg::Rng rng_b(12345);
+  REQUIRE(mapg::load_checkpoint(path, restored, rng_b, env.name()));
+  CHECK(rng_b == rng);
+  CHECK(restored.replay_size() == 200);
+  CHECK(restored.updates() == 137);
+  Env env_b = env;
+  mapg::Vector<float> obs_b = observation;
+  run(restored, env_b, obs_b, rng_b, 150);
+  CHECK(all_parameters(restored) == all_parameters(agent));
+  CHECK(restored.noise().state() == agent.noise().state());
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("TD3 and SVG(0) round-trip their state", "[checkpoint]") {
+  const auto path = scratch("td3.ckpt");
+  Env env;
+  mapg::Rng rng(2);
+  mapg::Td3Config config{};
+  config.actor_critic.replay_capacity = 1000;
+  mapg::Td3<Env, 2> td3(env, config, rng);
+  mapg::Vector<float> observation = env.reset(rng);
+  run(td3, env, observation, rng, 100);
+  mapg::save_checkpoint(path, td3, rng, env.name());
+  mapg::Rng other(7);
+  mapg::Td3<Env, 2> restored(env, config, other);
+  CHECK_FALSE(mapg::load_checkpoint(path, restored, other, env.name()));  // saved without the replay
+  CHECK(mapg::Vector<float>(restored.critic(1).parameters()) == mapg::Vector<float>(td3.critic(1).parameters()));
+  CHECK(mapg::Vector<float>(restored.target_critic(1).parameters()) ==
+        mapg::Vector<float>(td3.target_critic(1).parameters()));
+  CHECK(restored.updates() == td3.updates());
+  CHECK(restored.replay_size() == 0);
+
+  mapg::Svg0Config svg_config{};
+  svg_config.actor_critic.replay_capacity = 1000;
+  mapg::Svg0<Env> svg(env, svg_config, rng);
+  run(svg, env, observation, rng, 80);
+  mapg::save_checkpoint(path, svg, rng, env.name());
+  mapg::Svg0<Env> svg_restored(env, svg_config, other);
+  mapg::load_checkpoint(path, svg_restored, other, env.name());
+  CHECK(mapg::Vector<float>(svg_restored.actor().parameters()) == mapg::Vector<float>(svg.actor().parameters()));
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("bad checkpoints are refused and leave the agent and engine untouched", "[checkpoint][errors]") {
+  const auto path = scratch("source.ckpt");
+  Env env;
+  mapg::Rng rng(3);
+  mapg::Mapg<Env, 4> agent(env, small_config(), rng);
+  mapg::Vector<float> observation = env.reset(rng);
+  run(agent, env, observation, rng, 100);
+  mapg::save_checkpoint(path, agent, rng, env.name(), {.include_replay = true});
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const auto write = [&](const std::string& name, const std::string& content) {
+    const auto p = scratch(name);
+    std::ofstream(p, std::ios::binary) << content;
+    return p;
+  };
+
+  mapg::Rng other(4);
+  mapg::Mapg<Env, 4> target(env, small_config(), other);
+  const mapg::Vector<float> before = all_parameters(target);
+  const mapg::Rng engine_before = other;
+  const auto unchanged = [&] {
+    CHECK(all_parameters(target) == before);
+    CHECK(other == engine_before);
+    CHECK(target.replay_size() == 0);
+  };
+
+  SECTION("one flipped byte") {
+    std::string corrupt = bytes;
+    corrupt[corrupt.size() / 2] ^= 0x10;
+    CHECK_THROWS_WITH(mapg::load_checkpoint(write("corrupt.ckpt", corrupt), target, other, env.name()),
+                      Catch::Contains("checksum"));
+    unchanged();
+  }
+  SECTION("truncated") {
+    CHECK_THROWS_WITH(mapg::load_checkpoint(write("short.ckpt", bytes.substr(0, bytes.size() / 3)), target, other,
+                                            env.name()),
+                      Catch::Contains("corrupt or truncated"));
+    unchanged();
+  }
+  SECTION("not a checkpoint at all") {
+    CHECK_THROWS_WITH(mapg::load_checkpoint(write("text.ckpt", "hello"), target, other, env.name()),
+                      Catch::Contains("not a mapg checkpoint"));
+    CHECK_THROWS_WITH(mapg::load_checkpoint(scratch("missing.ckpt"), target, other, env.name()),
+                      Catch::Contains("cannot open"));
+    unchanged();
+  }
+  SECTION("another env") {
+    CHECK_THROWS_WITH(mapg::load_checkpoint(path, target, other, "hopper"),
+                      Catch::Contains("env = pendulum") && Catch::Contains("env = hopper"));
+    unchanged();
+  }
+  SECTION("another head count") {
+    mapg::Mapg<Env, 5> five(env, small_config(), other);
+    CHECK_THROWS_WITH(mapg::load_checkpoint(path, five, other, env.name()),
+                      Catch::Contains("heads = 4") && Catch::Contains("heads = 5"));
+  }
+  SECTION("another agent kind and another scalar") {
+    mapg::Td3Config config{};
+    config.actor_critic.replay_capacity = 1000;
+    mapg::Td3<Env, 4> td3(env, config, other);
+    CHECK_THROWS_WITH(mapg::load_checkpoint(path, td3, other, env.name()), Catch::Contains("agent = mapg"));
+    mapg::Pendulum<double> env_double;
+    mapg::Mapg<mapg::Pendulum<double>, 4> double_agent(env_double, small_config(), other);
+    CHECK_THROWS_WITH(mapg::load_checkpoint(path, double_agent, other, env.name()), Catch::Contains("scalar = float"));
+  }
+  SECTION("other network sizes") {
+    auto wide = small_config();
+    wide.actor_hidden = {32, 32};
+    mapg::Mapg<Env, 4> narrow(env, wide, other);
+    CHECK_THROWS_WITH(mapg::load_checkpoint(path, narrow, other, env.name()), Catch::Contains("field 'actor'"));
+  }
+  SECTION("a failed save leaves the previous file in place") {
+    CHECK_THROWS(mapg::save_checkpoint(path.parent_path() / "no_such_dir" / "x.ckpt", agent, rng, env.name()));
+    std::ifstream in(path, std::ios::binary);
+    const std::string again((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    CHECK(again == bytes);
+  }
+  std::filesystem::remove_all(path.parent_path());
+}
