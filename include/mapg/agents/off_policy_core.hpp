@@ -101,15 +101,18 @@ public:
     return q_heads_;
   }
 
-  /// The head `sampler` picks; it gets the Q values only if it asks for them.
+  /// The head `sampler` picks; it gets the Q values only if it asks for them. A head outside [0, M) is an error.
   template <class Smp, class Derived>
   int choose(Smp& sampler, const Eigen::MatrixBase<Derived>& observation, const Matrix<S>& stacked, Rng& rng) {
+    int head = 0;
     if constexpr (Smp::needs_q_values) {
       head_values(observation, stacked);
-      return sampler.select(heads(), std::span<const double>(q_heads_.data(), q_heads_.size()), rng);
+      head = sampler.select(heads(), std::span<const double>(q_heads_.data(), q_heads_.size()), rng);
     } else {
-      return sampler.select(heads(), std::span<const double>(), rng);
+      head = sampler.select(heads(), std::span<const double>(), rng);
     }
+    if (head < 0 || head >= heads()) fail("Sampler.select", "returned head ", head, ", outside [0, ", heads(), ")");
+    return head;
   }
 
   /// Env-scale action of head `head` of `stacked`, plus `noise` (normalised units), kept within the box.
