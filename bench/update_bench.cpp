@@ -1,0 +1,376 @@
+// update_bench: throughput of one MAPG update (thesis Algorithm 1, Eq. 4.2) on the library's agent.
+// For each case of a grid of (observation, action) shapes, head counts M and batch sizes it fills the
+// agent's replay with random transitions, times `agent.update(rng)` (replay sampling included) and prints
+// updates/s, µs/update, the GFLOP/s the update's matrix products achieve and their fraction of the float
+// GEMM peak measured first in the same binary. bench/torch_reference.py times the same update in PyTorch.
+
+#include <mapg/mapg.hpp>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <ctime>
+#include <exception>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace {
+
+using mapg::Index;
+using Clock = std::chrono::steady_clock;
+
+constexpr Index hidden_width = 64;     // both hidden layers of actor and critic (thesis §5.2.1)
+constexpr Index replay_fill = 10'000;  // random transitions remembered before timing
+constexpr std::array<int, 5> grid_heads{1, 5, 10, 20, 50};
+constexpr std::array<Index, 2> grid_batches{64, 256};
+// MuJoCo-sized shapes: Pendulum, Hopper, HalfCheetah/Walker2d, TORCS (29 sensors, 3 controls), Humanoid.
+constexpr std::array<std::pair<Index, Index>, 5> grid_shapes{{{3, 1}, {11, 3}, {17, 6}, {29, 3}, {376, 17}}};
+
+// An env that only has a shape: the bench remembers transitions and calls update, it never steps.
+struct ShapeEnv {
+  using Scalar = float;
+
+  ShapeEnv(Index observation_size, Index action_size)
+      : observation_size_(observation_size),
+        low_(mapg::Vector<float>::Constant(action_size, -1.0f)),
+        high_(mapg::Vector<float>::Constant(action_size, 1.0f)) {}
+
+  [[nodiscard]] std::string_view name() const { return "shape"; }
+  [[nodiscard]] Index observation_size() const { return observation_size_; }
+  [[nodiscard]] Index action_size() const { return low_.size(); }
+  [[nodiscard]] const mapg::Vector<float>& action_low() const { return low_; }
+  [[nodiscard]] const mapg::Vector<float>& action_high() const { return high_; }
+  mapg::Vector<float> reset(mapg::Rng&) { return mapg::Vector<float>::Zero(observation_size_); }
+  mapg::Step<float> step(const mapg::Vector<float>&) {
+    return {mapg::Vector<float>::Zero(observation_size_), 0.0f, false, true};
+  }
+
+private:
+  Index observation_size_;
+  mapg::Vector<float> low_, high_;
+};
+static_assert(mapg::Env<ShapeEnv>, "ShapeEnv must satisfy mapg::Env");
+
+template <int M>
+using AgentFor = std::conditional_t<M == 1, mapg::Ddpg<ShapeEnv>, mapg::Mapg<ShapeEnv, M>>;
+
+struct Case {
+  Index obs = 0, act = 0;
+  int heads = 1;
+  Index batch = 64;
+};
+
+struct Options {
+  std::optional<std::pair<Index, Index>> filter;
+  std::optional<int> heads;
+  std::optional<Index> batch;
+  double seconds = 1.0;
+  int repeats = 3;
+  double warmup_seconds = 0.2;
+  mapg::CriticTarget target = mapg::CriticTarget::mean_over_heads;
+};
+
+// FLOPs of one update, 2·m·n·k for each matrix product (an m x k matrix times a k x n one), forward and
+// backward; elementwise work (activations, Adam, soft updates, replay gathering) is not counted. O, A, M,
+// B: observation and action sizes, heads, batch; H = 64 for every hidden layer. Products that the work
+// needs once per state are counted once per state (that is what the agent computes, Critic::predict_heads).
+//
+// 1. Target (no gradient), T = M·B action columns for the mean over heads (Eq. 4.2), B for a sampled head:
+//    target actor   H×O·O×B,  H×H·H×B,  MA×H·H×B
+//    target critic  H×O·O×B (W1 s'),  H×H·H×B (W2h h1, shared by the heads),  H×A·A×T (W2a a'),  1×H·H×T
+// 2. Critic step on (s, a):
+//    forward   H×O·O×B,  H×H·H×B,  H×A·A×B,  1×H·H×B
+//    backward  1×B·B×H (dW3),  H×1·1×B (dh2),  H×B·B×H (dW2h),  H×B·B×A (dW2a),  H×H·H×B (dh1),
+//              H×B·B×O (dW1)
+// 3. Actor step:
+//    actor forward   H×O·O×B,  H×H·H×B,  MA×H·H×B (every head is computed)
+//    critic forward  H×O·O×B,  H×H·H×B,  H×A·A×B,  1×H·H×B (with the updated critic)
+//    critic to action  H×1·1×B (dh2),  A×H·H×B (da); the critic's parameter gradients are not needed
+//    actor backward  MA×B·B×H (dW3),  H×MA·MA×B (dh2),  H×B·B×H (dW2),  H×H·H×B (dh1),  H×B·B×O (dW1).
+//    The last layer's products are counted at their full M·A height: only head j's rows of each column are
+//    non-zero (thesis §4.3), but the products run over all of them.
+// 4. Soft target update: elementwise.
+double update_flops(Index obs, Index act, int heads, Index batch, mapg::CriticTarget target) {
+  const auto gemm = [](double m, double n, double k) { return 2.0 * m * n * k; };
+  const double O = static_cast<double>(obs), A = static_cast<double>(act), B = static_cast<double>(batch);
+  const double H = static_cast<double>(hidden_width), MA = static_cast<double>(heads) * A;
+  const double T = target == mapg::CriticTarget::mean_over_heads ? static_cast<double>(heads) * B : B;
+
+  const double actor_forward = gemm(H, B, O) + gemm(H, B, H) + gemm(MA, B, H);
+  const double critic_forward = gemm(H, B, O) + gemm(H, B, H) + gemm(H, B, A) + gemm(1, B, H);
+
+  const double step1 = actor_forward + gemm(H, B, O) + gemm(H, B, H) + gemm(H, T, A) + gemm(1, T, H);
+  const double step2 = critic_forward + gemm(1, H, B) + gemm(H, B, 1) + gemm(H, H, B) + gemm(H, A, B) +
+                       gemm(H, B, H) + gemm(H, O, B);
+  const double step3 = actor_forward + critic_forward + gemm(H, B, 1) + gemm(A, B, H) + gemm(MA, H, B) +
+                       gemm(H, B, MA) + gemm(H, H, B) + gemm(H, B, H) + gemm(H, O, B);
+  return step1 + step2 + step3;
+}
+
+// A timed window: its rate (updates or GFLOP per second), and the share of its wall time this process was
+// on a CPU (below 100 % another process took turns on the core, and the rate understates the speed).
+struct Timing {
+  double rate = 0;
+  double cpu_share = 0;
+};
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Best rate of C = A·B for n x n float matrices with Eigen's GEMM on this thread, over at least `reps`
+// products and at least `min_seconds` (a longer window is less likely to be all under interference), and the
+// share of that window's wall time spent on a CPU.
+Timing eigen_sgemm_gflops(Index n, int reps, double min_seconds = 0) {
+  mapg::Rng rng(7);
+  Eigen::MatrixXf a(n, n), b(n, n), c(n, n);
+  for (Index i = 0; i < a.size(); ++i) {
+    a.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+    b.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+  }
+  c.noalias() = a * b;  // warm-up: page in, pack once
+  double best = 1e300;
+  const std::clock_t cpu_start = std::clock();
+  const auto window = Clock::now();
+  for (int r = 0; r < reps || seconds_since(window) < min_seconds; ++r) {
+    const auto start = Clock::now();
+    c.noalias() = a * b;
+    best = std::min(best, seconds_since(start));
+  }
+  const double cpu_share = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / seconds_since(window);
+  if (!c.allFinite()) mapg::fail("update_bench", "GEMM produced a non-finite value");
+  const double flops = 2.0 * static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n);
+  return {flops / best / 1e9, cpu_share};
+}
+
+// Updates per second for one case: the best of `repeats` timed windows (the machine may be shared; a window
+// that another process interrupted is slower, never faster). The agent samples its batch inside update().
+template <int M>
+Timing time_case(const Case& c, const Options& options) {
+  const ShapeEnv env(c.obs, c.act);
+  mapg::MapgConfig config{};
+  config.batch_size = c.batch;
+  config.replay_capacity = 100'000;
+  config.target = options.target;
+  mapg::Rng rng(static_cast<std::uint64_t>(1000 * c.obs + 100 * c.act + 10 * M + c.batch));
+  AgentFor<M> agent(env, config, rng);
+
+  mapg::Vector<float> observation(c.obs), action(c.act), next_observation(c.obs);
+  for (Index t = 0; t < replay_fill; ++t) {
+    for (Index i = 0; i < c.obs; ++i) observation(i) = static_cast<float>(mapg::standard_normal(rng));
+    for (Index i = 0; i < c.act; ++i) action(i) = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+    for (Index i = 0; i < c.obs; ++i) next_observation(i) = static_cast<float>(mapg::standard_normal(rng));
+    const int head = static_cast<int>(mapg::uniform_index(rng, M));
+    const auto reward = static_cast<float>(mapg::standard_normal(rng));
+    const bool terminated = mapg::uniform01(rng) < 0.01;
+    agent.remember(observation, action, head, reward, next_observation, terminated);
+  }
+
+  double checksum = 0;
+  const auto run = [&](double seconds) {
+    long long count = 0;
+    const std::clock_t cpu_start = std::clock();
+    const auto start = Clock::now();
+    double elapsed = 0;
+    do {
+      checksum += agent.update(rng).critic_loss;
+      ++count;
+      elapsed = seconds_since(start);
+    } while (elapsed < seconds || count < 3);
+    const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+    return Timing{static_cast<double>(count) / elapsed, cpu / elapsed};
+  };
+  run(options.warmup_seconds);
+  Timing best;
+  for (int r = 0; r < options.repeats; ++r) {
+    const Timing window = run(options.seconds);
+    if (window.rate > best.rate) best = window;
+  }
+  if (!std::isfinite(checksum)) mapg::fail("update_bench", "a critic loss was not finite");
+  return best;
+}
+
+using CaseTimer = Timing (*)(const Case&, const Options&);
+
+CaseTimer timer_for(int heads) {
+  switch (heads) {
+    case 1: return &time_case<1>;
+    case 5: return &time_case<5>;
+    case 10: return &time_case<10>;
+    case 20: return &time_case<20>;
+    case 50: return &time_case<50>;
+    default: return nullptr;
+  }
+}
+
+void print_help() {
+  std::printf(
+      "update_bench: updates/s of the MAPG agent's update, and its GFLOP/s against this machine's SGEMM peak.\n"
+      "\n"
+      "  --filter OBS,ACT   only the shape OBS,ACT (default: the grid 3,1 11,3 17,6 29,3 376,17)\n"
+      "  --heads M          only M heads, one of 1 5 10 20 50 (1 is DDPG; default: all)\n"
+      "  --batch B          only batch size B (default: 64 and 256; any B > 0)\n"
+      "  --seconds S        seconds per timed window (default 1)\n"
+      "  --repeats R        timed windows per case; the best is reported (default 3)\n"
+      "  --warmup S         untimed warm-up seconds per case (default 0.2)\n"
+      "  --target sampled   the sampled-head critic target; `mean` (default) is the mean over heads, Eq. 4.2\n"
+      "  --help             this text\n"
+      "\n"
+      "Run it on one core: taskset -c 1 ./update_bench\n");
+}
+
+template <class T>
+T parse_number(std::string_view text, std::string_view flag) {
+  T value{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size()) {
+    mapg::fail("update_bench " + std::string(flag), "expected a number, got '", text, "'");
+  }
+  return value;
+}
+
+double parse_seconds(std::string_view text, std::string_view flag) {
+  const auto value = parse_number<double>(text, flag);
+  if (!(value >= 0) || !std::isfinite(value)) {
+    mapg::fail("update_bench " + std::string(flag), "expected a non-negative number of seconds, got '", text, "'");
+  }
+  return value;
+}
+
+// Returns nullopt after --help.
+std::optional<Options> parse(int argc, char** argv) {
+  Options options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view flag = argv[i];
+    if (flag == "--help" || flag == "-h") {
+      print_help();
+      return std::nullopt;
+    }
+    if (i + 1 >= argc) mapg::fail("update_bench " + std::string(flag), "unknown flag or missing value (see --help)");
+    const std::string_view value = argv[++i];
+    if (flag == "--filter") {
+      const auto comma = value.find(',');
+      if (comma == std::string_view::npos) mapg::fail("update_bench --filter", "expected OBS,ACT, got '", value, "'");
+      const auto obs = parse_number<Index>(value.substr(0, comma), flag);
+      const auto act = parse_number<Index>(value.substr(comma + 1), flag);
+      if (obs <= 0 || act <= 0) mapg::fail("update_bench --filter", "sizes must be positive, got '", value, "'");
+      options.filter = std::pair{obs, act};
+    } else if (flag == "--heads") {
+      const int heads = parse_number<int>(value, flag);
+      if (timer_for(heads) == nullptr) {
+        mapg::fail("update_bench --heads", "M is a compile-time parameter; this binary has 1 5 10 20 50, got ", heads);
+      }
+      options.heads = heads;
+    } else if (flag == "--batch") {
+      const auto batch = parse_number<Index>(value, flag);
+      if (batch <= 0) mapg::fail("update_bench --batch", "must be positive, got ", batch);
+      options.batch = batch;
+    } else if (flag == "--seconds") {
+      options.seconds = parse_seconds(value, flag);
+    } else if (flag == "--repeats") {
+      options.repeats = parse_number<int>(value, flag);
+      if (options.repeats < 1) mapg::fail("update_bench --repeats", "must be at least 1, got ", options.repeats);
+    } else if (flag == "--warmup") {
+      options.warmup_seconds = parse_seconds(value, flag);
+    } else if (flag == "--target") {
+      if (value == "sampled") {
+        options.target = mapg::CriticTarget::sampled_head;
+      } else if (value == "mean") {
+        options.target = mapg::CriticTarget::mean_over_heads;
+      } else {
+        mapg::fail("update_bench --target", "expected 'sampled' or 'mean', got '", value, "'");
+      }
+    } else {
+      mapg::fail("update_bench " + std::string(flag), "unknown flag (see --help)");
+    }
+  }
+  return options;
+}
+
+int run(const Options& options) {
+  Eigen::setNbThreads(1);
+  std::printf("Eigen %d.%d.%d, %s, Eigen::nbThreads() = %d, float32\n", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
+              EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse(), Eigen::nbThreads());
+  const Timing peak_timing = eigen_sgemm_gflops(1024, 20, 1.0);
+  const double peak = peak_timing.rate;
+  std::printf("SGEMM peak (Eigen, 1024x1024 * 1024x1024, best over 1 s): %.1f GFLOP/s (cpu %.0f%%)\n", peak,
+              100.0 * peak_timing.cpu_share);
+  std::printf("SGEMM 64x64 * 64x64 for scale (best of 200): %.1f GFLOP/s\n", eigen_sgemm_gflops(64, 200).rate);
+  std::printf("critic target: %s; replay: %lld random transitions, sampled inside each update; "
+              "best of %d windows of %.2f s per case\n",
+              std::string(mapg::to_string(options.target)).c_str(), static_cast<long long>(replay_fill),
+              options.repeats, options.seconds);
+  std::printf("%4s %4s %3s %5s %13s %13s %8s %8s %5s\n", "obs", "act", "M", "batch", "updates_per_s",
+              "us_per_update", "GFLOP/s", "of_peak", "cpu%");
+  std::fflush(stdout);
+
+  std::vector<std::pair<Index, Index>> shapes(grid_shapes.begin(), grid_shapes.end());
+  if (options.filter) shapes = {*options.filter};
+  std::vector<Index> batches(grid_batches.begin(), grid_batches.end());
+  if (options.batch) batches = {*options.batch};
+  std::vector<int> heads(grid_heads.begin(), grid_heads.end());
+  if (options.heads) heads = {*options.heads};
+
+  std::map<std::pair<std::pair<Index, Index>, Index>, std::map<int, double>> rates;  // (shape, batch) -> M -> rate
+  for (const auto& shape : shapes) {
+    for (const Index batch : batches) {
+      for (const int m : heads) {
+        const Case c{shape.first, shape.second, m, batch};
+        const Timing timing = timer_for(m)(c, options);
+        const double rate = timing.rate;
+        const double gflops = update_flops(c.obs, c.act, m, batch, options.target) * rate / 1e9;
+        std::printf("%4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f\n", static_cast<long long>(c.obs),
+                    static_cast<long long>(c.act), m, static_cast<long long>(batch), rate, 1e6 / rate, gflops,
+                    100.0 * gflops / peak, 100.0 * timing.cpu_share);
+        std::fflush(stdout);
+        rates[{shape, batch}][m] = rate;
+      }
+    }
+  }
+
+  // Measured again after the grid: a first measurement slowed by another process would overstate of_peak.
+  const Timing after = eigen_sgemm_gflops(1024, 20, 1.0);
+  const double peak_after = after.rate;
+  std::printf("\nSGEMM peak again after the grid: %.1f GFLOP/s (cpu %.0f%%)%s\n", peak_after, 100.0 * after.cpu_share,
+              peak_after > 1.1 * peak ? " -- more than 10% above the first: of_peak above is overstated, rerun" : "");
+
+  bool printed_header = false;
+  for (const auto& [key, by_heads] : rates) {
+    const auto ddpg = by_heads.find(1);
+    const auto mapg10 = by_heads.find(10);
+    if (ddpg == by_heads.end() || mapg10 == by_heads.end()) continue;
+    if (!printed_header) {
+      std::printf("\ntime ratio MAPG<10> (%s target) / DDPG, goal <= 2.5\n%4s %4s %5s %7s\n",
+                  std::string(mapg::to_string(options.target)).c_str(), "obs", "act", "batch", "ratio");
+      printed_header = true;
+    }
+    const double ratio = ddpg->second / mapg10->second;
+    std::printf("%4lld %4lld %5lld %7.2f%s\n", static_cast<long long>(key.first.first),
+                static_cast<long long>(key.first.second), static_cast<long long>(key.second), ratio,
+                ratio <= 2.5 ? "" : "  (above 2.5)");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const std::optional<Options> options = parse(argc, argv);
+    if (!options) return 0;
+    return run(*options);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "%s\n", error.what());
+    return 2;
+  }
+}
