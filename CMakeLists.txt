@@ -14,6 +14,7 @@ if(MAPG_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)  # A3C's worker threads
 # Before the target: its INSTALL_INTERFACE include directory is CMAKE_INSTALL_INCLUDEDIR.
 include(GNUInstallDirs)
 
@@ -21,7 +22,7 @@ include(GNUInstallDirs)
 add_library(mapg INTERFACE)
 add_library(mapg::mapg ALIAS mapg)
 target_compile_features(mapg INTERFACE cxx_std_20)
-target_link_libraries(mapg INTERFACE Eigen3::Eigen)
+target_link_libraries(mapg INTERFACE Eigen3::Eigen Threads::Threads)
 target_include_directories(mapg INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

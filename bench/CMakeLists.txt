@@ -12,3 +12,7 @@ endif()
 # TD3 trained end to end on the pendulum (bench/README.md).
 add_executable(td3_bench td3_bench.cpp)
 target_link_libraries(td3_bench PRIVATE mapg::mapg mapg_project_options)
+
+# A3C training throughput with 1, 2 and 4 worker threads on the pendulum (docs/a3c.md).
+add_executable(a3c_bench a3c_bench.cpp)
+target_link_libraries(a3c_bench PRIVATE mapg::mapg mapg_project_options)

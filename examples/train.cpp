@@ -66,6 +66,7 @@ namespace {
 // learn the pendulum well within 30k steps (mean evaluation return about −150 on every seed tried).
 struct Defaults {
   static constexpr std::int64_t steps = 30000;
+  static constexpr std::int64_t a3c_steps = 1'000'000;  // on-policy: A3C learns the pendulum in about 1M steps
   static constexpr int eval_episodes = 100;
 };
 
@@ -86,7 +87,8 @@ struct Options {
   std::optional<double> tau;
   std::optional<double> actor_lr;
   std::optional<double> critic_lr;
-  std::optional<bool> uniform_warmup;  // unset: the algorithm's default (uniform for td3)
+  std::optional<bool> uniform_warmup;       // unset: the algorithm's default (uniform for td3)
+  int threads = mapg::A3cConfig{}.threads;  // a3c's worker threads
   bool quiet = false;
   bool plot = true;
   bool help = false;
@@ -118,9 +120,10 @@ void print_usage(std::FILE* out) {
                "episodes, thesis 5.3) and writes DIR/config.json, episodes.csv, eval.csv, learning_curve.png.\n"
                "\n"
                "  --env NAME             environment: %s (default pendulum)\n"
-               "  --algo NAME            mapg, ddpg, td3 or svg0 (default mapg); ddpg is mapg with one head\n"
+               "  --algo NAME            mapg, ddpg, td3, svg0 or a3c (default mapg); ddpg is mapg with one head\n"
                "  --heads M              action heads, >= 1 (default 10 for mapg, 1 otherwise; ddpg has 1)\n"
-               "  --steps N              environment steps of training (default %lld)\n"
+               "  --steps N              environment steps of training (default %lld; 1000000 for a3c)\n"
+               "  --threads N            a3c's asynchronous worker threads (default 4)\n"
                "  --seed S               seed of every random draw (default 1)\n"
                "  --out DIR              where the records go (default runs/<env>-<algo>-M<M>-s<seed>)\n"
                "  --eval-episodes N      evaluation episodes (default %d)\n"
@@ -169,6 +172,7 @@ double parse_real(std::string_view flag, std::string_view text) {
 Options parse(int argc, char** argv) {
   Options o;
   bool heads_given = false;
+  bool steps_given = false;
   for (int i = 1; i < argc; ++i) {
     std::string_view arg = argv[i];
     std::optional<std::string_view> inline_value;
@@ -197,6 +201,9 @@ Options parse(int argc, char** argv) {
       heads_given = true;
     } else if (arg == "--steps") {
       o.steps = parse_integer<std::int64_t>(arg, value());
+      steps_given = true;
+    } else if (arg == "--threads") {
+      o.threads = parse_integer<int>(arg, value());
     } else if (arg == "--seed") {
       o.seed = parse_integer<std::uint64_t>(arg, value());
     } else if (arg == "--out") {
@@ -249,8 +256,13 @@ Options parse(int argc, char** argv) {
   if (!env_known(o.env)) {
     throw UsageError{"--env '" + o.env + "' is not available; the environments are: " + env_list()};
   }
-  if (o.algo != "mapg" && o.algo != "ddpg" && o.algo != "td3" && o.algo != "svg0") {
-    throw UsageError{"--algo must be mapg, ddpg, td3 or svg0, got '" + o.algo + "'"};
+  if (o.algo != "mapg" && o.algo != "ddpg" && o.algo != "td3" && o.algo != "svg0" && o.algo != "a3c") {
+    throw UsageError{"--algo must be mapg, ddpg, td3, svg0 or a3c, got '" + o.algo + "'"};
+  }
+  if (o.algo == "a3c") {
+    if (heads_given && o.heads != 1) throw UsageError{"--algo a3c has one Gaussian policy: --heads must be 1"};
+    if (!steps_given) o.steps = Defaults::a3c_steps;
+    if (o.threads < 1) throw UsageError{"--threads must be at least 1, got " + std::to_string(o.threads)};
   }
   if (!heads_given) o.heads = o.algo == "mapg" ? 10 : 1;
   if (o.algo == "ddpg" && o.heads != 1) {
@@ -302,22 +314,8 @@ struct EnvEntry {
   std::function<void(mapg::JsonWriter&)> describe;
 };
 
-template <class DescribeEnv, class DescribeAlgo>
-void write_config_json(const std::filesystem::path& path, const Options& o, const DescribeEnv& describe_env,
-                       const mapg::TrainConfig& train, const mapg::MapgConfig& agent,
-                       const DescribeAlgo& describe_algo) {
-  mapg::JsonWriter json;
-  json.begin_object();
-  json.field("format", "mapg.train.config").field("version", 1);
-  json.field("program", "train").field("env", o.env).field("algo", o.algo).field("heads", o.heads);
-  json.field("seed", o.seed).field("scalar", "float");
-  json.key("env_config").begin_object();
-  describe_env(json);
-  json.end_object();
-  json.key("train").begin_object();
-  json.field("steps", train.steps).field("warmup_steps", train.warmup_steps).field("train_every", train.train_every);
-  json.field("updates_per_step", train.updates_per_step).field("uniform_warmup", train.uniform_warmup);
-  json.end_object();
+// The "agent" object of config.json for the off-policy agents' shared settings.
+void describe_actor_critic(mapg::JsonWriter& json, const mapg::MapgConfig& agent) {
   json.key("agent").begin_object();
   json.key("actor_hidden").begin_array();
   for (const auto width : agent.actor_hidden) json.value(width);
@@ -332,7 +330,24 @@ void write_config_json(const std::filesystem::path& path, const Options& o, cons
   json.field("adam_epsilon", agent.adam_epsilon).field("output_init_scale", agent.output_init_scale);
   json.field("train_sampler", "uniform");
   json.end_object();
-  describe_algo(json);  // the algorithm's own settings and its exploration noise
+}
+
+template <class DescribeEnv, class DescribeAlgo>
+void write_config_json(const std::filesystem::path& path, const Options& o, const DescribeEnv& describe_env,
+                       const mapg::TrainConfig& train, const DescribeAlgo& describe_algo) {
+  mapg::JsonWriter json;
+  json.begin_object();
+  json.field("format", "mapg.train.config").field("version", 1);
+  json.field("program", "train").field("env", o.env).field("algo", o.algo).field("heads", o.heads);
+  json.field("seed", o.seed).field("scalar", "float");
+  json.key("env_config").begin_object();
+  describe_env(json);
+  json.end_object();
+  json.key("train").begin_object();
+  json.field("steps", train.steps).field("warmup_steps", train.warmup_steps).field("train_every", train.train_every);
+  json.field("updates_per_step", train.updates_per_step).field("uniform_warmup", train.uniform_warmup);
+  json.end_object();
+  describe_algo(json);  // "agent": the algorithm's settings, and its exploration noise
   json.key("evaluation").begin_object();
   json.field("episodes", o.eval_episodes).field("sampler", sampler_label(o));
   json.end_object();
@@ -383,9 +398,20 @@ mapg::Evaluation evaluate_with(const Options& o, Env& env, Agent& agent, mapg::R
 }
 
 // One program for every M: ddpg is Ddpg<Env>, mapg the run-time head count Mapg<Env, dynamic_heads>.
-// One program for every algorithm and M: `make_agent(env, rng)` builds it, `describe_algo` records its settings.
-template <class Env, class MakeAgent, class DescribeAlgo>
-int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agent, const DescribeAlgo& describe_algo) {
+// Off-policy agents train with mapg::train on one env.
+struct OffPolicyTraining {
+  template <class Env, class Agent>
+  mapg::TrainSummary operator()(Env& env, Agent& agent, const mapg::TrainConfig& train, mapg::Rng& rng,
+                                const mapg::TrainHooks& hooks) const {
+    return mapg::train(env, agent, train, rng, hooks);
+  }
+};
+
+// One program for every algorithm and M: `make_agent(env, rng)` builds it, `describe_algo` records its settings
+// and `train_agent(env, agent, schedule, rng, hooks)` trains it.
+template <class Env, class MakeAgent, class DescribeAlgo, class TrainAgent = OffPolicyTraining>
+int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agent, const DescribeAlgo& describe_algo,
+        const TrainAgent& train_agent = {}) {
   const std::filesystem::path dir = o.out;
   std::filesystem::create_directories(dir);
 
@@ -401,7 +427,7 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   Env eval_env = entry.make();
   auto agent = make_agent(env, init_rng);
 
-  write_config_json(dir / "config.json", o, entry.describe, train, agent.config(), describe_algo);
+  write_config_json(dir / "config.json", o, entry.describe, train, describe_algo);
   mapg::EpisodeLog episodes(dir / "episodes.csv");
 
   std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", o.algo.c_str(), agent.heads(), o.env.c_str(),
@@ -409,7 +435,7 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   std::fflush(stdout);
   std::signal(SIGINT, on_interrupt);
   const mapg::TrainSummary summary =
-      mapg::train(env, agent, train, train_rng,
+      train_agent(env, agent, train, train_rng,
                   {.on_episode = [&](const mapg::EpisodeRecord& r) { episodes.write(r); }, .stop = &interrupted});
   std::signal(SIGINT, SIG_DFL);
   episodes.close();
@@ -458,6 +484,7 @@ int run_on(const Options& o, const EnvEntry<Env>& entry) {
           return mapg::Td3<Env, mapg::dynamic_heads>(env, config, rng, mapg::GaussianNoise(noise));
         },
         [&](mapg::JsonWriter& json) {
+          describe_actor_critic(json, config.actor_critic);
           json.key("td3").begin_object();
           json.field("target_noise", config.target_noise).field("target_noise_clip", config.target_noise_clip);
           json.field("policy_delay", config.policy_delay);
@@ -465,11 +492,41 @@ int run_on(const Options& o, const EnvEntry<Env>& entry) {
           json.key("noise").begin_object().field("type", "gaussian").field("sigma", noise.sigma).end_object();
         });
   }
+  if (o.algo == "a3c") {
+    mapg::A3cConfig config;
+    config.threads = o.threads;
+    if (o.actor_lr) config.actor_lr = *o.actor_lr;
+    if (o.critic_lr) config.critic_lr = *o.critic_lr;
+    return run(
+        o, entry, [&](const Env& env, mapg::Rng& rng) { return mapg::A3c<Env>(env, config, rng); },
+        [&](mapg::JsonWriter& json) {
+          json.key("agent").begin_object();
+          json.field("threads", config.threads).field("n_steps", config.n_steps).field("gamma", config.gamma);
+          json.key("actor_hidden").begin_array();
+          for (const auto width : config.actor_hidden) json.value(width);
+          json.end_array();
+          json.key("critic_hidden").begin_array();
+          for (const auto width : config.critic_hidden) json.value(width);
+          json.end_array();
+          json.field("actor_lr", config.actor_lr).field("critic_lr", config.critic_lr);
+          json.field("entropy_weight", config.entropy_weight).field("initial_sigma", config.initial_sigma);
+          json.field("sigma_floor", config.sigma_floor).field("reward_scale", config.reward_scale);
+          json.field("max_gradient_norm", config.max_gradient_norm);
+          json.end_object();
+          json.key("noise").begin_object().field("type", "gaussian policy").end_object();
+        },
+        [&](Env&, mapg::A3c<Env>& agent, const mapg::TrainConfig& train, mapg::Rng& rng,
+            const mapg::TrainHooks& hooks) {
+          // Each worker makes its own env; the program's env is used for the evaluation protocol only.
+          return mapg::train_a3c(entry.make, agent, {.steps = train.steps, .progress = train.progress}, rng, hooks);
+        });
+  }
   if (o.algo == "svg0") {
     const mapg::Svg0Config config{.actor_critic = common};
     return run(
         o, entry, [&](const Env& env, mapg::Rng& rng) { return mapg::Svg0<Env, mapg::dynamic_heads>(env, config, rng); },
         [&](mapg::JsonWriter& json) {
+          describe_actor_critic(json, config.actor_critic);
           json.key("svg0").begin_object().field("epsilon_scale", config.epsilon_scale).end_object();
           json.key("noise").begin_object().field("type", "none").end_object();
         });
@@ -481,6 +538,7 @@ int run_on(const Options& o, const EnvEntry<Env>& entry) {
         return mapg::Mapg<Env, mapg::dynamic_heads>(env, common, rng, mapg::OrnsteinUhlenbeck(noise));
       },
       [&](mapg::JsonWriter& json) {
+        describe_actor_critic(json, common);
         json.key("noise").begin_object();
         json.field("type", "ornstein_uhlenbeck").field("mu", noise.mu).field("sigma", noise.sigma);
         json.field("theta", noise.theta).field("dt", noise.dt);

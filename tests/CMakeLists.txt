@@ -21,3 +21,6 @@ if(MAPG_BUILD_EXAMPLES)
   set_tests_properties(example.quickstart PROPERTIES
     LABELS "examples" PASS_REGULAR_EXPRESSION "mean ± 3σ over 100 episodes")
 endif()
+
+# A3C's tests again, built with ThreadSanitizer (tests/tsan).
+add_subdirectory(tsan)

@@ -16,6 +16,7 @@
 #include "mapg/nn/adam.hpp"
 #include "mapg/nn/critic.hpp"
 #include "mapg/nn/dense.hpp"
+#include "mapg/nn/gaussian.hpp"
 #include "mapg/nn/mlp.hpp"
 #include "mapg/nn/multi_head.hpp"
 
@@ -29,6 +30,8 @@
 
 #include "mapg/replay/replay_buffer.hpp"
 
+#include "mapg/agents/a3c.hpp"
+#include "mapg/agents/a3c_config.hpp"
 #include "mapg/agents/action_box.hpp"
 #include "mapg/agents/mapg.hpp"
 #include "mapg/agents/mapg_config.hpp"
@@ -39,6 +42,7 @@
 
 #include "mapg/analysis/head_spread.hpp"
 
+#include "mapg/train/a3c_loop.hpp"
 #include "mapg/train/checkpoint.hpp"
 #include "mapg/train/evaluate.hpp"
 #include "mapg/train/loop.hpp"
