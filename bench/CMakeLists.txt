@@ -16,3 +16,14 @@ target_link_libraries(td3_bench PRIVATE mapg::mapg mapg_project_options)
 # A3C training throughput with 1, 2 and 4 worker threads on the pendulum (docs/a3c.md).
 add_executable(a3c_bench a3c_bench.cpp)
 target_link_libraries(a3c_bench PRIVATE mapg::mapg mapg_project_options)
+
+# env_bench: MuJoCo task env steps/s against a raw mj_step loop, and the parallel runner's scaling.
+include(${PROJECT_SOURCE_DIR}/examples/mujoco/find_mujoco.cmake)
+if(mujoco_FOUND)
+  add_executable(env_bench env_bench.cpp)
+  target_link_libraries(env_bench PRIVATE mapg::mapg mujoco::mujoco mapg_project_options)
+  target_include_directories(env_bench PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(env_bench PRIVATE MAPG_MUJOCO_MODEL_DIR="${PROJECT_SOURCE_DIR}/examples/mujoco/models")
+else()
+  message(STATUS "mapg: MuJoCo not found (install libmujoco-dev); skipping env_bench")
+endif()

@@ -13,3 +13,23 @@ target_compile_definitions(train PRIVATE
 # The README's usage example, kept identical to the README by the readme.example test.
 add_executable(quickstart quickstart.cpp)
 target_link_libraries(quickstart PRIVATE mapg::mapg mapg_project_options)
+
+# The MuJoCo tasks (examples/mujoco/: adapter, Hopper, Walker2d, HalfCheetah, Swimmer, Humanoid) need
+# MuJoCo (Debian: libmujoco-dev). Without it the programs above still build, with the pendulum only.
+include(${CMAKE_CURRENT_SOURCE_DIR}/mujoco/find_mujoco.cmake)
+if(mujoco_FOUND)
+  message(STATUS "mapg: MuJoCo ${mujoco_VERSION} found; building the MuJoCo tasks into train, and rollout")
+  target_link_libraries(train PRIVATE mujoco::mujoco)
+  target_include_directories(train PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(train PRIVATE MAPG_WITH_MUJOCO
+    MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
+
+  add_executable(rollout mujoco/rollout.cpp)
+  target_link_libraries(rollout PRIVATE mapg::mapg mujoco::mujoco mapg_project_options)
+  target_compile_definitions(rollout PRIVATE MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
+else()
+  message(STATUS "mapg: MuJoCo not found (install libmujoco-dev); skipping the MuJoCo tasks and rollout")
+endif()
+
+# The TORCS-style racing simulator, its SCR server and the drive program (docs/torcs.md).
+add_subdirectory(torcs)

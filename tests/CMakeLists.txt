@@ -22,5 +22,14 @@ if(MAPG_BUILD_EXAMPLES)
     LABELS "examples" PASS_REGULAR_EXPRESSION "mean ± 3σ over 100 episodes")
 endif()
 
-# A3C's tests again, built with ThreadSanitizer (tests/tsan).
+# The MuJoCo adapter and task tests (mapg_mujoco_tests), when MuJoCo is installed.
+include(${PROJECT_SOURCE_DIR}/examples/mujoco/find_mujoco.cmake)
+if(mujoco_FOUND)
+  add_subdirectory(mujoco)
+else()
+  message(STATUS "mapg: MuJoCo not found (install libmujoco-dev); skipping the MuJoCo tests")
+endif()
 add_subdirectory(tsan)
+
+# The TORCS-style simulator and SCR protocol tests (examples/torcs), their own binary.
+add_subdirectory(torcs)
