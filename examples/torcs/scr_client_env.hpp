@@ -1,0 +1,211 @@
+#pragma once
+// ScrClientEnv: the thesis's driving task as a mapg::Env that is an SCR client, so an agent drives a real
+// TORCS (scr_server robot) or this project's torcs_server over UDP exactly as it drives TorcsEnv.
+
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/step.hpp"
+#include "mapg/core/types.hpp"
+#include "torcs/car.hpp"
+#include "torcs/scr_protocol.hpp"
+#include "torcs/torcs_env.hpp"
+#include "torcs/udp_socket.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mapg::torcs {
+
+/// Settings of an ScrClientEnv. `rules.control_period` is set to server_tick × action_repeat.
+struct ScrClientConfig {
+  std::string host = "127.0.0.1";
+  std::uint16_t port = 3001;
+  std::string id = "SCR";
+  std::array<double, 19> track_angles = gym_torcs_track_angles;  ///< sent in the init message
+  double server_tick = 0.02;         ///< s per server message (stock TORCS 0.02)
+  int action_repeat = 2;             ///< server ticks per env step (2 × 0.02 s = the thesis's 0.04 s)
+  EpisodeRules rules{};
+  double brake_action_low = 0.0;     ///< as TorcsEnvConfig::brake_action_low
+  double reply_timeout = 2.0;        ///< s to wait for a server message before giving up (mapg::Error)
+  double identify_interval = 1.0;    ///< s between init retries (snakeoil: 1 s)
+  int identify_attempts = 10;        ///< init retries before giving up
+  CarParams car{};                   ///< for the automatic gear rule the client applies from gear and rpm
+};
+
+/// A mapg::Env over the SCR protocol. `reset` restarts the race when one is running (meta = 1, wait for
+/// ***restart***) and identifies again, as gym_torcs does; `step` sends one action per server tick for
+/// `action_repeat` ticks and returns the last sensors, judged by the same EpisodeRules as TorcsEnv.
+/// ***shutdown*** from the server truncates the episode; the next reset then fails (the race is over).
+template <Scalar S = float>
+class ScrClientEnv {
+public:
+  using Scalar = S;
+
+  explicit ScrClientEnv(ScrClientConfig config = {}) : config_(std::move(config)) {
+    require(config_.server_tick > 0.0, "torcs.ScrClientConfig.server_tick", "must be > 0", config_.server_tick);
+    require(config_.action_repeat >= 1, "torcs.ScrClientConfig.action_repeat", "must be >= 1", config_.action_repeat);
+    require(config_.reply_timeout > 0.0, "torcs.ScrClientConfig.reply_timeout", "must be > 0", config_.reply_timeout);
+    require(config_.identify_attempts >= 1, "torcs.ScrClientConfig.identify_attempts", "must be >= 1",
+            config_.identify_attempts);
+    require(config_.brake_action_low <= 0.0 && config_.brake_action_low >= -1.0,
+            "torcs.ScrClientConfig.brake_action_low", "must be in [-1, 0]", config_.brake_action_low);
+    config_.rules.control_period = config_.server_tick * config_.action_repeat;
+    config_.rules.validate("torcs.ScrClientConfig.rules");
+    server_ = UdpEndpoint::resolve(config_.host, config_.port);
+    name_ = "torcs-scr:" + config_.host + ":" + std::to_string(config_.port);
+    low_.resize(3);
+    high_.resize(3);
+    low_ << S(-1), S(0), static_cast<S>(config_.brake_action_low);
+    high_ << S(1), S(1), S(1);
+  }
+
+  [[nodiscard]] std::string_view name() const noexcept { return name_; }
+  [[nodiscard]] Index observation_size() const noexcept { return torcs::observation_size; }
+  [[nodiscard]] Index action_size() const noexcept { return 3; }
+  [[nodiscard]] const Vector<S>& action_low() const noexcept { return low_; }
+  [[nodiscard]] const Vector<S>& action_high() const noexcept { return high_; }
+  [[nodiscard]] const ScrClientConfig& config() const noexcept { return config_; }
+
+  /// Starts an episode: restarts the running race, if any, then identifies and reads the first sensors.
+  /// The server decides the start, so `rng` is not used.
+  Vector<S> reset(Rng&) {
+    if (shut_down_) fail(name_, "reset: the server sent ***shutdown***; the race is over");
+    if (in_race_) {
+      ScrAction restart;
+      restart.meta = 1;
+      socket_.send_to(format_scr_action(restart), server_);
+      for (;;) {  // skip sensor messages already in flight
+        const std::string m = receive("waiting for ***restart***");
+        if (m == scr_restart) break;
+        if (m == scr_shutdown) {
+          shut_down_ = true;
+          fail(name_, "reset: the server shut down instead of restarting");
+        }
+      }
+      in_race_ = false;
+    }
+    identify();
+    sensors_ = parse_scr_sensors(parse_scr_message(receive("waiting for the first sensors")));
+    in_race_ = true;
+    steps_ = 0;
+    laps_ = 0;
+    ended_ = false;
+    return observation_of<S>(sensors_);
+  }
+
+  Step<S> step(const Eigen::Ref<const Vector<S>>& action) {
+    const int attempted = steps_ + 1;
+    if (!in_race_) fail(name_, "step ", attempted, ": step() called before reset()");
+    if (ended_) fail(name_, "step ", attempted, ": step() called after the episode ended; call reset() first");
+    if (action.size() != 3) fail(name_, "step ", attempted, ": action has size ", action.size(), ", expected 3");
+    if (!action.allFinite()) fail(name_, "step ", attempted, ": action is not finite");
+    ScrAction a;
+    a.steer = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
+    a.accel = std::clamp(static_cast<double>(action[1]), 0.0, 1.0);
+    a.brake = std::clamp(static_cast<double>(action[2]), 0.0, 1.0);
+    bool shutdown = false;
+    for (int k = 0; k < config_.action_repeat && !shutdown; ++k) {
+      a.gear = automatic_gear(config_.car, sensors_.gear, sensors_.rpm / 10.0 / Car::rpm_to_rad);
+      socket_.send_to(format_scr_action(a), server_);
+      const std::string m = receive_latest("waiting for sensors");
+      if (m == scr_shutdown || m == scr_restart) {
+        shutdown = true;
+        shut_down_ = m == scr_shutdown;
+        in_race_ = false;
+      } else {
+        const double lap_time = sensors_.cur_lap_time;
+        sensors_ = parse_scr_sensors(parse_scr_message(m));
+        if (sensors_.cur_lap_time < lap_time) ++laps_;  // the lap clock restarts at the line
+      }
+    }
+    steps_ = attempted;
+    Step<S> result;
+    result.observation = observation_of<S>(sensors_);
+    result.reward = static_cast<S>(config_.rules.reward_scale * progress_kmh(sensors_) / 3.6);
+    const EndReason reason = shutdown ? EndReason::time_limit : judge(config_.rules, sensors_, steps_);
+    result.terminated = reason != EndReason::running && reason != EndReason::time_limit;
+    result.truncated = reason == EndReason::time_limit;
+    if (result.done()) {
+      ended_ = true;
+      log_.push_back({sensors_.dist_raced, steps_, laps_, reason});
+    }
+    return result;
+  }
+
+  /// Ends the connection politely: asks for a restart so the server waits for the next client.
+  void close() {
+    if (in_race_ && !shut_down_) {
+      ScrAction restart;
+      restart.meta = 1;
+      socket_.send_to(format_scr_action(restart), server_);
+    }
+    in_race_ = false;
+  }
+
+  [[nodiscard]] const Sensors& sensors() const noexcept { return sensors_; }
+  [[nodiscard]] double distance_raced() const noexcept { return sensors_.dist_raced; }
+  [[nodiscard]] const std::vector<EpisodeSummary>& episode_log() const noexcept { return log_; }
+
+private:
+  ScrClientConfig config_;
+  UdpSocket socket_;
+  UdpEndpoint server_;
+  std::string name_;
+  Vector<S> low_, high_;
+  Sensors sensors_{};
+  int steps_ = 0, laps_ = 0;
+  bool in_race_ = false, ended_ = false, shut_down_ = false;
+  std::vector<EpisodeSummary> log_;
+
+  std::chrono::microseconds reply_timeout() const {
+    return std::chrono::microseconds(static_cast<std::int64_t>(config_.reply_timeout * 1e6));
+  }
+
+  std::string receive(const char* what) {
+    const auto deadline = std::chrono::steady_clock::now() + reply_timeout();
+    for (;;) {  // datagrams from elsewhere are skipped, within the same deadline
+      const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
+      auto d = left.count() > 0 ? socket_.receive(left) : std::nullopt;
+      if (!d) fail(name_, what, ": no message from the server within ", config_.reply_timeout, " s");
+      if (d->from == server_) return std::string(scr_trim(d->data));
+    }
+  }
+
+  // The newest of the messages waiting: if the server ran on (its time-out passed while the agent was
+  // busy), older sensor messages are stale. Special strings are never skipped.
+  std::string receive_latest(const char* what) {
+    std::string m = receive(what);
+    while (m != scr_shutdown && m != scr_restart) {
+      auto d = socket_.receive(std::chrono::microseconds(0));
+      if (!d) break;
+      if (d->from == server_) m = std::string(scr_trim(d->data));
+    }
+    return m;
+  }
+
+  void identify() {
+    const std::string init = format_scr_init(config_.id, config_.track_angles);
+    const auto interval = std::chrono::microseconds(static_cast<std::int64_t>(config_.identify_interval * 1e6));
+    for (int attempt = 0; attempt < config_.identify_attempts; ++attempt) {
+      socket_.send_to(init, server_);
+      const auto deadline = std::chrono::steady_clock::now() + interval;
+      for (;;) {
+        const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0) break;
+        auto d = socket_.receive(left);
+        if (!d) break;
+        if (d->from == server_ && scr_trim(d->data) == scr_identified) return;
+      }
+    }
+    fail(name_, "no ***identified*** from ", server_.str(), " after ", config_.identify_attempts, " attempts, ",
+         config_.identify_interval, " s apart");
+  }
+};
+
+static_assert(Env<ScrClientEnv<float>>, "ScrClientEnv<float> must model mapg::Env");
+
+}  // namespace mapg::torcs

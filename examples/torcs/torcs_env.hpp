@@ -1,0 +1,250 @@
+#pragma once
+// TorcsEnv: the thesis's driving task (§5.1.2) on the built-in simulator as a mapg::Env — 29 sensors in,
+// steer/accel/brake out, reward v·cos α, episodes ending off track, backwards, stuck or at a step limit.
+
+#include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/step.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/train/json_writer.hpp"
+#include "torcs/simulation.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mapg::torcs {
+
+/// When a driving episode ends and what it earns; the same rules serve TorcsEnv and the SCR client.
+struct EpisodeRules {
+  double control_period = 0.04;   ///< s per env step (thesis: 0.04; stock TORCS robots 0.02)
+  int max_episode_steps = 2500;   ///< truncation (100 s at 0.04 s)
+  double start_phase = 4.0;       ///< s before the stuck rule applies
+  double stuck_speed = 5.0;       ///< km/h of progress below which the car counts as stuck (gym_torcs)
+  bool end_off_track = true;      ///< terminate when |trackPos| > 1
+  bool end_backwards = true;      ///< terminate when cos(angle) < 0 (gym_torcs)
+  double reward_scale = 0.1;      ///< reward = reward_scale · v·cos α with v in m/s
+
+  void validate(std::string_view where) const {
+    const std::string w(where);
+    require(control_period > 0.0 && control_period <= 1.0, w + ".control_period", "must be in (0, 1] s", control_period);
+    require(max_episode_steps > 0, w + ".max_episode_steps", "must be > 0", max_episode_steps);
+    require(start_phase >= 0.0, w + ".start_phase", "must be >= 0 s", start_phase);
+    require(stuck_speed >= 0.0, w + ".stuck_speed", "must be >= 0 km/h", stuck_speed);
+    require(std::isfinite(reward_scale) && reward_scale > 0.0, w + ".reward_scale", "must be > 0", reward_scale);
+  }
+};
+
+/// Why an episode ended.
+enum class EndReason { running, off_track, backwards, stuck, time_limit };
+
+[[nodiscard]] constexpr std::string_view to_string(EndReason r) noexcept {
+  switch (r) {
+    case EndReason::running: return "running";
+    case EndReason::off_track: return "off_track";
+    case EndReason::backwards: return "backwards";
+    case EndReason::stuck: return "stuck";
+    case EndReason::time_limit: return "time_limit";
+  }
+  return "?";
+}
+
+/// One finished episode: the thesis's metric is `distance_raced` (m along the track, signed).
+struct EpisodeSummary {
+  double distance_raced = 0.0;
+  int steps = 0;
+  int laps = 0;
+  EndReason reason = EndReason::running;
+};
+
+/// The end of an episode after `steps` steps with sensors `s`, by `rules`.
+inline EndReason judge(const EpisodeRules& rules, const Sensors& s, int steps) {
+  if (rules.end_off_track && std::abs(s.track_pos) > 1.0) return EndReason::off_track;
+  if (rules.end_backwards && std::cos(s.angle) < 0.0) return EndReason::backwards;
+  if (steps * rules.control_period > rules.start_phase && progress_kmh(s) < rules.stuck_speed) return EndReason::stuck;
+  if (steps >= rules.max_episode_steps) return EndReason::time_limit;
+  return EndReason::running;
+}
+
+/// Observation size: angle, 19 track, trackPos, speedX/Y/Z, 4 wheelSpinVel, rpm.
+inline constexpr Index observation_size = 29;
+
+/// The 29 observations, normalised as DDPG-Keras-Torcs does: angle/π, track/200, trackPos, speeds/300,
+/// wheelSpinVel/100, rpm/10000.
+template <class S>
+Vector<S> observation_of(const Sensors& s) {
+  Vector<S> o(observation_size);
+  Index k = 0;
+  o[k++] = static_cast<S>(s.angle / std::numbers::pi);
+  for (const double t : s.track) o[k++] = static_cast<S>(t / 200.0);
+  o[k++] = static_cast<S>(s.track_pos);
+  o[k++] = static_cast<S>(s.speed_x / 300.0);
+  o[k++] = static_cast<S>(s.speed_y / 300.0);
+  o[k++] = static_cast<S>(s.speed_z / 300.0);
+  for (const double w : s.wheel_spin_vel) o[k++] = static_cast<S>(w / 100.0);
+  o[k++] = static_cast<S>(s.rpm / 10000.0);
+  return o;
+}
+
+/// Settings of a TorcsEnv. Use designated initialisers: `TorcsEnv<float> env(track, {.random_start = false});`.
+struct TorcsEnvConfig {
+  EpisodeRules rules{};
+  SimulationConfig simulation{};
+  CarParams car{};
+  bool random_start = true;  ///< start each episode at a uniform distance along the track (else at the line)
+  /// Lower bound of the brake action. The pedal is max(0, action), SCR's [0, 1]; a bound of −1 centres the
+  /// box on "pedal up", so an untrained actor (tanh output near 0) does not stand on the brake.
+  double brake_action_low = 0.0;
+};
+
+/// The driving task on the built-in simulator. Action [steer, accel, brake] (DDPG-Keras-Torcs order):
+/// steer in [−1, 1] (+ left), pedals in [0, 1]; the gearbox is automatic. Create, `reset(rng)`, `step`.
+/// Each finished episode is appended to `episode_log()` (its distance raced is the thesis's metric).
+/// Actions outside the box saturate (the pedals and the steering rack stop there); a non-finite one is an error.
+template <Scalar S = float>
+class TorcsEnv {
+public:
+  using Scalar = S;
+
+  TorcsEnv(Track track, TorcsEnvConfig config = {})
+      : config_(config), sim_(std::move(track), config.simulation, config.car) {
+    config_.rules.validate("torcs.TorcsEnvConfig.rules");
+    require(config_.brake_action_low <= 0.0 && config_.brake_action_low >= -1.0, "torcs.TorcsEnvConfig.brake_action_low",
+            "must be in [-1, 0]", config_.brake_action_low);
+    name_ = "torcs:" + sim_.track().name();
+    low_.resize(3);
+    high_.resize(3);
+    low_ << S(-1), S(0), static_cast<S>(config_.brake_action_low);
+    high_ << S(1), S(1), S(1);
+  }
+
+  [[nodiscard]] std::string_view name() const noexcept { return name_; }
+  [[nodiscard]] Index observation_size() const noexcept { return torcs::observation_size; }
+  [[nodiscard]] Index action_size() const noexcept { return 3; }
+  [[nodiscard]] const Vector<S>& action_low() const noexcept { return low_; }
+  [[nodiscard]] const Vector<S>& action_high() const noexcept { return high_; }
+  [[nodiscard]] const TorcsEnvConfig& config() const noexcept { return config_; }
+
+  Vector<S> reset(Rng& rng) {
+    const double start = config_.random_start ? uniform(rng, 0.0, sim_.track().length()) : 0.0;
+    sim_.place(start, 0.0);
+    steps_ = 0;
+    started_ = true;
+    ended_ = false;
+    sensors_ = sim_.sensors();
+    return observation_of<S>(sensors_);
+  }
+
+  Step<S> step(const Eigen::Ref<const Vector<S>>& action) {
+    const int attempted = steps_ + 1;
+    if (!started_) fail(name_, "step ", attempted, ": step() called before reset()");
+    if (ended_) fail(name_, "step ", attempted, ": step() called after the episode ended at step ", steps_, "; call reset() first");
+    if (action.size() != 3) fail(name_, "step ", attempted, ": action has size ", action.size(), ", expected 3");
+    if (!action.allFinite()) {
+      fail(name_, "step ", attempted, ": action is not finite (", action[0], ", ", action[1], ", ", action[2], ")");
+    }
+    CarControl control;
+    control.steer = static_cast<double>(action[0]);
+    control.accel = static_cast<double>(action[1]);
+    control.brake = std::max(0.0, static_cast<double>(action[2]));
+    sim_.advance(control, config_.rules.control_period, true);
+    steps_ = attempted;
+    sensors_ = sim_.sensors();
+
+    Step<S> result;
+    result.observation = observation_of<S>(sensors_);
+    result.reward = static_cast<S>(config_.rules.reward_scale * progress_kmh(sensors_) / 3.6);
+    const EndReason reason = judge(config_.rules, sensors_, steps_);
+    result.terminated = reason != EndReason::running && reason != EndReason::time_limit;
+    result.truncated = reason == EndReason::time_limit;
+    if (!result.observation.allFinite() || !std::isfinite(static_cast<double>(result.reward))) {
+      fail(name_, "step ", attempted, ": the observation or reward became non-finite");
+    }
+    if (result.done()) {
+      ended_ = true;
+      log_.push_back({sim_.distance_raced(), steps_, sim_.laps(), reason});
+    }
+    last_reason_ = reason;
+    return result;
+  }
+
+  /// The sensors after the last reset/step (SCR units).
+  [[nodiscard]] const Sensors& sensors() const noexcept { return sensors_; }
+  [[nodiscard]] const Simulation& simulation() const noexcept { return sim_; }
+  [[nodiscard]] double distance_raced() const noexcept { return sim_.distance_raced(); }
+  [[nodiscard]] int episode_step() const noexcept { return steps_; }
+  [[nodiscard]] EndReason last_reason() const noexcept { return last_reason_; }
+  [[nodiscard]] const std::vector<EpisodeSummary>& episode_log() const noexcept { return log_; }
+  void clear_episode_log() { log_.clear(); }
+
+private:
+  TorcsEnvConfig config_;
+  Simulation sim_;
+  std::string name_;
+  Vector<S> low_, high_;
+  Sensors sensors_{};
+  int steps_ = 0;
+  bool started_ = false;
+  bool ended_ = false;
+  EndReason last_reason_ = EndReason::running;
+  std::vector<EpisodeSummary> log_;
+};
+
+static_assert(Env<TorcsEnv<float>>, "TorcsEnv<float> must model mapg::Env");
+static_assert(Env<TorcsEnv<double>>, "TorcsEnv<double> must model mapg::Env");
+
+/// Resolves a track spec: a shipped track's name ("oval", "ridge", "canyon") looked up in `track_dir`, or a
+/// path to a track file (anything containing '/' or ending in ".trk").
+inline Track load_track(std::string_view spec, const std::filesystem::path& track_dir) {
+  const std::string s(spec);
+  if (s.empty()) fail("torcs.load_track", "empty track spec");
+  if (s.find('/') != std::string::npos || (s.size() > 4 && s.ends_with(".trk"))) return Track::load(s);
+  const auto path = track_dir / (s + ".trk");
+  if (!std::filesystem::exists(path)) {
+    fail("torcs.load_track", "no shipped track named '", s, "' (looked for ", path.string(),
+         "; shipped: oval, ridge, canyon; or give a path to a .trk file)");
+  }
+  return Track::load(path.string());
+}
+
+/// The settings the learning runs of docs/torcs.md use: the defaults, with the brake box reaching down to
+/// −1 (pedal up below 0), so that an untrained actor does not start by standing on the brake.
+inline TorcsEnvConfig training_config() {
+  TorcsEnvConfig c;
+  c.brake_action_low = -1.0;
+  return c;
+}
+
+#ifdef MAPG_TORCS_TRACK_DIR
+/// The directory of the shipped tracks, compiled in by the mapg_torcs CMake target.
+inline std::filesystem::path shipped_track_dir() { return MAPG_TORCS_TRACK_DIR; }
+
+/// The factory `train --env torcs[:track]` uses: the training track "ridge" when `track_spec` is empty,
+/// with `training_config()` unless told otherwise.
+inline TorcsEnv<float> make_torcs_env(std::string_view track_spec, TorcsEnvConfig config = training_config()) {
+  return TorcsEnv<float>(load_track(track_spec.empty() ? "ridge" : track_spec, shipped_track_dir()), config);
+}
+#endif
+
+/// Writes the env's settings into an open JSON object (train's config.json describer).
+template <class S>
+void describe_torcs_env(JsonWriter& json, const TorcsEnv<S>& env) {
+  const auto& c = env.config();
+  const auto& track = env.simulation().track();
+  json.field("track", track.name()).field("track_length_m", track.length()).field("track_width_m", track.width());
+  json.field("control_period_s", c.rules.control_period).field("substep_s", c.simulation.substep);
+  json.field("max_episode_steps", c.rules.max_episode_steps).field("start_phase_s", c.rules.start_phase);
+  json.field("stuck_speed_kmh", c.rules.stuck_speed).field("end_off_track", c.rules.end_off_track);
+  json.field("end_backwards", c.rules.end_backwards).field("reward_scale", c.rules.reward_scale);
+  json.field("random_start", c.random_start).field("brake_action_low", c.brake_action_low);
+  json.field("sensor_range_m", c.simulation.sensor_range).field("off_track_friction", c.simulation.off_track_friction);
+  json.key("track_angles_deg").begin_array();
+  for (const double a : c.simulation.track_angles) json.value(a);
+  json.end_array();
+}
+
+}  // namespace mapg::torcs
