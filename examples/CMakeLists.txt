@@ -33,3 +33,7 @@ endif()
 
 # The TORCS-style racing simulator, its SCR server and the drive program (docs/torcs.md).
 add_subdirectory(torcs)
+
+# train --env torcs[:track] uses the simulator's headers and shipped tracks.
+target_link_libraries(train PRIVATE mapg_torcs)
+target_compile_definitions(train PRIVATE MAPG_WITH_TORCS)

@@ -48,6 +48,10 @@
 #include "mujoco/walker2d.hpp"
 #endif
 
+#ifdef MAPG_WITH_TORCS
+#include "torcs/torcs_env.hpp"
+#endif
+
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -97,11 +101,14 @@ struct Options {
 // The environments compiled into this program, as the --help text and the --env error list them.
 const char* env_list() {
 #ifdef MAPG_WITH_MUJOCO
-  return "pendulum, hopper, walker2d, halfcheetah, swimmer, humanoid";
+  return "pendulum, hopper, walker2d, halfcheetah, swimmer, humanoid, torcs[:oval|ridge|canyon|FILE.trk]";
 #else
-  return "pendulum (the MuJoCo tasks need MuJoCo at build time)";
+  return "pendulum, torcs[:oval|ridge|canyon|FILE.trk] (the MuJoCo tasks need MuJoCo at build time)";
 #endif
 }
+
+// `torcs` or `torcs:TRACK`: the racing simulator (examples/torcs/) on a shipped track or a track file.
+bool is_torcs(std::string_view name) { return name == "torcs" || name.starts_with("torcs:"); }
 
 bool env_known(std::string_view name) {
 #ifdef MAPG_WITH_MUJOCO
@@ -109,7 +116,7 @@ bool env_known(std::string_view name) {
     return true;
   }
 #endif
-  return name == "pendulum";
+  return name == "pendulum" || is_torcs(name);
 }
 
 void print_usage(std::FILE* out) {
@@ -276,7 +283,10 @@ Options parse(int argc, char** argv) {
                      std::to_string(o.heads) + " (valid 0.." + std::to_string(o.heads - 1) + ")"};
   }
   if (o.out.empty()) {
-    o.out = "runs/" + o.env + "-" + o.algo + "-M" + std::to_string(o.heads) + "-s" + std::to_string(o.seed);
+    std::string env_part = o.env;
+    std::replace(env_part.begin(), env_part.end(), ':', '-');
+    std::replace(env_part.begin(), env_part.end(), '/', '_');
+    o.out = "runs/" + env_part + "-" + o.algo + "-M" + std::to_string(o.heads) + "-s" + std::to_string(o.seed);
   }
   return o;
 }
@@ -620,6 +630,16 @@ int dispatch(const Options& o) {
               json.field("gravity", config.gravity).field("max_episode_steps", config.max_episode_steps);
             }});
   }
+#ifdef MAPG_WITH_TORCS
+  if (is_torcs(o.env)) {
+    const std::string track = o.env == "torcs" ? "" : o.env.substr(6);  // default: ridge, the training track
+    return run_on<mapg::torcs::TorcsEnv<float>>(
+        o, {.make = [track] { return mapg::torcs::make_torcs_env(track); },
+            .describe = [track](mapg::JsonWriter& json) {
+              mapg::torcs::describe_torcs_env(json, mapg::torcs::make_torcs_env(track));
+            }});
+  }
+#endif
   mapg::fail("train", "no environment named '", o.env, "'");
 }
 
