@@ -33,6 +33,7 @@
 #include "mapg/agents/a3c.hpp"
 #include "mapg/agents/a3c_config.hpp"
 #include "mapg/agents/action_box.hpp"
+#include "mapg/agents/actor_critic_agent.hpp"
 #include "mapg/agents/mapg.hpp"
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/agents/svg0.hpp"

@@ -2,6 +2,7 @@
 // Svg0<E, M>: SVG(0), the model-free stochastic value gradient (Heess et al. 2015; thesis §3.2.2, §5.2.3).
 // The actor is π(s, ε) with ε ~ N(0, I) as an extra input; the policy gradient is ∇θ Q(s, π(s, ε)).
 
+#include "mapg/agents/actor_critic_agent.hpp"
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/agents/off_policy_core.hpp"
 #include "mapg/concepts.hpp"
@@ -33,103 +34,71 @@ struct Svg0Config {
 /// so the gradient is the reparameterised ∇θ Q(s, π(s, ε)). `act` evaluates at ε = 0, the policy's centre.
 /// With M > 1 heads the actor proposes M stochastic actions and MAPG's sampling and routing apply.
 template <Env E, int M = 1, Noise N = NoNoise, Sampler TrainSampler = UniformHead>
-class Svg0 {
+class Svg0 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler> {
   static_assert(M >= 1 || M == dynamic_heads,
                 "mapg::Svg0<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
+  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler>;
 
 public:
   using Environment = E;
   using Scalar = typename E::Scalar;
-  using NoiseType = N;
   using Config = Svg0Config;
   static constexpr int heads_at_compile_time = M;
   static constexpr std::string_view checkpoint_kind = "svg0";
 
   Svg0(const E& env, Svg0Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
-      : config_((config.validate(), std::move(config))),
-        core_(env, config_.actor_critic, detail::head_count<M>(config_.actor_critic, "Svg0Config.actor_critic"), 1,
-              env.action_size(), rng),
-        noise_(std::move(noise)),
-        sampler_(std::move(sampler)) {
-    noise_.reset(core_.action_size());
-    act_input_.resize(core_.observation_size() + core_.action_size());
+      : Base(env, (config.validate(), config.actor_critic),
+             detail::head_count<M>(config.actor_critic, "Svg0Config.actor_critic"), 1, env.action_size(), rng,
+             std::move(noise), std::move(sampler)),
+        config_(std::move(config)) {
+    act_input_.resize(this->core_.observation_size() + this->core_.action_size());
   }
 
-  [[nodiscard]] int heads() const noexcept { return core_.heads(); }
-  [[nodiscard]] Index observation_size() const noexcept { return core_.observation_size(); }
-  [[nodiscard]] Index action_size() const noexcept { return core_.action_size(); }
-  [[nodiscard]] const MapgConfig& config() const noexcept { return core_.config(); }
   [[nodiscard]] const Svg0Config& svg0_config() const noexcept { return config_; }
-
-  void begin_episode() { noise_.reset(core_.action_size()); }
 
   /// Training action: π(s, ε) for a fresh ε, the head from the training sampler, plus the external noise.
   const Vector<Scalar>& explore(const Eigen::Ref<const Vector<Scalar>>& observation, Rng& rng) {
+    auto& core = this->core_;
     set_input(act_input_, observation, rng);
-    const Matrix<Scalar>& stacked = core_.propose(act_input_);
-    last_head_ = core_.choose(sampler_, observation, stacked, rng);
-    return core_.head_action(stacked, last_head_, noise_.sample(rng).template cast<Scalar>());
+    const Matrix<Scalar>& stacked = core.propose(act_input_);
+    this->last_head_ = core.choose(this->sampler_, observation, stacked, rng);
+    return core.head_action(stacked, this->last_head_, this->noise_.sample(rng).template cast<Scalar>());
   }
 
   /// Evaluation action π(s, 0), the head chosen by `sampler`.
   template <Sampler Smp>
   const Vector<Scalar>& act(const Eigen::Ref<const Vector<Scalar>>& observation, Smp& sampler, Rng& rng) {
-    const Matrix<Scalar>& stacked = core_.propose(centre_input(observation));
-    last_head_ = core_.choose(sampler, observation, stacked, rng);
-    return core_.head_action(stacked, last_head_, Vector<Scalar>::Zero(core_.action_size()));
+    auto& core = this->core_;
+    const Matrix<Scalar>& stacked = core.propose(centre_input(observation));
+    this->last_head_ = core.choose(sampler, observation, stacked, rng);
+    return core.head_action(stacked, this->last_head_, Vector<Scalar>::Zero(core.action_size()));
   }
-
-  [[nodiscard]] int last_head() const noexcept { return last_head_; }
 
   /// The M proposals at ε = 0, env-scale (`act x M`).
   const Matrix<Scalar>& proposals(const Eigen::Ref<const Vector<Scalar>>& observation) {
-    return core_.env_proposals(core_.propose(centre_input(observation)));
+    return this->core_.env_proposals(this->core_.propose(centre_input(observation)));
   }
   const Vector<double>& head_values(const Eigen::Ref<const Vector<Scalar>>& observation) {
-    return core_.head_values(observation, core_.propose(centre_input(observation)));
+    return this->core_.head_values(observation, this->core_.propose(centre_input(observation)));
   }
-
-  void remember(const Eigen::Ref<const Vector<Scalar>>& observation, const Eigen::Ref<const Vector<Scalar>>& action,
-                int head, Scalar reward, const Eigen::Ref<const Vector<Scalar>>& next_observation, bool terminated) {
-    core_.remember(observation, action, head, reward, next_observation, terminated, "Svg0::remember");
-  }
-
-  [[nodiscard]] Index replay_size() const noexcept { return core_.replay().size(); }
-  [[nodiscard]] const ReplayBuffer<Scalar>& replay() const noexcept { return core_.replay(); }
-  [[nodiscard]] long long updates() const noexcept { return core_.updates(); }
 
   /// Critic towards y = r + γ c · mean_m Q'(s', π'_m(s', ε')), then the actor along ∇θ Q(s, π_j(s, ε)) with
   /// fresh ε, then the soft target update.
   UpdateStats update(Rng& rng) {
-    core_.sample_batch(rng, "Svg0::update");
-    set_inputs(next_input_, core_.batch().next_observation, rng);
-    core_.set_targets(core_.target_proposals(next_input_), 1, rng);
-    const double critic_loss = core_.critic_step(0, "Svg0::update");
-    set_inputs(actor_input_, core_.batch().observation, rng);
-    const double mean_q = core_.actor_step(actor_input_, "Svg0::update");
-    core_.soft_update_targets();
-    core_.count_update();
+    auto& core = this->core_;
+    core.sample_batch(rng, "Svg0::update");
+    set_inputs(next_input_, core.batch().next_observation, rng);
+    core.set_targets(core.target_proposals(next_input_), 1, rng);
+    const double critic_loss = core.critic_step(0, "Svg0::update");
+    set_inputs(actor_input_, core.batch().observation, rng);
+    const double mean_q = core.actor_step(actor_input_, "Svg0::update");
+    core.soft_update_targets();
+    core.count_update();
     return {critic_loss, mean_q};
   }
 
-  // Parts, for analyses, checkpoints and tests.
-  [[nodiscard]] Mlp<Scalar>& actor() noexcept { return core_.actor(); }
-  [[nodiscard]] Critic<Scalar>& critic() noexcept { return core_.critic(0).net; }
-  [[nodiscard]] Mlp<Scalar>& target_actor() noexcept { return core_.target_actor(); }
-  [[nodiscard]] Critic<Scalar>& target_critic() noexcept { return core_.critic(0).target; }
-  [[nodiscard]] const Matrix<Scalar>& last_targets() const noexcept { return core_.last_targets(); }
   /// `[s; ε]` of the last update's policy gradient (`(obs + act) x batch`).
   [[nodiscard]] const Matrix<Scalar>& last_actor_input() const noexcept { return actor_input_; }
-  [[nodiscard]] const typename ReplayBuffer<Scalar>::Batch& last_batch() const noexcept { return core_.batch(); }
-  [[nodiscard]] N& noise() noexcept { return noise_; }
-
-  /// The learning state for save_checkpoint / load_checkpoint (train/checkpoint.hpp).
-  template <class Archive>
-  void checkpoint_fields(Archive& archive, bool include_replay) {
-    core_.checkpoint_fields(archive, include_replay);
-    detail::checkpoint_noise(archive, noise_);
-    archive.field("last_head", last_head_);
-  }
 
 private:
   template <class Out>
@@ -138,30 +107,27 @@ private:
   }
 
   void set_input(Vector<Scalar>& input, const Eigen::Ref<const Vector<Scalar>>& observation, Rng& rng) {
-    input.head(core_.observation_size()) = observation;
-    fill_epsilon(input.tail(core_.action_size()), rng);
+    input.head(this->core_.observation_size()) = observation;
+    fill_epsilon(input.tail(this->core_.action_size()), rng);
   }
 
   void set_inputs(Matrix<Scalar>& inputs, const Matrix<Scalar>& observations, Rng& rng) {
-    inputs.resize(core_.observation_size() + core_.action_size(), observations.cols());
-    inputs.topRows(core_.observation_size()) = observations;
-    auto epsilon = inputs.bottomRows(core_.action_size());
+    const Index obs = this->core_.observation_size(), act = this->core_.action_size();
+    inputs.resize(obs + act, observations.cols());
+    inputs.topRows(obs) = observations;
+    auto epsilon = inputs.bottomRows(act);
     for (Index j = 0; j < epsilon.cols(); ++j) fill_epsilon(epsilon.col(j), rng);
   }
 
   const Vector<Scalar>& centre_input(const Eigen::Ref<const Vector<Scalar>>& observation) {
-    act_input_.head(core_.observation_size()) = observation;
-    act_input_.tail(core_.action_size()).setZero();
+    act_input_.head(this->core_.observation_size()) = observation;
+    act_input_.tail(this->core_.action_size()).setZero();
     return act_input_;
   }
 
   Svg0Config config_;
-  detail::OffPolicyCore<Scalar> core_;
-  N noise_;
-  TrainSampler sampler_;
   Vector<Scalar> act_input_;
   Matrix<Scalar> next_input_, actor_input_;
-  int last_head_ = 0;
 };
 
 }  // namespace mapg

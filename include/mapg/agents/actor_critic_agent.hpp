@@ -1,0 +1,103 @@
+#pragma once
+// The public face the off-policy agents share (Mapg, Td3, Svg0): acting with a head sampler and exploration
+// noise, remembering transitions, and access to their parts. Each agent adds its update() and its settings.
+
+#include "mapg/agents/off_policy_core.hpp"
+#include "mapg/concepts.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/types.hpp"
+
+#include <utility>
+
+namespace mapg::detail {
+
+/// Holds the core, the exploration noise and the training sampler of an off-policy agent, and gives it the
+/// interface the train loop and the evaluation protocol use. `extra_inputs` rows are appended to the
+/// observation as the actor's input (SVG(0)'s ε); such an agent provides its own acting functions.
+template <class S, Noise N, Sampler TrainSampler>
+class ActorCriticAgent {
+public:
+  using Scalar = S;
+  using NoiseType = N;
+
+  [[nodiscard]] int heads() const noexcept { return core_.heads(); }
+  [[nodiscard]] Index observation_size() const noexcept { return core_.observation_size(); }
+  [[nodiscard]] Index action_size() const noexcept { return core_.action_size(); }
+  /// The actor-critic settings (what the train loop reads: batch size, ...).
+  [[nodiscard]] const MapgConfig& config() const noexcept { return core_.config(); }
+
+  /// Starts an exploration episode: the noise process returns to its mean (Algorithm 1, "initialise N").
+  void begin_episode() { noise_.reset(core_.action_size()); }
+
+  /// The training action for `observation`: a head chosen by the training sampler (uniform in MAPG), plus
+  /// exploration noise, kept within the bounds. The head is `last_head()`; pass both to `remember`.
+  const Vector<S>& explore(const Eigen::Ref<const Vector<S>>& observation, Rng& rng) {
+    const Matrix<S>& stacked = core_.propose(observation);
+    last_head_ = core_.choose(sampler_, observation, stacked, rng);
+    return core_.head_action(stacked, last_head_, noise_.sample(rng).template cast<S>());
+  }
+
+  /// The evaluation action for `observation`: no noise, the head chosen by `sampler` (thesis §5.5).
+  template <Sampler Smp>
+  const Vector<S>& act(const Eigen::Ref<const Vector<S>>& observation, Smp& sampler, Rng& rng) {
+    const Matrix<S>& stacked = core_.propose(observation);
+    last_head_ = core_.choose(sampler, observation, stacked, rng);
+    return core_.head_action(stacked, last_head_, Vector<S>::Zero(core_.action_size()));
+  }
+
+  /// The head chosen by the last `explore` or `act`.
+  [[nodiscard]] int last_head() const noexcept { return last_head_; }
+
+  /// All M proposals for `observation`, env-scale, as an `act x M` matrix (column m is head m).
+  const Matrix<S>& proposals(const Eigen::Ref<const Vector<S>>& observation) {
+    return core_.env_proposals(core_.propose(observation));
+  }
+
+  /// Q(s, ρ_m(s)) under the (first) critic for every head m of `observation`.
+  const Vector<double>& head_values(const Eigen::Ref<const Vector<S>>& observation) {
+    return core_.head_values(observation, core_.propose(observation));
+  }
+
+  /// Stores a transition. `action` is env-scale and within the bounds, `head` the head that produced it
+  /// (`last_head()` after `explore`). Pass `terminated` only: a time-limit end still bootstraps.
+  void remember(const Eigen::Ref<const Vector<S>>& observation, const Eigen::Ref<const Vector<S>>& action, int head,
+                S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated) {
+    core_.remember(observation, action, head, reward, next_observation, terminated, "remember");
+  }
+
+  [[nodiscard]] Index replay_size() const noexcept { return core_.replay().size(); }
+  [[nodiscard]] const ReplayBuffer<S>& replay() const noexcept { return core_.replay(); }
+  [[nodiscard]] long long updates() const noexcept { return core_.updates(); }
+
+  // Parts, for analyses, checkpoints and tests.
+  [[nodiscard]] Mlp<S>& actor() noexcept { return core_.actor(); }
+  [[nodiscard]] Mlp<S>& target_actor() noexcept { return core_.target_actor(); }
+  [[nodiscard]] Critic<S>& critic(std::size_t k = 0) noexcept { return core_.critic(k).net; }
+  [[nodiscard]] Critic<S>& target_critic(std::size_t k = 0) noexcept { return core_.critic(k).target; }
+  [[nodiscard]] const Matrix<S>& last_targets() const noexcept { return core_.last_targets(); }
+  [[nodiscard]] const typename ReplayBuffer<S>::Batch& last_batch() const noexcept { return core_.batch(); }
+  [[nodiscard]] N& noise() noexcept { return noise_; }
+
+  /// The learning state for save_checkpoint / load_checkpoint (train/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint_fields(Archive& archive, bool include_replay) {
+    core_.checkpoint_fields(archive, include_replay);
+    checkpoint_noise(archive, noise_);
+    archive.field("last_head", last_head_);
+  }
+
+protected:
+  template <class E>
+  ActorCriticAgent(const E& env, const MapgConfig& config, int heads, int critics, Index extra_inputs, Rng& rng,
+                   N noise, TrainSampler sampler)
+      : core_(env, config, heads, critics, extra_inputs, rng), noise_(std::move(noise)), sampler_(std::move(sampler)) {
+    noise_.reset(core_.action_size());
+  }
+
+  OffPolicyCore<S> core_;
+  N noise_;
+  TrainSampler sampler_;
+  int last_head_ = 0;
+};
+
+}  // namespace mapg::detail
