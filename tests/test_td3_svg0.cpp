@@ -3,12 +3,15 @@
 
 #include <mapg/agents/svg0.hpp>
 #include <mapg/agents/td3.hpp>
+#include <mapg/envs/pendulum.hpp>
+#include <mapg/train/loop.hpp>
 #include <mapg/noise/no_noise.hpp>
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <string_view>
+#include <vector>
 
 namespace {
 
@@ -205,4 +208,22 @@ TEST_CASE("TD3 and SVG(0) are deterministic per seed", "[agent][td3][svg0]") {
   CHECK(run_td3(3) == run_td3(3));
   CHECK(run_svg(3) == run_svg(3));
   CHECK(run_svg(3) != run_svg(4));
+}
+
+TEST_CASE("TD3's episode records average Q over the updates that measured it", "[agent][td3][train]") {
+  mapg::Pendulum<float> env;
+  mapg::Rng rng(8);
+  mapg::Td3Config config{};
+  config.actor_critic.replay_capacity = 1000;
+  mapg::Td3<mapg::Pendulum<float>> agent(env, config, rng);
+  mapg::TrainConfig schedule{.steps = 600, .warmup_steps = 100};
+  schedule.progress.quiet = true;
+  std::vector<mapg::EpisodeRecord> records;
+  mapg::train(env, agent, schedule, rng, {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
+  REQUIRE(records.size() == 3);
+  for (const auto& record : records) {
+    CHECK(record.updates > 0);
+    CHECK(std::isfinite(record.mean_q));  // half of TD3's updates have no actor step (mean_q NaN): skipped
+    CHECK(std::isfinite(record.mean_critic_loss));
+  }
 }

@@ -13,6 +13,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -32,7 +33,8 @@ struct EpisodeRecord {
   double elapsed_seconds = 0.0;    ///< wall-clock time since the run started, at its end
   std::int64_t updates = 0;        ///< gradient updates run during it
   double mean_critic_loss = std::numeric_limits<double>::quiet_NaN();  ///< over its updates; NaN if none
-  double mean_q = std::numeric_limits<double>::quiet_NaN();            ///< over its updates; NaN if none
+  double mean_q = std::numeric_limits<double>::quiet_NaN();            ///< over its updates that measured Q
+                                                                       ///< (TD3: actor updates); NaN if none
 };
 
 /// What `mapg::train` returns.
@@ -115,6 +117,7 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
   auto episode_start = start;
   double loss_sum = 0.0;
   double q_sum = 0.0;
+  std::int64_t q_count = 0;  // updates that measured Q (TD3's delayed actor leaves the others NaN)
 
   for (std::int64_t t = 1; t <= config.steps; ++t) {
     if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) {
@@ -148,7 +151,10 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
       for (std::int64_t k = 0; k < config.updates_per_step; ++k) {
         const auto stats = agent.update(rng);
         loss_sum += static_cast<double>(stats.critic_loss);
-        q_sum += static_cast<double>(stats.mean_q);
+        if (std::isfinite(static_cast<double>(stats.mean_q))) {
+          q_sum += static_cast<double>(stats.mean_q);
+          ++q_count;
+        }
         ++episode.updates;
       }
       summary.updates += config.updates_per_step;
@@ -163,7 +169,7 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
       episode.elapsed_seconds = seconds_since(start);
       if (episode.updates > 0) {
         episode.mean_critic_loss = loss_sum / static_cast<double>(episode.updates);
-        episode.mean_q = q_sum / static_cast<double>(episode.updates);
+        if (q_count > 0) episode.mean_q = q_sum / static_cast<double>(q_count);
       }
       ++summary.episodes;
       recent.add(episode.episode_return);
@@ -172,6 +178,7 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
       episode = EpisodeRecord{};
       loss_sum = 0.0;
       q_sum = 0.0;
+      q_count = 0;
       episode_start = Clock::now();
       if (t < config.steps) {  // no reset after the last step: nothing would use it
         obs = env.reset(rng);
