@@ -6,12 +6,15 @@
 #include <mapg/agents/td3.hpp>
 #include <mapg/envs/pendulum.hpp>
 #include <mapg/train/checkpoint.hpp>
+#include <mapg/train/loop.hpp>
 
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 namespace {
@@ -197,5 +200,60 @@ TEST_CASE("bad checkpoints are refused and leave the agent and engine untouched"
     const std::string again((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     CHECK(again == bytes);
   }
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("training stopped at an episode end and resumed from its checkpoint matches the uninterrupted run",
+          "[checkpoint][train]") {
+  const auto path = scratch("resume.ckpt");
+  mapg::MapgConfig config = small_config();
+  mapg::TrainConfig schedule{.steps = 1500, .warmup_steps = 100};
+  schedule.progress.quiet = true;
+
+  // The uninterrupted run.
+  Env env;
+  mapg::Rng init(11), rng(12);
+  mapg::Mapg<Env, 3> whole(env, config, init);
+  std::vector<double> whole_returns;
+  const auto summary = mapg::train(env, whole, schedule, rng,
+                                   {.on_episode = [&](const mapg::EpisodeRecord& r) { whole_returns.push_back(r.episode_return); }});
+  REQUIRE(summary.steps == 1500);
+
+  // The same run asked to stop mid-episode: it finishes the episode, is checkpointed, and a new process
+  // (a fresh agent from another seed) resumes it.
+  std::vector<double> returns;
+  std::atomic<bool> stop{false};
+  Env env_a;
+  mapg::Rng init_a(11), rng_a(12);
+  mapg::Mapg<Env, 3> first(env_a, config, init_a);
+  const auto part = mapg::train(env_a, first, schedule, rng_a,
+                                {.on_episode =
+                                     [&](const mapg::EpisodeRecord& r) {
+                                       returns.push_back(r.episode_return);
+                                       if (returns.size() == 3) stop = true;  // stop requested after episode 3...
+                                     },
+                                 .stop = &stop,
+                                 .stop_at_episode_end = true});
+  REQUIRE(part.stopped);
+  REQUIRE(part.at_episode_boundary);
+  REQUIRE(part.steps == 600);  // ...which ends at 600 (3 × 200 steps)
+  const mapg::TrainPosition position = part.position();
+  mapg::save_checkpoint(path, first, rng_a, env_a.name(), {.include_replay = true, .position = &position});
+
+  Env env_b;
+  mapg::Rng other(99), rng_b(0);
+  mapg::Mapg<Env, 3> second(env_b, config, other);
+  mapg::TrainPosition restored;
+  mapg::load_checkpoint(path, second, rng_b, env_b.name(), &restored);
+  CHECK(restored.steps == 600);
+  CHECK(restored.episodes == 3);
+  const auto rest = mapg::train(env_b, second, schedule, rng_b,
+                                {.on_episode = [&](const mapg::EpisodeRecord& r) { returns.push_back(r.episode_return); },
+                                 .resume = restored});
+  CHECK(rest.steps == 1500);
+  CHECK(rest.episodes == summary.episodes);
+  CHECK(rest.updates == summary.updates);
+  CHECK(returns == whole_returns);
+  CHECK(all_parameters(second) == all_parameters(whole));
   std::filesystem::remove_all(path.parent_path());
 }

@@ -7,6 +7,7 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/train/atomic_file.hpp"
+#include "mapg/train/loop.hpp"
 
 #include <array>
 #include <cstdint>
@@ -31,6 +32,7 @@ inline constexpr std::uint32_t checkpoint_version = 1;
 
 struct CheckpointOptions {
   bool include_replay = false;  ///< the replay can be large (obs·capacity); without it, training resumes empty
+  const TrainPosition* position = nullptr;  ///< where the train loop stands (TrainSummary::position()), if any
 };
 
 namespace detail {
@@ -285,14 +287,22 @@ void save_checkpoint(const std::filesystem::path& path, Agent& agent, const Rng&
   agent.checkpoint_fields(writer, options.include_replay);
   auto words = rng.state();
   for (std::size_t i = 0; i < words.size(); ++i) writer.field("rng." + std::to_string(i), words[i]);
+  if (options.position != nullptr) {
+    TrainPosition position = *options.position;
+    writer.field("train.steps", position.steps);
+    writer.field("train.episodes", position.episodes);
+    writer.field("train.updates", position.updates);
+  }
   writer.save(path);
 }
 
 /// Restores what save_checkpoint wrote into `agent` and `rng`. A file that is corrupt, truncated, of another
 /// version, or saved for another agent kind, env, scalar, head count or size is refused with mapg::Error, and
-/// then neither `agent` nor `rng` has changed. Returns whether the replay was restored.
+/// then neither `agent` nor `rng` has changed. With `position`, the train loop's position is read too (the
+/// file must have one). Returns whether the replay was restored.
 template <class Agent>
-bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, std::string_view env_name) {
+bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, std::string_view env_name,
+                     TrainPosition* position = nullptr) {
   CheckpointReader reader(path);
   reader.expect("agent", Agent::checkpoint_kind);
   reader.expect("env", env_name);
@@ -302,12 +312,19 @@ bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, 
   reader.expect("action_size", std::to_string(agent.action_size()));
   const bool with_replay = reader.header("replay") == "1";
   std::array<std::uint64_t, 4> words{};
+  TrainPosition saved;
   for (const bool checking : {true, false}) {
     reader.set_checking(checking);
     agent.checkpoint_fields(reader, with_replay);
     for (std::size_t i = 0; i < words.size(); ++i) reader.field("rng." + std::to_string(i), words[i]);
+    if (position != nullptr) {
+      reader.field("train.steps", saved.steps);
+      reader.field("train.episodes", saved.episodes);
+      reader.field("train.updates", saved.updates);
+    }
   }
   rng.set_state(words);
+  if (position != nullptr) *position = saved;
   return with_replay;
 }
 

@@ -37,23 +37,39 @@ struct EpisodeRecord {
                                                                        ///< (TD3: actor updates); NaN if none
 };
 
+/// Where a run stands between two episodes: what a checkpoint stores so that `train` can go on from there
+/// (TrainHooks::resume) exactly as the uninterrupted run would have.
+struct TrainPosition {
+  std::int64_t steps = 0;     ///< env steps done
+  std::int64_t episodes = 0;  ///< episodes finished
+  std::int64_t updates = 0;   ///< gradient updates run
+};
+
 /// What `mapg::train` returns.
 struct TrainSummary {
   std::int64_t steps = 0;         ///< env steps done (less than TrainConfig::steps if stopped)
   std::int64_t episodes = 0;      ///< episodes finished (and reported)
   std::int64_t updates = 0;       ///< gradient updates run
   double seconds = 0.0;           ///< wall-clock duration
-  double steps_per_second = 0.0;  ///< steps / seconds
+  double steps_per_second = 0.0;  ///< steps of this call / seconds
   bool stopped = false;           ///< true if the stop flag ended the run early
+  bool at_episode_boundary = false;  ///< the run ended between episodes: a checkpoint now resumes exactly
+
+  [[nodiscard]] TrainPosition position() const noexcept { return {steps, episodes, updates}; }
 };
 
 /// Optional hooks of `mapg::train`.
 /// `on_episode` runs after each finished episode (write a CSV row there; an exception it throws ends
 /// the run and propagates). `stop` is read before every env step; setting it (from a signal handler or
-/// another thread) ends the run cleanly after the current step.
+/// another thread) ends the run cleanly after the current step, or, with `stop_at_episode_end`, once the
+/// current episode is over (so that the run can be checkpointed and resumed exactly). `resume` continues a
+/// run that stopped between episodes: steps, episodes and updates count on from there, and with the agent and
+/// engine restored from a checkpoint the run goes on bit for bit as if it had never stopped.
 struct TrainHooks {
   std::function<void(const EpisodeRecord&)> on_episode{};
   const std::atomic<bool>* stop = nullptr;
+  bool stop_at_episode_end = false;
+  TrainPosition resume{};
 };
 
 namespace detail {
@@ -110,19 +126,33 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
   Progress progress(config.steps, config.progress);
   detail::RecentReturns recent;
   TrainSummary summary;
+  require(hooks.resume.steps >= 0 && hooks.resume.episodes >= 0 && hooks.resume.updates >= 0, "TrainHooks.resume",
+          "counts must be >= 0; steps", hooks.resume.steps);
+  summary.steps = hooks.resume.steps;
+  summary.episodes = hooks.resume.episodes;
+  summary.updates = hooks.resume.updates;
 
-  Vector<S> obs = env.reset(rng);
-  agent.begin_episode();
+  // The env is reset at the top of the step after an episode ends, so that a stop in between leaves the
+  // engine exactly where a resumed run starts.
+  bool need_reset = true;
+  Vector<S> obs;
   EpisodeRecord episode;
   auto episode_start = start;
   double loss_sum = 0.0;
   double q_sum = 0.0;
   std::int64_t q_count = 0;  // updates that measured Q (TD3's delayed actor leaves the others NaN)
 
-  for (std::int64_t t = 1; t <= config.steps; ++t) {
-    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) {
+  for (std::int64_t t = hooks.resume.steps + 1; t <= config.steps; ++t) {
+    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed) &&
+        (need_reset || !hooks.stop_at_episode_end)) {
       summary.stopped = true;
       break;
+    }
+    if (need_reset) {
+      obs = env.reset(rng);
+      agent.begin_episode();
+      need_reset = false;
+      episode_start = Clock::now();
     }
 
     const bool warming_up = t <= config.warmup_steps;
@@ -179,19 +209,17 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
       loss_sum = 0.0;
       q_sum = 0.0;
       q_count = 0;
-      episode_start = Clock::now();
-      if (t < config.steps) {  // no reset after the last step: nothing would use it
-        obs = env.reset(rng);
-        agent.begin_episode();
-      }
+      need_reset = true;
     } else {
       obs = std::move(result.observation);
     }
     if (!progress.quiet()) progress.update(t, recent.mean(), seconds_since(start));
   }
 
+  summary.at_episode_boundary = need_reset;
   summary.seconds = seconds_since(start);
-  summary.steps_per_second = summary.seconds > 0.0 ? static_cast<double>(summary.steps) / summary.seconds : 0.0;
+  const auto done = static_cast<double>(summary.steps - hooks.resume.steps);  // in this call
+  summary.steps_per_second = summary.seconds > 0.0 ? done / summary.seconds : 0.0;
   progress.finish(summary.steps, recent.mean(), summary.seconds);
   return summary;
 }
