@@ -93,6 +93,8 @@ struct Options {
   std::optional<double> critic_lr;
   std::optional<bool> uniform_warmup;       // unset: the algorithm's default (uniform for td3)
   int threads = mapg::A3cConfig{}.threads;  // a3c's worker threads
+  std::string checkpoint;                   // written at the end, and on Ctrl-C/SIGTERM at an episode end
+  std::string resume;                       // a checkpoint to continue from
   bool quiet = false;
   bool plot = true;
   bool help = false;
@@ -131,6 +133,9 @@ void print_usage(std::FILE* out) {
                "  --heads M              action heads, >= 1 (default 10 for mapg, 1 otherwise; ddpg has 1)\n"
                "  --steps N              environment steps of training (default %lld; 1000000 for a3c)\n"
                "  --threads N            a3c's asynchronous worker threads (default 4)\n"
+               "  --checkpoint FILE      save the agent, its replay and the run's position to FILE at the end;\n"
+               "                         Ctrl-C or SIGTERM then finishes the episode, saves and exits\n"
+               "  --resume FILE          continue a run from its checkpoint (same flags; --steps is the total)\n"
                "  --seed S               seed of every random draw (default 1)\n"
                "  --out DIR              where the records go (default runs/<env>-<algo>-M<M>-s<seed>)\n"
                "  --eval-episodes N      evaluation episodes (default %d)\n"
@@ -209,6 +214,10 @@ Options parse(int argc, char** argv) {
     } else if (arg == "--steps") {
       o.steps = parse_integer<std::int64_t>(arg, value());
       steps_given = true;
+    } else if (arg == "--checkpoint") {
+      o.checkpoint = std::string(value());
+    } else if (arg == "--resume") {
+      o.resume = std::string(value());
     } else if (arg == "--threads") {
       o.threads = parse_integer<int>(arg, value());
     } else if (arg == "--seed") {
@@ -270,6 +279,9 @@ Options parse(int argc, char** argv) {
     if (heads_given && o.heads != 1) throw UsageError{"--algo a3c has one Gaussian policy: --heads must be 1"};
     if (!steps_given) o.steps = Defaults::a3c_steps;
     if (o.threads < 1) throw UsageError{"--threads must be at least 1, got " + std::to_string(o.threads)};
+    if (!o.checkpoint.empty() || !o.resume.empty()) {
+      throw UsageError{"--checkpoint and --resume are for the off-policy agents; a3c has no checkpoint yet"};
+    }
   }
   if (!heads_given) o.heads = o.algo == "mapg" ? 10 : 1;
   if (o.algo == "ddpg" && o.heads != 1) {
@@ -388,10 +400,13 @@ std::optional<std::string> run_plot(const std::filesystem::path& dir) {
 
 std::atomic<bool> interrupted{false};
 
-extern "C" void on_interrupt(int) {
+extern "C" void on_interrupt(int signal) {
   interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program at once
+  std::signal(signal, SIG_DFL);  // a second Ctrl-C ends the program at once
 }
+
+template <class Agent>
+concept Checkpointable = requires(Agent& agent, mapg::CheckpointWriter& writer) { agent.checkpoint_fields(writer, true); };
 
 template <class Agent, class Env>
 mapg::Evaluation evaluate_with(const Options& o, Env& env, Agent& agent, mapg::Rng& rng) {
@@ -437,18 +452,47 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   Env eval_env = entry.make();
   auto agent = make_agent(env, init_rng);
 
+  mapg::TrainPosition position{};
+  if constexpr (Checkpointable<decltype(agent)>) {
+    if (!o.resume.empty()) {
+      mapg::load_checkpoint(o.resume, agent, train_rng, env.name(), &position);
+      std::printf("resuming from %s at step %lld (%lld episodes, %lld updates)\n", o.resume.c_str(),
+                  static_cast<long long>(position.steps), static_cast<long long>(position.episodes),
+                  static_cast<long long>(position.updates));
+      if (position.steps >= o.steps) {
+        mapg::fail("train", "the checkpoint is at step ", position.steps, ", not before --steps ", o.steps);
+      }
+    }
+  }
+
   write_config_json(dir / "config.json", o, entry.describe, train, describe_algo);
-  mapg::EpisodeLog episodes(dir / "episodes.csv");
+  mapg::EpisodeLog episodes(dir / "episodes.csv", /*append=*/!o.resume.empty());
 
   std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", o.algo.c_str(), agent.heads(), o.env.c_str(),
               static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed));
   std::fflush(stdout);
   std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   const mapg::TrainSummary summary =
       train_agent(env, agent, train, train_rng,
-                  {.on_episode = [&](const mapg::EpisodeRecord& r) { episodes.write(r); }, .stop = &interrupted});
+                  {.on_episode = [&](const mapg::EpisodeRecord& r) { episodes.write(r); },
+                   .stop = &interrupted,
+                   .stop_at_episode_end = !o.checkpoint.empty(),
+                   .resume = position});
   std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   episodes.close();
+  if constexpr (Checkpointable<decltype(agent)>) {
+    if (!o.checkpoint.empty() && summary.at_episode_boundary) {
+      const mapg::TrainPosition reached = summary.position();
+      mapg::save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = true, .position = &reached});
+      std::printf("checkpoint: %s (step %lld)\n", o.checkpoint.c_str(), static_cast<long long>(reached.steps));
+      if (summary.stopped) {
+        std::printf("stopped; continue with the same flags and --resume %s\n", o.checkpoint.c_str());
+        return 0;
+      }
+    }
+  }
   if (summary.stopped) {
     std::printf("interrupted at step %lld; evaluating the agent trained so far\n",
                 static_cast<long long>(summary.steps));

@@ -18,6 +18,10 @@ add_test(NAME readme.example
 set_tests_properties(readme.example PROPERTIES LABELS "checks")
 if(MAPG_BUILD_EXAMPLES)
   add_test(NAME example.quickstart COMMAND quickstart)
+  add_test(NAME example.train_resume
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_resume.sh $<TARGET_FILE:train>
+      ${CMAKE_CURRENT_BINARY_DIR}/train_resume)
+  set_tests_properties(example.train_resume PROPERTIES LABELS "examples")
   set_tests_properties(example.quickstart PROPERTIES
     LABELS "examples" PASS_REGULAR_EXPRESSION "mean ± 3σ over 100 episodes")
 endif()

@@ -116,12 +116,16 @@ inline std::string csv_quote(std::string_view text) {
 /// Create it with the header (the file is created or truncated), then `write_row(fields...)` per row.
 class CsvWriter {
 public:
-  CsvWriter(std::filesystem::path path, std::vector<std::string> header)
+  /// Creates (or truncates) `path` and writes the header; with `append`, adds rows to an existing file
+  /// instead (writing the header only if the file is empty or new).
+  CsvWriter(std::filesystem::path path, std::vector<std::string> header, bool append = false)
       : path_(std::move(path)), columns_(header.size()) {
     const std::string head = detail::csv_header_row(header, "CsvWriter '" + path_.string() + "'");
-    file_ = std::fopen(path_.string().c_str(), "wb");
+    std::error_code ignored;
+    const bool has_rows = append && std::filesystem::file_size(path_, ignored) > 0 && !ignored;
+    file_ = std::fopen(path_.string().c_str(), append ? "ab" : "wb");
     if (file_ == nullptr) fail("CsvWriter", detail::file_error("open for writing", path_, errno));
-    write(head);
+    if (!has_rows) write(head);
   }
 
   CsvWriter(const CsvWriter&) = delete;

@@ -23,7 +23,9 @@ inline std::vector<std::string> episode_csv_header() {
 /// Means over no updates are written as `nan`.
 class EpisodeLog {
 public:
-  explicit EpisodeLog(const std::filesystem::path& path) : csv_(path, episode_csv_header()) {}
+  /// Starts `path` anew, or with `append` continues it (a resumed run).
+  explicit EpisodeLog(const std::filesystem::path& path, bool append = false)
+      : csv_(path, episode_csv_header(), append) {}
 
   void write(const EpisodeRecord& r) {
     csv_.write_row(r.episode, r.end_step, r.length, r.episode_return, r.terminated, r.truncated, r.seconds,
