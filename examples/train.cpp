@@ -52,6 +52,8 @@
 #include "torcs/torcs_env.hpp"
 #endif
 
+#include "command_line.hpp"
+
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -159,29 +161,9 @@ void print_usage(std::FILE* out) {
                mapg::MapgConfig{}.tau, mapg::MapgConfig{}.actor_lr, mapg::MapgConfig{}.critic_lr);
 }
 
-// A bad command line: the message and the usage are printed, the exit status is 2.
-struct UsageError {
-  std::string message;
-};
-
-template <class T>
-T parse_integer(std::string_view flag, std::string_view text) {
-  T value{};
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc{} || end != text.data() + text.size()) {
-    throw UsageError{std::string(flag) + " expects an integer, got '" + std::string(text) + "'"};
-  }
-  return value;
-}
-
-double parse_real(std::string_view flag, std::string_view text) {
-  double value{};
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc{} || end != text.data() + text.size()) {
-    throw UsageError{std::string(flag) + " expects a number, got '" + std::string(text) + "'"};
-  }
-  return value;
-}
+using mapg::examples::parse_integer;
+using mapg::examples::parse_real;
+using mapg::examples::UsageError;
 
 Options parse(int argc, char** argv) {
   Options o;

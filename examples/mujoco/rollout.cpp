@@ -10,6 +10,7 @@
 //   rollout --env hopper --policy random --episodes 3 --seed 1 --out hopper.csv
 //   rollout --env walker2d --policy trained --algo mapg --heads 10 --train-steps 50000 --out walker.csv
 
+#include "../command_line.hpp"
 #include "half_cheetah.hpp"
 #include "hopper.hpp"
 #include "humanoid.hpp"
@@ -63,19 +64,8 @@ void print_usage(std::FILE* out) {
                "  --help              this text\n");
 }
 
-struct UsageError {
-  std::string message;
-};
-
-template <class T>
-T parse_integer(std::string_view flag, std::string_view text) {
-  T value{};
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc{} || end != text.data() + text.size()) {
-    throw UsageError{std::string(flag) + " expects an integer, got '" + std::string(text) + "'"};
-  }
-  return value;
-}
+using mapg::examples::parse_integer;
+using mapg::examples::UsageError;
 
 Options parse(int argc, char** argv) {
   Options o;

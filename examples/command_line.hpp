@@ -1,0 +1,37 @@
+#pragma once
+// The few pieces of command-line parsing the example programs share: a usage error and checked numbers.
+
+#include <charconv>
+#include <string>
+#include <string_view>
+#include <system_error>
+
+namespace mapg::examples {
+
+/// A bad command line: the program prints the message and its usage, and exits with status 2.
+struct UsageError {
+  std::string message;
+};
+
+/// `text` as an integer of type T, or a UsageError naming `flag`.
+template <class T>
+T parse_integer(std::string_view flag, std::string_view text) {
+  T value{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size()) {
+    throw UsageError{std::string(flag) + " expects an integer, got '" + std::string(text) + "'"};
+  }
+  return value;
+}
+
+/// `text` as a floating-point number, or a UsageError naming `flag`.
+inline double parse_real(std::string_view flag, std::string_view text) {
+  double value{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size()) {
+    throw UsageError{std::string(flag) + " expects a number, got '" + std::string(text) + "'"};
+  }
+  return value;
+}
+
+}  // namespace mapg::examples
