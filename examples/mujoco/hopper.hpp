@@ -78,11 +78,8 @@ struct Hopper {
 
   [[nodiscard]] RewardTerms reward(const Data& data, double x_before, double x_after, double dt,
                                    const Eigen::VectorXd& action) const {
-    RewardTerms terms;
-    terms.x_velocity = (x_after - x_before) / dt;
-    terms.forward = config.forward_reward_weight * terms.x_velocity;
-    terms.ctrl_cost = config.ctrl_cost_weight * action.squaredNorm();
-    terms.healthy = (config.terminate_when_unhealthy || healthy(data)) ? config.healthy_reward : 0.0;
+    RewardTerms terms = detail::forward_and_control(config, x_before, x_after, dt, action);
+    terms.healthy = detail::healthy_bonus(config, healthy(data));
     return terms;
   }
 

@@ -536,6 +536,25 @@ inline void require_weight(double value, const std::string& where) {
   require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
 }
 
+/// The terms every task shares: x velocity Δx/dt, forward reward weight·velocity, control cost weight·Σa².
+/// (`config` is any task config with forward_reward_weight and ctrl_cost_weight.)
+template <class Config>
+RewardTerms forward_and_control(const Config& config, double x_before, double x_after, double dt,
+                                const Eigen::VectorXd& action) {
+  RewardTerms terms;
+  terms.x_velocity = (x_after - x_before) / dt;
+  terms.forward = config.forward_reward_weight * terms.x_velocity;
+  terms.ctrl_cost = config.ctrl_cost_weight * action.squaredNorm();
+  return terms;
+}
+
+/// Gymnasium v4's alive bonus: paid while healthy, and on every step (the terminal one included) when
+/// unhealthy states end the episode.
+template <class Config>
+double healthy_bonus(const Config& config, bool healthy) {
+  return (config.terminate_when_unhealthy || healthy) ? config.healthy_reward : 0.0;
+}
+
 /// Throws unless low < high (infinite ends allowed, NaN not).
 inline void require_range(double low, double high, const std::string& where) {
   if (!(low < high)) fail(where, "must be an interval low < high (got ", low, ", ", high, ")");

@@ -46,10 +46,7 @@ struct Swimmer {
 
   [[nodiscard]] RewardTerms reward(const Data&, double x_before, double x_after, double dt,
                                    const Eigen::VectorXd& action) const {
-    RewardTerms terms;
-    terms.x_velocity = (x_after - x_before) / dt;
-    terms.forward = config.forward_reward_weight * terms.x_velocity;
-    terms.ctrl_cost = config.ctrl_cost_weight * action.squaredNorm();
+    RewardTerms terms = detail::forward_and_control(config, x_before, x_after, dt, action);
     return terms;
   }
 
