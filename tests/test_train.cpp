@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -611,15 +612,29 @@ TEST_CASE("CsvWriter flushes each row and the run records round-trip", "[train]"
     // Flushed: readable while the writer is still open.
     const std::string text = read_text(path);
     CHECK(text.rfind("episode,end_step,length,return,terminated,truncated,seconds,elapsed_seconds,updates,"
-                     "mean_critic_loss,mean_q\r\n",
+                     "mean_critic_loss,mean_q,mean_head_std,mean_q_deviation\r\n",
                      0) == 0);
-    CHECK_THAT(text, Contains("3,800,200,-1234.5678901234567,false,true,0,0,0,nan,nan\r\n"));
+    CHECK_THAT(text, Contains("3,800,200,-1234.5678901234567,false,true,0,0,0,nan,nan,nan,nan\r\n"));
     log.close();
   }
   const auto e = mapg::make_evaluation({-1.5, 2.25}, {200, 199});
   mapg::save_evaluation_csv(dir / "eval.csv", e);
-  CHECK(read_text(dir / "eval.csv") == "episode,return,length\r\n0,-1.5,200\r\n1,2.25,199\r\n");
+  CHECK(read_text(dir / "eval.csv") ==
+        "episode,return,length,head_std,q_deviation\r\n0,-1.5,200,nan,nan\r\n1,2.25,199,nan,nan\r\n");
   CHECK(!std::filesystem::exists(dir / "eval.csv.tmp"));
+
+  // Measured spread and a task's own column.
+  auto measured = e;
+  measured.head_std = {0.25, 0.5};
+  measured.q_deviation = {0.01, std::numeric_limits<double>::quiet_NaN()};
+  mapg::save_evaluation_csv(dir / "eval-extra.csv", measured, {{.name = "distance", .values = {12.5, 7.0}}});
+  CHECK(read_text(dir / "eval-extra.csv") == "episode,return,length,head_std,q_deviation,distance\r\n"
+                                             "0,-1.5,200,0.25,0.01,12.5\r\n1,2.25,199,0.5,nan,7\r\n");
+  CHECK(measured.mean_head_std() == Approx(0.375));
+  CHECK(measured.mean_q_deviation() == Approx(0.01));
+  CHECK_THROWS_WITH(mapg::save_evaluation_csv(dir / "bad.csv", measured, {{.name = "distance", .values = {1.0}}}),
+                    Contains("distance") && Contains("1 values for 2 episodes"));
+  CHECK(!std::filesystem::exists(dir / "bad.csv"));
 
   mapg::CsvWriter writer(dir / "w.csv", {"a", "b"});
   CHECK_THROWS_WITH(writer.write_row(1), Contains("w.csv") && Contains("2 columns"));
@@ -839,4 +854,23 @@ TEST_CASE("the real agents fit the loop and the evaluation, and a seed reproduce
   REQUIRE(first.size() == 4);  // 2 training episodes, 2 evaluation episodes
   CHECK(run(17) == first);     // bit for bit
   CHECK(run(18) != first);
+}
+
+TEST_CASE("truncate_csv_rows keeps the header and the first rows, quoted line breaks included", "[train]") {
+  const auto dir = fresh_directory("truncate");
+  const auto path = dir / "rows.csv";
+  {
+    mapg::CsvWriter writer(path, {"n", "text"});
+    writer.write_row(0, "plain");
+    writer.write_row(1, "two\nlines");
+    writer.write_row(2, "last");
+  }
+  mapg::truncate_csv_rows(path, 2);
+  CHECK(read_text(path) == "n,text\r\n0,plain\r\n1,\"two\nlines\"\r\n");
+  mapg::truncate_csv_rows(path, 2);  // nothing to cut
+  CHECK(read_text(path) == "n,text\r\n0,plain\r\n1,\"two\nlines\"\r\n");
+  CHECK_THROWS_WITH(mapg::truncate_csv_rows(path, 3), Contains("rows.csv") && Contains("2 complete rows"));
+  mapg::truncate_csv_rows(path, 0);
+  CHECK(read_text(path) == "n,text\r\n");
+  CHECK_THROWS_WITH(mapg::truncate_csv_rows(dir / "missing.csv", 0), Contains("missing.csv"));
 }

@@ -37,9 +37,16 @@ double relative_q_deviation(const Eigen::MatrixBase<Derived>& q) {
   return (values.maxCoeff() - values.minCoeff()) / scale;
 }
 
-/// Both measures for an agent's proposals and head values at `observation` (any agent with `proposals` and
-/// `head_values`, e.g. Mapg, Td3, Svg0).
+/// An agent whose M proposals and their Q values can be measured: Mapg, Ddpg, Td3, Svg0 (not A3c).
 template <class Agent, class Observation>
+concept HeadSpreadMeasurable = requires(Agent& agent, const Observation& observation) {
+  agent.proposals(observation);
+  agent.head_values(observation);
+};
+
+/// Both measures for an agent's proposals and head values at `observation`.
+template <class Agent, class Observation>
+  requires HeadSpreadMeasurable<Agent, Observation>
 HeadSpread measure_head_spread(Agent& agent, const Observation& observation) {
   HeadSpread spread;
   spread.action_std = action_std_across_heads(agent.proposals(observation));

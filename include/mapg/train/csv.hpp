@@ -11,6 +11,9 @@
 #include <concepts>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -200,6 +203,18 @@ public:
     ++rows_;
   }
 
+  /// Appends one row of numbers, one per header column (else mapg::Error): for tables whose width is known
+  /// only at run time (an observation's size, say).
+  void add_numeric_row(std::span<const double> values) {
+    if (values.size() != columns_) fail("CsvTable", "has ", columns_, " columns, the row has ", values.size(), " values");
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (i > 0) text_ += ',';
+      detail::append_number(text_, values[i]);
+    }
+    text_ += "\r\n";
+    ++rows_;
+  }
+
   /// Writes the table to `path` atomically; mapg::Error with the path on failure.
   void save(const std::filesystem::path& path) const { write_file_atomically(path, text_, "CsvTable.save"); }
 
@@ -212,5 +227,27 @@ private:
   std::string text_;
   std::size_t rows_ = 0;
 };
+
+/// Cuts the CSV file at `path` back to its header and its first `rows` rows, atomically: a run resumed from a
+/// checkpoint taken after `rows` rows drops the rows a killed process wrote after it. Quoted fields may hold line
+/// breaks. mapg::Error with the path if the file cannot be read or written, or has fewer rows than `rows`.
+inline void truncate_csv_rows(const std::filesystem::path& path, std::size_t rows) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("truncate_csv_rows", detail::file_error("open for reading", path, errno));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t lines = 0;  // the header, then the rows
+  std::size_t end = 0;
+  bool quoted = false;
+  while (lines < rows + 1 && end < text.size()) {
+    const char c = text[end++];
+    if (c == '"') quoted = !quoted;
+    if (c == '\n' && !quoted) ++lines;
+  }
+  if (lines < rows + 1) {
+    fail("truncate_csv_rows", "'", path.string(), "' has ", lines == 0 ? 0 : lines - 1, " complete rows, fewer than the ",
+         rows, " to keep");
+  }
+  if (end < text.size()) write_file_atomically(path, std::string_view(text).substr(0, end), "truncate_csv_rows");
+}
 
 }  // namespace mapg

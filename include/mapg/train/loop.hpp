@@ -2,6 +2,7 @@
 // mapg::train, the off-policy training loop: explore, step the env, remember the transition, update on
 // the TrainConfig schedule, and report every finished episode (thesis Algorithm 1, outer loop).
 
+#include "mapg/analysis/head_spread.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
@@ -35,6 +36,10 @@ struct EpisodeRecord {
   double mean_critic_loss = std::numeric_limits<double>::quiet_NaN();  ///< over its updates; NaN if none
   double mean_q = std::numeric_limits<double>::quiet_NaN();            ///< over its updates that measured Q
                                                                        ///< (TD3: actor updates); NaN if none
+  /// With TrainConfig::measure_head_spread, the mean over its steps of the action σ across heads (HeadSpread::
+  /// mean_action_std, Fig. 5.4) and of Eq. 5.1's relative Q deviation (steps where it is defined); else NaN.
+  double mean_head_std = std::numeric_limits<double>::quiet_NaN();
+  double mean_q_deviation = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Where a run stands between two episodes: what a checkpoint stores so that `train` can go on from there
@@ -60,13 +65,15 @@ struct TrainSummary {
 
 /// Optional hooks of `mapg::train`.
 /// `on_episode` runs after each finished episode (write a CSV row there; an exception it throws ends
-/// the run and propagates). `stop` is read before every env step; setting it (from a signal handler or
+/// the run and propagates). `on_boundary` runs after it with the run's position: the agent and the engine are
+/// then exactly where a stopped run would leave them, so a checkpoint saved there resumes exactly. `stop` is read before every env step; setting it (from a signal handler or
 /// another thread) ends the run cleanly after the current step, or, with `stop_at_episode_end`, once the
 /// current episode is over (so that the run can be checkpointed and resumed exactly). `resume` continues a
 /// run that stopped between episodes: steps, episodes and updates count on from there, and with the agent and
 /// engine restored from a checkpoint the run goes on bit for bit as if it had never stopped.
 struct TrainHooks {
   std::function<void(const EpisodeRecord&)> on_episode{};
+  std::function<void(const TrainPosition&)> on_boundary{};
   const std::atomic<bool>* stop = nullptr;
   bool stop_at_episode_end = false;
   TrainPosition resume{};
@@ -96,6 +103,30 @@ private:
   std::array<double, capacity> values_{};
   int next_ = 0;
   int count_ = 0;
+};
+
+/// Sums of the head-spread measures over an episode's steps.
+struct SpreadSums {
+  double action_std = 0.0;
+  std::int64_t steps = 0;
+  double q_deviation = 0.0;
+  std::int64_t q_steps = 0;  // steps where Eq. 5.1 is defined (mean |Q| > 0)
+
+  void add(const HeadSpread& spread) {
+    action_std += spread.mean_action_std;
+    ++steps;
+    if (std::isfinite(spread.q_relative_deviation)) {
+      q_deviation += spread.q_relative_deviation;
+      ++q_steps;
+    }
+  }
+
+  [[nodiscard]] double mean_action_std() const {
+    return steps > 0 ? action_std / static_cast<double>(steps) : std::numeric_limits<double>::quiet_NaN();
+  }
+  [[nodiscard]] double mean_q_deviation() const {
+    return q_steps > 0 ? q_deviation / static_cast<double>(q_steps) : std::numeric_limits<double>::quiet_NaN();
+  }
 };
 
 }  // namespace detail
@@ -141,6 +172,10 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
   double loss_sum = 0.0;
   double q_sum = 0.0;
   std::int64_t q_count = 0;  // updates that measured Q (TD3's delayed actor leaves the others NaN)
+  detail::SpreadSums spread;
+  constexpr bool can_measure_spread = HeadSpreadMeasurable<A, Vector<S>>;
+  require(can_measure_spread || !config.measure_head_spread, "TrainConfig.measure_head_spread",
+          "needs an agent with proposals() and head_values(); got", config.measure_head_spread);
 
   for (std::int64_t t = hooks.resume.steps + 1; t <= config.steps; ++t) {
     if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed) &&
@@ -153,6 +188,11 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
       agent.begin_episode();
       need_reset = false;
       episode_start = Clock::now();
+    }
+
+    if constexpr (can_measure_spread) {
+      // Before acting: the measure's forward passes then cannot touch the action the agent returns.
+      if (config.measure_head_spread) spread.add(measure_head_spread(agent, obs));
     }
 
     const bool warming_up = t <= config.warmup_steps;
@@ -201,14 +241,20 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
         episode.mean_critic_loss = loss_sum / static_cast<double>(episode.updates);
         if (q_count > 0) episode.mean_q = q_sum / static_cast<double>(q_count);
       }
+      if (config.measure_head_spread) {
+        episode.mean_head_std = spread.mean_action_std();
+        episode.mean_q_deviation = spread.mean_q_deviation();
+      }
       ++summary.episodes;
       recent.add(episode.episode_return);
       if (hooks.on_episode) hooks.on_episode(episode);
+      if (hooks.on_boundary) hooks.on_boundary(summary.position());
 
       episode = EpisodeRecord{};
       loss_sum = 0.0;
       q_sum = 0.0;
       q_count = 0;
+      spread = detail::SpreadSums{};
       need_reset = true;
     } else {
       obs = std::move(result.observation);

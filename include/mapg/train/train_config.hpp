@@ -22,6 +22,10 @@ struct TrainConfig {
   /// true: during warm-up the executed action is uniform in the env's bounds (and the stored head
   /// uniform in [0, M)) instead of the policy's action with noise.
   bool uniform_warmup = false;
+  /// true: measure the spread of the M proposals at every training state (thesis §5.4–5.5) and report its
+  /// episode means in EpisodeRecord::mean_head_std and mean_q_deviation. It costs one more actor pass and M
+  /// critic evaluations per step, and changes nothing else: the run is the same with or without it.
+  bool measure_head_spread = false;
   ProgressOptions progress{};  ///< the progress display (default: stderr)
 };
 
