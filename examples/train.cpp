@@ -4,16 +4,20 @@
 // It shows the whole workflow of the library in one program: a run-time head count M (--heads, through
 // Mapg<Env, mapg::dynamic_heads>), the training loop with its progress display and per-episode
 // records, the evaluation protocol of thesis §5.3 (mean return ± 3σ over 100 noise-free episodes, with a
-// chosen head sampler, §5.5), and the run records: DIR/config.json (every setting), DIR/episodes.csv,
-// DIR/eval.csv and DIR/learning_curve.png (drawn by scripts/plot_learning_curve.py).
+// chosen head sampler, §5.5), the head-spread analyses (§5.4–5.5) and the run records: DIR/config.json (every
+// setting), DIR/episodes.csv, DIR/eval.csv (one eval-<sampler>.csv per further sampler), DIR/trace.csv,
+// DIR/summary.json and DIR/learning_curve.png (drawn by scripts/plot_learning_curve.py). The experiment runner
+// (mapg-experiment, examples/experiment.cpp) runs this program for every cell of an experiment grid.
 //
 //   train --algo mapg --heads 10 --steps 30000 --seed 1
 //   train --env hopper --algo ddpg --steps 300000 --seed 1
+//   train --algo mapg --noise none --sampler uniform,greedy,fixed:0
 //
 // The MuJoCo tasks (hopper, walker2d, halfcheetah, swimmer, humanoid: examples/mujoco/, Gymnasium v4
 // semantics) are compiled in when CMake finds MuJoCo (MAPG_WITH_MUJOCO); otherwise --env lists only pendulum.
 //
-// Ctrl-C stops training cleanly: the agent trained so far is still evaluated and the records written.
+// Ctrl-C stops training cleanly: the agent trained so far is still evaluated and the records written (with
+// --checkpoint, the run is saved at the end of the episode instead, to be continued with --resume).
 
 #include <mapg/mapg.hpp>
 #include <mapg/train/evaluate.hpp>
@@ -21,11 +25,13 @@
 #include <mapg/train/loop.hpp>
 #include <mapg/train/records.hpp>
 #include <mapg/train/train_config.hpp>
+#include <mapg/noise/no_noise.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -33,6 +39,7 @@
 #include <exception>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -76,6 +83,18 @@ struct Defaults {
   static constexpr int eval_episodes = 100;
 };
 
+// An evaluation head choice (thesis §5.5): uniform, greedy (highest Q) or a fixed head.
+struct SamplerChoice {
+  std::string kind = "uniform";  // uniform | greedy | fixed
+  int head = 0;                  // the head of `fixed`
+
+  [[nodiscard]] std::string label() const { return kind == "fixed" ? "fixed:" + std::to_string(head) : kind; }
+  // eval.csv for the first sampler, eval-<label>.csv (':' as '-') for the others.
+  [[nodiscard]] std::string file_name(bool primary) const {
+    return primary ? "eval.csv" : "eval-" + (kind == "fixed" ? "fixed-" + std::to_string(head) : kind) + ".csv";
+  }
+};
+
 struct Options {
   std::string env = "pendulum";
   std::string algo = "mapg";
@@ -84,8 +103,11 @@ struct Options {
   std::uint64_t seed = 1;
   std::string out;
   int eval_episodes = Defaults::eval_episodes;
-  std::string sampler = "uniform";  // uniform | greedy | fixed
-  int fixed_head = 0;
+  std::vector<SamplerChoice> samplers{SamplerChoice{}};  // the first is the run's evaluation
+  std::string noise = "default";  // default (the algorithm's) | none (mapg, ddpg: thesis §5.6)
+  bool head_spread = true;         // measure the spread of the heads in training and evaluation (off-policy agents)
+  int trace_episodes = 1;          // evaluation episodes of the first sampler written step by step to trace.csv
+  std::int64_t checkpoint_every = 0;  // also save the checkpoint at the first episode end after every N steps
   std::int64_t warmup = mapg::TrainConfig{}.warmup_steps;
   std::int64_t train_every = mapg::TrainConfig{}.train_every;
   std::int64_t updates_per_step = mapg::TrainConfig{}.updates_per_step;
@@ -137,13 +159,20 @@ void print_usage(std::FILE* out) {
                "  --heads M              action heads, >= 1 (default 10 for mapg, 1 otherwise; ddpg has 1)\n"
                "  --steps N              environment steps of training (default %lld; 1000000 for a3c)\n"
                "  --threads N            a3c's asynchronous worker threads (default 4)\n"
+               "  --noise KIND           exploration noise: default (Ornstein-Uhlenbeck for mapg/ddpg, Gaussian\n"
+               "                         for td3) or none (mapg, ddpg: exploration by the heads alone, 5.6)\n"
                "  --checkpoint FILE      save the agent, its replay and the run's position to FILE at the end;\n"
                "                         Ctrl-C or SIGTERM then finishes the episode, saves and exits\n"
+               "  --checkpoint-every N   also save it at the first episode end after every N steps\n"
                "  --resume FILE          continue a run from its checkpoint (same flags; --steps is the total)\n"
                "  --seed S               seed of every random draw (default 1)\n"
                "  --out DIR              where the records go (default runs/<env>-<algo>-M<M>-s<seed>)\n"
                "  --eval-episodes N      evaluation episodes (default %d)\n"
-               "  --sampler NAME         evaluation head choice: uniform, greedy or fixed[:k] (default uniform)\n"
+               "  --sampler LIST         evaluation head choice: uniform, greedy or fixed[:k] (default uniform);\n"
+               "                         a comma list evaluates each on the same episodes (5.5), the first\n"
+               "                         to eval.csv, the others to eval-<name>.csv\n"
+               "  --no-head-spread       do not measure the heads' action sigma and Eq. 5.1 Q deviation (5.4-5.5)\n"
+               "  --trace-episodes N     evaluation episodes written step by step to trace.csv (default 1)\n"
                "  --warmup N             steps before the first update (default %lld)\n"
                "  --train-every K        update every K steps (default 1)\n"
                "  --updates-per-step U   updates each time (default 1)\n"
@@ -164,6 +193,31 @@ void print_usage(std::FILE* out) {
 using mapg::examples::parse_integer;
 using mapg::examples::parse_real;
 using mapg::examples::UsageError;
+
+// "uniform,greedy,fixed:0": one or more samplers, each at most once.
+std::vector<SamplerChoice> parse_samplers(std::string_view list) {
+  std::vector<SamplerChoice> samplers;
+  for (std::size_t begin = 0; begin <= list.size();) {
+    const std::size_t end = std::min(list.find(',', begin), list.size());
+    const std::string_view name = list.substr(begin, end - begin);
+    SamplerChoice choice;
+    if (name == "uniform" || name == "greedy" || name == "fixed") {
+      choice.kind = std::string(name);
+    } else if (name.starts_with("fixed:")) {
+      choice.kind = "fixed";
+      choice.head = parse_integer<int>("--sampler fixed:k", name.substr(6));
+    } else {
+      throw UsageError{"--sampler takes uniform, greedy or fixed[:k] (comma-separated), got '" + std::string(name) +
+                       "'"};
+    }
+    for (const auto& earlier : samplers) {
+      if (earlier.label() == choice.label()) throw UsageError{"--sampler names " + choice.label() + " twice"};
+    }
+    samplers.push_back(choice);
+    begin = end + 1;
+  }
+  return samplers;
+}
 
 Options parse(int argc, char** argv) {
   Options o;
@@ -212,16 +266,19 @@ Options parse(int argc, char** argv) {
     } else if (arg == "--eval-episodes") {
       o.eval_episodes = parse_integer<int>(arg, value());
     } else if (arg == "--sampler") {
-      const std::string_view name = value();
-      if (name == "uniform" || name == "greedy" || name == "fixed") {
-        o.sampler = name;
-        o.fixed_head = 0;
-      } else if (name.starts_with("fixed:")) {
-        o.sampler = "fixed";
-        o.fixed_head = parse_integer<int>("--sampler fixed:k", name.substr(6));
-      } else {
-        throw UsageError{"--sampler must be uniform, greedy or fixed[:k], got '" + std::string(name) + "'"};
+      o.samplers = parse_samplers(value());
+    } else if (arg == "--noise") {
+      o.noise = value();
+      if (o.noise != "default" && o.noise != "none") {
+        throw UsageError{"--noise must be default or none, got '" + o.noise + "'"};
       }
+    } else if (arg == "--no-head-spread") {
+      flag_only();
+      o.head_spread = false;
+    } else if (arg == "--trace-episodes") {
+      o.trace_episodes = parse_integer<int>(arg, value());
+    } else if (arg == "--checkpoint-every") {
+      o.checkpoint_every = parse_integer<std::int64_t>(arg, value());
     } else if (arg == "--warmup") {
       o.warmup = parse_integer<std::int64_t>(arg, value());
     } else if (arg == "--train-every") {
@@ -267,6 +324,13 @@ Options parse(int argc, char** argv) {
       throw UsageError{"--checkpoint and --resume are for the off-policy agents; a3c has no checkpoint yet"};
     }
   }
+  if (o.noise == "none" && o.algo != "mapg" && o.algo != "ddpg") {
+    throw UsageError{"--noise none is for mapg and ddpg (got --algo " + o.algo + ")"};
+  }
+  if (o.checkpoint_every < 0) {
+    throw UsageError{"--checkpoint-every must be >= 0, got " + std::to_string(o.checkpoint_every)};
+  }
+  if (o.checkpoint_every > 0 && o.checkpoint.empty()) throw UsageError{"--checkpoint-every needs --checkpoint FILE"};
   if (!heads_given) o.heads = o.algo == "mapg" ? 10 : 1;
   if (o.algo == "ddpg" && o.heads != 1) {
     throw UsageError{"--algo ddpg has one head (got --heads " + std::to_string(o.heads) +
@@ -274,9 +338,15 @@ Options parse(int argc, char** argv) {
   }
   if (o.heads < 1) throw UsageError{"--heads must be at least 1, got " + std::to_string(o.heads)};
   if (o.eval_episodes <= 0) throw UsageError{"--eval-episodes must be > 0, got " + std::to_string(o.eval_episodes)};
-  if (o.sampler == "fixed" && (o.fixed_head < 0 || o.fixed_head >= o.heads)) {
-    throw UsageError{"--sampler fixed:" + std::to_string(o.fixed_head) + " names no head: the policy has " +
-                     std::to_string(o.heads) + " (valid 0.." + std::to_string(o.heads - 1) + ")"};
+  for (const auto& sampler : o.samplers) {
+    if (sampler.kind == "fixed" && (sampler.head < 0 || sampler.head >= o.heads)) {
+      throw UsageError{"--sampler fixed:" + std::to_string(sampler.head) + " names no head: the policy has " +
+                       std::to_string(o.heads) + " (valid 0.." + std::to_string(o.heads - 1) + ")"};
+    }
+  }
+  if (o.trace_episodes < 0 || o.trace_episodes > o.eval_episodes) {
+    throw UsageError{"--trace-episodes must be in [0, --eval-episodes = " + std::to_string(o.eval_episodes) +
+                     "], got " + std::to_string(o.trace_episodes)};
   }
   if (o.out.empty()) {
     std::string env_part = o.env;
@@ -285,10 +355,6 @@ Options parse(int argc, char** argv) {
     o.out = "runs/" + env_part + "-" + o.algo + "-M" + std::to_string(o.heads) + "-s" + std::to_string(o.seed);
   }
   return o;
-}
-
-std::string sampler_label(const Options& o) {
-  return o.sampler == "fixed" ? "fixed:" + std::to_string(o.fixed_head) : o.sampler;
 }
 
 mapg::TrainConfig train_config(const Options& o) {
@@ -355,7 +421,11 @@ void write_config_json(const std::filesystem::path& path, const Options& o, cons
   json.end_object();
   describe_algo(json);  // "agent": the algorithm's settings, and its exploration noise
   json.key("evaluation").begin_object();
-  json.field("episodes", o.eval_episodes).field("sampler", sampler_label(o));
+  json.field("episodes", o.eval_episodes).field("sampler", o.samplers.front().label());
+  json.key("samplers").begin_array();
+  for (const auto& sampler : o.samplers) json.value(sampler.label());
+  json.end_array();
+  json.field("head_spread", o.head_spread).field("trace_episodes", o.trace_episodes);
   json.end_object();
   json.end_object();
   json.save(path);
@@ -392,18 +462,124 @@ extern "C" void on_interrupt(int signal) {
 template <class Agent>
 concept Checkpointable = requires(Agent& agent, mapg::CheckpointWriter& writer) { agent.checkpoint_fields(writer, true); };
 
-template <class Agent, class Env>
-mapg::Evaluation evaluate_with(const Options& o, Env& env, Agent& agent, mapg::Rng& rng) {
-  if (o.sampler == "greedy") {
+template <class Agent, class Env, class OnStep>
+mapg::Evaluation evaluate_with(const SamplerChoice& choice, int episodes, Env& env, Agent& agent, mapg::Rng& rng,
+                               const mapg::EvaluateOptions& options, OnStep&& on_step) {
+  if (choice.kind == "greedy") {
     mapg::GreedyHead sampler;
-    return mapg::evaluate(env, agent, sampler, o.eval_episodes, rng);
+    return mapg::evaluate(env, agent, sampler, episodes, rng, options, on_step);
   }
-  if (o.sampler == "fixed") {
-    mapg::FixedHead sampler{.head = o.fixed_head};
-    return mapg::evaluate(env, agent, sampler, o.eval_episodes, rng);
+  if (choice.kind == "fixed") {
+    mapg::FixedHead sampler{.head = choice.head};
+    return mapg::evaluate(env, agent, sampler, episodes, rng, options, on_step);
   }
   mapg::UniformHead sampler;
-  return mapg::evaluate(env, agent, sampler, o.eval_episodes, rng);
+  return mapg::evaluate(env, agent, sampler, episodes, rng, options, on_step);
+}
+
+// trace.csv: every step of the first evaluation episodes (thesis Fig. 5.3 plots the pendulum's angle and the
+// heads' σ over one episode).
+template <class S>
+class Trace {
+public:
+  Trace(int episodes, mapg::Index observation_size, mapg::Index action_size)
+      : episodes_(episodes), table_(header(observation_size, action_size)) {}
+
+  void operator()(const mapg::EvaluationStep<S>& step) {
+    if (step.episode >= episodes_) return;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    row_.assign({static_cast<double>(step.episode), static_cast<double>(step.step), static_cast<double>(step.head),
+                 step.reward, step.spread ? step.spread->mean_action_std : nan,
+                 step.spread ? step.spread->q_relative_deviation : nan});
+    for (const auto x : step.observation) row_.push_back(static_cast<double>(x));
+    for (const auto a : step.action) row_.push_back(static_cast<double>(a));
+    table_.add_numeric_row(row_);
+  }
+
+  void save(const std::filesystem::path& path) const { table_.save(path); }
+
+private:
+  static std::vector<std::string> header(mapg::Index observation_size, mapg::Index action_size) {
+    std::vector<std::string> names{"episode", "step", "head", "reward", "head_std", "q_deviation"};
+    for (mapg::Index i = 0; i < observation_size; ++i) names.push_back("obs_" + std::to_string(i));
+    for (mapg::Index i = 0; i < action_size; ++i) names.push_back("action_" + std::to_string(i));
+    return names;
+  }
+
+  int episodes_;
+  mapg::CsvTable table_;
+  std::vector<double> row_;
+};
+
+// A task's own per-episode metric for eval.csv: the distance raced on the TORCS tracks (thesis §5.3.2).
+template <class Env>
+std::vector<mapg::EvaluationColumn> task_columns(const Env& env, int episodes) {
+  if constexpr (requires { env.episode_log().back().distance_raced; }) {
+    const auto& log = env.episode_log();
+    if (log.size() < static_cast<std::size_t>(episodes)) {
+      mapg::fail("train", "the env logged ", log.size(), " episodes, fewer than the ", episodes, " evaluated");
+    }
+    mapg::EvaluationColumn distance{.name = "distance", .values = {}};
+    for (auto e = log.end() - episodes; e != log.end(); ++e) distance.values.push_back(e->distance_raced);
+    return {distance};
+  } else {
+    return {};
+  }
+}
+
+// summary.json: what the run reached and every evaluation, written last (the experiment runner's sign that the
+// run is complete).
+struct EvaluationRecord {
+  SamplerChoice sampler;
+  std::string file;
+  mapg::Evaluation evaluation;
+  std::vector<mapg::EvaluationColumn> task;
+};
+
+void write_summary_json(const std::filesystem::path& path, const Options& o, const std::string& noise,
+                        const mapg::TrainSummary& summary, double seconds, const std::vector<EvaluationRecord>& evals) {
+  const auto finite_or_null = [](mapg::JsonWriter& json, std::string_view name, double v) {
+    json.key(name);
+    if (std::isfinite(v)) json.value(v);
+    else json.null();
+  };
+  mapg::JsonWriter json;
+  json.begin_object();
+  json.field("format", "mapg.train.summary").field("version", 1).field("status", "complete");
+  json.field("env", o.env).field("algo", o.algo).field("heads", o.heads).field("seed", o.seed).field("noise", noise);
+  json.key("train").begin_object();
+  json.field("steps", summary.steps).field("episodes", summary.episodes).field("updates", summary.updates);
+  json.field("seconds", seconds);
+  json.end_object();
+  json.key("evaluations").begin_array();
+  for (const auto& record : evals) {
+    const mapg::Evaluation& e = record.evaluation;
+    json.begin_object();
+    json.field("sampler", record.sampler.label()).field("file", record.file).field("episodes", e.episodes());
+    json.field("mean", e.mean).field("stddev", e.stddev).field("min", e.min).field("max", e.max);
+    finite_or_null(json, "mean_head_std", e.mean_head_std());
+    finite_or_null(json, "mean_q_deviation", e.mean_q_deviation());
+    double distance = std::numeric_limits<double>::quiet_NaN();
+    for (const auto& column : record.task) {
+      if (column.name == "distance") {
+        distance = 0.0;
+        for (const double d : column.values) distance += d / static_cast<double>(column.values.size());
+      }
+    }
+    finite_or_null(json, "mean_distance", distance);
+    json.end_object();
+  }
+  json.end_array();
+  json.end_object();
+  json.save(path);
+}
+
+// The exploration noise of the run, as summary.json names it.
+std::string noise_name(const Options& o) {
+  if (o.noise == "none") return "none";
+  if (o.algo == "td3") return "gaussian";
+  if (o.algo == "svg0" || o.algo == "a3c") return "policy";
+  return "ornstein_uhlenbeck";
 }
 
 // One program for every M: ddpg is Ddpg<Env>, mapg the run-time head count Mapg<Env, dynamic_heads>.
@@ -421,10 +597,10 @@ struct OffPolicyTraining {
 template <class Env, class MakeAgent, class DescribeAlgo, class TrainAgent = OffPolicyTraining>
 int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agent, const DescribeAlgo& describe_algo,
         const TrainAgent& train_agent = {}) {
+  using S = typename Env::Scalar;
   const std::filesystem::path dir = o.out;
   std::filesystem::create_directories(dir);
-
-  const mapg::TrainConfig train = train_config(o);
+  std::filesystem::remove(dir / "summary.json");  // it marks a complete run: not this one, not yet
 
   // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation.
   mapg::Rng seed_rng(o.seed);
@@ -435,6 +611,11 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   Env env = entry.make();
   Env eval_env = entry.make();
   auto agent = make_agent(env, init_rng);
+  using Agent = decltype(agent);
+  constexpr bool has_heads = mapg::HeadSpreadMeasurable<Agent, mapg::Vector<S>>;
+  const bool measure_spread = o.head_spread && has_heads;
+  mapg::TrainConfig train = train_config(o);
+  train.measure_head_spread = measure_spread;
 
   mapg::TrainPosition position{};
   if constexpr (Checkpointable<decltype(agent)>) {
@@ -450,7 +631,20 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   }
 
   write_config_json(dir / "config.json", o, entry.describe, train, describe_algo);
+  // A resumed run keeps the episodes up to its checkpoint; a process killed after it may have written more.
+  if (!o.resume.empty()) mapg::truncate_csv_rows(dir / "episodes.csv", static_cast<std::size_t>(position.episodes));
   mapg::EpisodeLog episodes(dir / "episodes.csv", /*append=*/!o.resume.empty());
+
+  // With --checkpoint-every, the first episode end after every N steps saves the run as a stop would.
+  std::int64_t saved_at = position.steps;
+  const auto save_periodically = [&](const mapg::TrainPosition& reached) {
+    if constexpr (Checkpointable<Agent>) {
+      if (o.checkpoint_every > 0 && reached.steps - saved_at >= o.checkpoint_every) {
+        mapg::save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = true, .position = &reached});
+        saved_at = reached.steps;
+      }
+    }
+  };
 
   std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", o.algo.c_str(), agent.heads(), o.env.c_str(),
               static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed));
@@ -460,6 +654,7 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   const mapg::TrainSummary summary =
       train_agent(env, agent, train, train_rng,
                   {.on_episode = [&](const mapg::EpisodeRecord& r) { episodes.write(r); },
+                   .on_boundary = save_periodically,
                    .stop = &interrupted,
                    .stop_at_episode_end = !o.checkpoint.empty(),
                    .resume = position});
@@ -485,8 +680,21 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
               static_cast<long long>(summary.steps), static_cast<long long>(summary.episodes),
               static_cast<long long>(summary.updates), summary.seconds, summary.steps_per_second);
 
-  const mapg::Evaluation evaluation = evaluate_with(o, eval_env, agent, eval_rng);
-  mapg::save_evaluation_csv(dir / "eval.csv", evaluation);
+  // Every sampler sees the same episodes (a copy of one engine): a paired comparison, thesis §5.5.
+  std::vector<EvaluationRecord> evaluations;
+  const mapg::EvaluateOptions evaluate_options{.measure_head_spread = measure_spread};
+  for (const SamplerChoice& sampler : o.samplers) {
+    const bool primary = evaluations.empty();
+    mapg::Rng rng = eval_rng;
+    Trace<S> trace(primary ? o.trace_episodes : 0, env.observation_size(), env.action_size());
+    EvaluationRecord record{.sampler = sampler, .file = sampler.file_name(primary), .evaluation = {}, .task = {}};
+    record.evaluation = evaluate_with(sampler, o.eval_episodes, eval_env, agent, rng, evaluate_options, trace);
+    record.task = task_columns(eval_env, o.eval_episodes);
+    mapg::save_evaluation_csv(dir / record.file, record.evaluation, record.task);
+    if (primary && o.trace_episodes > 0) trace.save(dir / "trace.csv");
+    evaluations.push_back(std::move(record));
+  }
+  write_summary_json(dir / "summary.json", o, noise_name(o), summary, summary.seconds, evaluations);
 
   std::optional<std::string> plot_problem;
   const auto plot_path = dir / "learning_curve.png";
@@ -501,10 +709,18 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
     }
   }
 
-  std::printf("evaluation: %s\n", mapg::format_evaluation(evaluation, sampler_label(o)).c_str());
+  for (const auto& record : evaluations) {
+    std::printf("evaluation: %s\n", mapg::format_evaluation(record.evaluation, record.sampler.label()).c_str());
+    if (measure_spread) {
+      std::printf("            heads: mean action sigma %.4g, mean Eq. 5.1 Q deviation %.3g %%\n",
+                  record.evaluation.mean_head_std(), 100.0 * record.evaluation.mean_q_deviation());
+    }
+  }
   std::printf("records:    %s\n", (dir / "config.json").string().c_str());
   std::printf("            %s\n", (dir / "episodes.csv").string().c_str());
-  std::printf("            %s\n", (dir / "eval.csv").string().c_str());
+  for (const auto& record : evaluations) std::printf("            %s\n", (dir / record.file).string().c_str());
+  if (o.trace_episodes > 0) std::printf("            %s\n", (dir / "trace.csv").string().c_str());
+  std::printf("            %s\n", (dir / "summary.json").string().c_str());
   if (o.plot && !plot_problem) std::printf("plot:       %s\n", plot_path.string().c_str());
   return 0;
 }
@@ -566,6 +782,17 @@ int run_on(const Options& o, const EnvEntry<Env>& entry) {
         [&](mapg::JsonWriter& json) {
           describe_actor_critic(json, config.actor_critic);
           json.key("svg0").begin_object().field("epsilon_scale", config.epsilon_scale).end_object();
+          json.key("noise").begin_object().field("type", "none").end_object();
+        });
+  }
+  if (o.noise == "none") {  // thesis §5.6: exploration by the heads alone
+    return run(
+        o, entry,
+        [&](const Env& env, mapg::Rng& rng) {
+          return mapg::Mapg<Env, mapg::dynamic_heads, mapg::NoNoise>(env, common, rng, mapg::NoNoise{});
+        },
+        [&](mapg::JsonWriter& json) {
+          describe_actor_critic(json, common);
           json.key("noise").begin_object().field("type", "none").end_object();
         });
   }
