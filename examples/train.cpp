@@ -122,6 +122,7 @@ struct Options {
   bool quiet = false;
   bool plot = true;
   bool help = false;
+  bool list_envs = false;
 };
 
 // The environments compiled into this program, as the --help text and the --env error list them.
@@ -161,7 +162,7 @@ void print_usage(std::FILE* out) {
                "  --threads N            a3c's asynchronous worker threads (default 4)\n"
                "  --noise KIND           exploration noise: default (Ornstein-Uhlenbeck for mapg/ddpg, Gaussian\n"
                "                         for td3) or none (mapg, ddpg: exploration by the heads alone, 5.6)\n"
-               "  --checkpoint FILE      save the agent, its replay and the run's position to FILE at the end;\n"
+               "  --checkpoint FILE      save the agent (with its replay) and the run's position to FILE at the end;\n"
                "                         Ctrl-C or SIGTERM then finishes the episode, saves and exits\n"
                "  --checkpoint-every N   also save it at the first episode end after every N steps\n"
                "  --resume FILE          continue a run from its checkpoint (same flags; --steps is the total)\n"
@@ -184,6 +185,7 @@ void print_usage(std::FILE* out) {
                "  --no-plot              do not draw learning_curve.png\n"
                "  --warmup-actions KIND  policy (with noise) or uniform random during warm-up\n"
                "                         (default uniform for td3, as in its paper; policy otherwise)\n"
+               "  --list-envs            print the environments built in, one per line, and exit\n"
                "  --help                 this text\n",
                env_list(), static_cast<long long>(Defaults::steps), Defaults::eval_episodes,
                static_cast<long long>(mapg::TrainConfig{}.warmup_steps), static_cast<long long>(mapg::MapgConfig{}.batch_size),
@@ -241,6 +243,10 @@ Options parse(int argc, char** argv) {
     if (arg == "--help" || arg == "-h") {
       flag_only();
       o.help = true;
+      return o;
+    } else if (arg == "--list-envs") {
+      flag_only();
+      o.list_envs = true;
       return o;
     } else if (arg == "--env") {
       o.env = value();
@@ -320,8 +326,8 @@ Options parse(int argc, char** argv) {
     if (heads_given && o.heads != 1) throw UsageError{"--algo a3c has one Gaussian policy: --heads must be 1"};
     if (!steps_given) o.steps = Defaults::a3c_steps;
     if (o.threads < 1) throw UsageError{"--threads must be at least 1, got " + std::to_string(o.threads)};
-    if (!o.checkpoint.empty() || !o.resume.empty()) {
-      throw UsageError{"--checkpoint and --resume are for the off-policy agents; a3c has no checkpoint yet"};
+    if (o.checkpoint_every > 0) {
+      throw UsageError{"--checkpoint-every is for the off-policy agents; a3c saves its checkpoint when it stops"};
     }
   }
   if (o.noise == "none" && o.algo != "mapg" && o.algo != "ddpg") {
@@ -537,7 +543,7 @@ struct EvaluationRecord {
 };
 
 void write_summary_json(const std::filesystem::path& path, const Options& o, const std::string& noise,
-                        const mapg::TrainSummary& summary, double seconds, const std::vector<EvaluationRecord>& evals) {
+                        const mapg::TrainSummary& summary, const std::vector<EvaluationRecord>& evals) {
   const auto finite_or_null = [](mapg::JsonWriter& json, std::string_view name, double v) {
     json.key(name);
     if (std::isfinite(v)) json.value(v);
@@ -545,11 +551,13 @@ void write_summary_json(const std::filesystem::path& path, const Options& o, con
   };
   mapg::JsonWriter json;
   json.begin_object();
-  json.field("format", "mapg.train.summary").field("version", 1).field("status", "complete");
+  // "interrupted": stopped early without a checkpoint; the evaluation is of the agent trained so far.
+  json.field("format", "mapg.train.summary").field("version", 1);
+  json.field("status", summary.stopped ? "interrupted" : "complete");
   json.field("env", o.env).field("algo", o.algo).field("heads", o.heads).field("seed", o.seed).field("noise", noise);
   json.key("train").begin_object();
   json.field("steps", summary.steps).field("episodes", summary.episodes).field("updates", summary.updates);
-  json.field("seconds", seconds);
+  json.field("seconds", summary.seconds);
   json.end_object();
   json.key("evaluations").begin_array();
   for (const auto& record : evals) {
@@ -613,6 +621,7 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   auto agent = make_agent(env, init_rng);
   using Agent = decltype(agent);
   constexpr bool has_heads = mapg::HeadSpreadMeasurable<Agent, mapg::Vector<S>>;
+  constexpr bool has_replay = requires { agent.replay_size(); };  // the off-policy agents; A3C has none
   const bool measure_spread = o.head_spread && has_heads;
   mapg::TrainConfig train = train_config(o);
   train.measure_head_spread = measure_spread;
@@ -640,7 +649,8 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   const auto save_periodically = [&](const mapg::TrainPosition& reached) {
     if constexpr (Checkpointable<Agent>) {
       if (o.checkpoint_every > 0 && reached.steps - saved_at >= o.checkpoint_every) {
-        mapg::save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = true, .position = &reached});
+        mapg::save_checkpoint(o.checkpoint, agent, train_rng, env.name(),
+                              {.include_replay = has_replay, .position = &reached});
         saved_at = reached.steps;
       }
     }
@@ -664,7 +674,8 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   if constexpr (Checkpointable<decltype(agent)>) {
     if (!o.checkpoint.empty() && summary.at_episode_boundary) {
       const mapg::TrainPosition reached = summary.position();
-      mapg::save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = true, .position = &reached});
+      mapg::save_checkpoint(o.checkpoint, agent, train_rng, env.name(),
+                            {.include_replay = has_replay, .position = &reached});
       std::printf("checkpoint: %s (step %lld)\n", o.checkpoint.c_str(), static_cast<long long>(reached.steps));
       if (summary.stopped) {
         std::printf("stopped; continue with the same flags and --resume %s\n", o.checkpoint.c_str());
@@ -694,7 +705,7 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
     if (primary && o.trace_episodes > 0) trace.save(dir / "trace.csv");
     evaluations.push_back(std::move(record));
   }
-  write_summary_json(dir / "summary.json", o, noise_name(o), summary, summary.seconds, evaluations);
+  write_summary_json(dir / "summary.json", o, noise_name(o), summary, evaluations);
 
   std::optional<std::string> plot_problem;
   const auto plot_path = dir / "learning_curve.png";
@@ -906,6 +917,14 @@ int main(int argc, char** argv) {
     options = parse(argc, argv);
     if (options.help) {
       print_usage(stdout);
+      return 0;
+    }
+    if (options.list_envs) {
+#ifdef MAPG_WITH_MUJOCO
+      std::printf("pendulum\nhopper\nwalker2d\nhalfcheetah\nswimmer\nhumanoid\ntorcs\n");
+#else
+      std::printf("pendulum\ntorcs\n");
+#endif
       return 0;
     }
     // Check the settings the library would reject before any file is written.

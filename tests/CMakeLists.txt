@@ -5,6 +5,8 @@ include(Catch)
 file(GLOB MAPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(mapg_tests main.cpp ${MAPG_TEST_SOURCES})
 target_link_libraries(mapg_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
+# test_experiment_file.cpp checks the experiment runner's file format (examples/experiment/).
+target_include_directories(mapg_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
 catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
 
@@ -16,12 +18,22 @@ add_test(NAME readme.example
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
     -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/quickstart.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
 set_tests_properties(readme.example PROPERTIES LABELS "checks")
+# The report script (tables and figures of an experiment directory) on a synthetic experiment.
+add_test(NAME example.experiment_report
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py
+    ${PROJECT_SOURCE_DIR}/scripts/experiment_report.py ${CMAKE_CURRENT_BINARY_DIR}/experiment_report)
+set_tests_properties(example.experiment_report PROPERTIES LABELS "examples")
 if(MAPG_BUILD_EXAMPLES)
   add_test(NAME example.quickstart COMMAND quickstart)
   add_test(NAME example.train_resume
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_resume.sh $<TARGET_FILE:train>
       ${CMAKE_CURRENT_BINARY_DIR}/train_resume)
   set_tests_properties(example.train_resume PROPERTIES LABELS "examples")
+  add_test(NAME example.experiment_runner
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/experiment_runner.sh $<TARGET_FILE:mapg-experiment>
+      $<TARGET_FILE:train> ${CMAKE_CURRENT_SOURCE_DIR}/examples/tiny-experiment.json
+      ${CMAKE_CURRENT_BINARY_DIR}/experiment_runner)
+  set_tests_properties(example.experiment_runner PROPERTIES LABELS "examples")
   set_tests_properties(example.quickstart PROPERTIES
     LABELS "examples" PASS_REGULAR_EXPRESSION "mean ± 3σ over 100 episodes")
 endif()

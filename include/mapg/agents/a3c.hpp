@@ -13,10 +13,13 @@
 #include "mapg/nn/gaussian.hpp"
 #include "mapg/nn/mlp.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <mutex>
 #include <span>
+#include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -55,9 +58,10 @@ struct A3cEpisode {
 template <Env E>
 class A3cWorker;
 
-/// The A3C agent: the global parameters (actor, σ's parameter, critic), their Adam optimisers and the lock
-/// that guards them. Construct it from the env (sizes and bounds are read) and a config; train it with
-/// `mapg::train_a3c` (train/a3c_loop.hpp), which runs `config.threads` workers; evaluate it with `act`.
+/// The A3C agent: the global parameters (actor, σ's parameter, critic), their Adam optimisers, the random
+/// streams its workers ended with, and the lock that guards them. Construct it from the env (sizes and bounds
+/// are read) and a config; train it with `mapg::train_a3c` (train/a3c_loop.hpp), which runs `config.threads`
+/// workers; evaluate it with `act`; save and restore it with save_checkpoint / load_checkpoint.
 ///
 /// Policy (thesis §5.2.2): a ~ N(μ(s), σ² I) in normalised action units, μ(s) = tanh(actor(s)) ∈ [−1, 1] per
 /// dimension (the MAPG actor's output, §5.2.1), and one σ = floor + softplus(ρ) for all dimensions. A sample
@@ -77,6 +81,7 @@ public:
   using Config = A3cConfig;
   using Worker = A3cWorker<E>;
   static constexpr int heads_at_compile_time = 1;
+  static constexpr std::string_view checkpoint_kind = "a3c";
 
   A3c(const E& env, A3cConfig config, Rng& rng)
       : config_((config.validate(), std::move(config))),
@@ -147,6 +152,56 @@ public:
   [[nodiscard]] Mlp<Scalar>& critic() noexcept { return critic_; }
   [[nodiscard]] Vector<Scalar>& sigma_parameter() noexcept { return rho_; }
   [[nodiscard]] const Adam<Scalar>& actor_optimizer() const noexcept { return actor_optimizer_; }
+  [[nodiscard]] const Adam<Scalar>& sigma_optimizer() const noexcept { return sigma_optimizer_; }
+  [[nodiscard]] const Adam<Scalar>& critic_optimizer() const noexcept { return critic_optimizer_; }
+
+  /// The random streams the workers of the last `mapg::train_a3c` call ended with, worker w's at w (empty
+  /// before the first). A resumed run continues them, so they are part of the learning state.
+  [[nodiscard]] std::vector<Rng> worker_streams() const {
+    std::lock_guard lock(mutex_);
+    return worker_streams_;
+  }
+  /// Called by `mapg::train_a3c` when its workers stop.
+  void keep_worker_streams(std::vector<Rng> streams) {
+    std::lock_guard lock(mutex_);
+    worker_streams_ = std::move(streams);
+  }
+
+  /// The learning state for save_checkpoint / load_checkpoint (train/checkpoint.hpp): the global actor,
+  /// critic and σ parameter, their three Adam optimisers (moments and step counts), the update count and
+  /// the workers' random streams. A3C keeps no replay, so `include_replay` must be false. Holds the lock,
+  /// so a checkpoint taken while workers train is of one global state (but of the streams of the last
+  /// finished run).
+  template <class Archive>
+  void checkpoint_fields(Archive& archive, bool include_replay) {
+    require(!include_replay, "A3c::checkpoint_fields", "A3C keeps no replay to save; include_replay",
+            include_replay);
+    std::lock_guard lock(mutex_);
+    bool apply = false;  // reading, past the pass that checks every field
+    if constexpr (Archive::reading) apply = !archive.checking();
+    // Fields are read into copies of the agent's buffers, so the checking pass compares their shapes.
+    const auto buffer = [&](const std::string& name, auto&& view) {
+      Vector<Scalar> copy = view;
+      archive.field(name, copy);
+      if (apply) view = copy;
+    };
+    const auto optimizer = [&](const std::string& name, Adam<Scalar>& adam) {
+      Vector<Scalar> m = adam.first_moment(), v = adam.second_moment();
+      long long steps = adam.steps();
+      archive.field(name + ".m", m);
+      archive.field(name + ".v", v);
+      archive.field(name + ".steps", steps);
+      if (apply) adam.restore(m, v, steps);
+    };
+    buffer("actor", actor_.parameters());
+    buffer("critic", critic_.parameters());
+    buffer("sigma_parameter", rho_);
+    optimizer("actor.adam", actor_optimizer_);
+    optimizer("sigma.adam", sigma_optimizer_);
+    optimizer("critic.adam", critic_optimizer_);
+    archive.field("updates", updates_);
+    stream_fields(archive, apply);
+  }
 
 private:
   friend class A3cWorker<E>;
@@ -182,6 +237,28 @@ private:
     rho = rho_;
   }
 
+  // The workers' streams as one 4 x workers field of engine state words. Any number of workers fits: a
+  // checkpoint may be loaded into an agent that has trained with another thread count, or not at all.
+  template <class Archive>
+  void stream_fields(Archive& archive, bool apply) {
+    Eigen::Matrix<std::uint64_t, 4, Eigen::Dynamic> words;  // 4 x 0 when reading: no shape to compare
+    if constexpr (!Archive::reading) {
+      words.resize(4, static_cast<Index>(worker_streams_.size()));
+      for (std::size_t w = 0; w < worker_streams_.size(); ++w) {
+        const auto state = worker_streams_[w].state();
+        for (std::size_t i = 0; i < state.size(); ++i) words(static_cast<Index>(i), static_cast<Index>(w)) = state[i];
+      }
+    }
+    archive.field("worker_streams", words);
+    if (!apply) return;
+    worker_streams_.assign(static_cast<std::size_t>(words.cols()), Rng());
+    for (std::size_t w = 0; w < worker_streams_.size(); ++w) {
+      std::array<std::uint64_t, 4> state{};
+      for (std::size_t i = 0; i < state.size(); ++i) state[i] = words(static_cast<Index>(i), static_cast<Index>(w));
+      worker_streams_[w].set_state(state);
+    }
+  }
+
   A3cConfig config_;
   Index observation_size_;
   Index action_size_;
@@ -194,6 +271,7 @@ private:
   Vector<Scalar> rho_;
   Adam<Scalar> actor_optimizer_, sigma_optimizer_, critic_optimizer_;
   long long updates_ = 0;
+  std::vector<Rng> worker_streams_;
   typename Mlp<Scalar>::Workspace act_workspace_;
   Vector<Scalar> action_;
 };
@@ -349,6 +427,10 @@ public:
   [[nodiscard]] Vector<Scalar>& sigma_parameter() noexcept { return rho_; }
   [[nodiscard]] Vector<Scalar>& sigma_gradient() noexcept { return sigma_gradient_; }
   [[nodiscard]] E& env() noexcept { return env_; }
+  [[nodiscard]] const Rng& rng() const noexcept { return rng_; }
+
+  /// Between two episodes: the last one ended (or none began), so the next collect resets the env.
+  [[nodiscard]] bool at_episode_boundary() const noexcept { return need_reset_; }
 
 private:
   void clip_gradients(double max_norm) {

@@ -43,19 +43,39 @@ inline void validate(const A3cTrainConfig& config) {
 /// `make_env()` is called once per worker, on the calling thread, before any worker starts; worker w gets
 /// the env of the w-th call and the w-th `rng.split()`. Every env step claims one step of the shared budget,
 /// so exactly `config.steps` steps are taken (fewer if stopped). With one thread a seed reproduces the run
-/// bit for bit; with more, the interleaving of updates depends on the scheduler (as in A3C itself).
+/// bit for bit; with more, the interleaving of updates depends on the scheduler (as in A3C itself). When the
+/// workers stop, the agent keeps their random streams (`A3c::worker_streams`, saved in its checkpoint).
 ///
 /// Hooks as in `mapg::train`: `on_episode` runs for every finished episode, on the worker's thread but never
 /// two at once (the loop holds a lock around it, so it needs no locking of its own); in the record,
 /// `updates` counts that worker's updates during the episode, `mean_critic_loss` is the mean (R − V)² and
-/// `mean_q` the mean V(s) of their rollouts. `stop` is read before every env step. An exception in a worker
-/// (env error, non-finite loss, a throwing hook) stops all workers and is rethrown here.
+/// `mean_q` the mean V(s) of their rollouts. `stop` is read before every env step; with `stop_at_episode_end`
+/// each worker finishes its episode first (its last rollout is applied in either case, so no update is left
+/// half done). An exception in a worker (env error, non-finite loss, a throwing hook) stops all workers and
+/// is rethrown here.
+///
+/// `resume` continues a run that stopped between episodes (TrainSummary::at_episode_boundary), with the agent
+/// and `rng` restored from its checkpoint: steps, episodes and updates count on from there, `config.steps` is
+/// still the total, and worker w continues the w-th stream the agent kept instead of a new split (a worker
+/// beyond those kept gets a split). With one thread the run then goes on bit for bit as if it had never
+/// stopped; with more it goes on from the same state, in another interleaving. (A run stopped before its
+/// first step has nothing to continue: `resume.steps` = 0 starts anew, with new splits.)
 template <class MakeEnv, Env E>
   requires std::same_as<std::remove_cvref_t<std::invoke_result_t<MakeEnv&>>, E>
 TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& config, Rng& rng,
                        const TrainHooks& hooks = {}) {
   using Clock = std::chrono::steady_clock;
   validate(config);
+  const TrainPosition& resume = hooks.resume;
+  require(resume.steps >= 0 && resume.episodes >= 0 && resume.updates >= 0, "TrainHooks.resume",
+          "counts must be >= 0; steps", resume.steps);
+  require(resume.steps <= config.steps, "TrainHooks.resume", "is past the budget A3cTrainConfig.steps; steps",
+          resume.steps);
+  const bool resuming = resume.steps > 0;
+  const std::vector<Rng> kept = resuming ? agent.worker_streams() : std::vector<Rng>{};
+  require(!resuming || !kept.empty(), "TrainHooks.resume",
+          "continues a run, but the agent kept no worker streams (load the run's checkpoint first); steps",
+          resume.steps);
   const int threads = agent.config().threads;
   const long long updates_before = agent.updates();
 
@@ -63,14 +83,15 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
   workers.reserve(static_cast<std::size_t>(threads));
   for (int w = 0; w < threads; ++w) {
     E env = make_env();
-    workers.push_back(agent.make_worker(std::move(env), rng.split()));
+    const auto k = static_cast<std::size_t>(w);
+    workers.push_back(agent.make_worker(std::move(env), k < kept.size() ? kept[k] : rng.split()));
   }
 
   const auto start = Clock::now();
   const auto seconds_since = [](Clock::time_point from) {
     return std::chrono::duration<double>(Clock::now() - from).count();
   };
-  std::atomic<std::int64_t> claimed{0};
+  std::atomic<std::int64_t> claimed{resume.steps};
   std::atomic<bool> failed{false};
   std::atomic<bool> stopped{false};
 
@@ -78,12 +99,14 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
   std::mutex records_mutex;
   Progress progress(config.steps, config.progress);
   detail::RecentReturns recent;
-  std::int64_t episodes = 0;
+  std::int64_t episodes = resume.episodes;
   std::exception_ptr error;
 
-  const auto claim = [&]() -> bool {
+  // One env step of `worker`'s, if the budget has one left and the run is not stopping.
+  const auto claim = [&](const A3cWorker<E>& worker) -> bool {
     if (failed.load(std::memory_order_relaxed)) return false;
-    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) {
+    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed) &&
+        (worker.at_episode_boundary() || !hooks.stop_at_episode_end)) {
       stopped.store(true, std::memory_order_relaxed);
       return false;
     }
@@ -105,8 +128,9 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
         record.truncated = episode.truncated;
         ended = true;
       };
+      const auto claim_step = [&] { return claim(worker); };
       for (;;) {
-        const Index steps = worker.collect(claim, on_episode);
+        const Index steps = worker.collect(claim_step, on_episode);
         if (steps == 0) break;
         const A3cStats stats = worker.compute_gradients();
         worker.synchronize();
@@ -157,14 +181,21 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
     }
   }  // the jthreads join here
 
+  std::vector<Rng> streams;
+  for (const auto& worker : workers) streams.push_back(worker.rng());
+  agent.keep_worker_streams(std::move(streams));
   if (error) std::rethrow_exception(error);
+
   TrainSummary summary;
   summary.steps = steps_done();
   summary.episodes = episodes;
-  summary.updates = agent.updates() - updates_before;
+  summary.updates = resume.updates + (agent.updates() - updates_before);
   summary.seconds = seconds_since(start);
-  summary.steps_per_second = summary.seconds > 0.0 ? static_cast<double>(summary.steps) / summary.seconds : 0.0;
+  const auto done = static_cast<double>(summary.steps - resume.steps);  // in this call
+  summary.steps_per_second = summary.seconds > 0.0 ? done / summary.seconds : 0.0;
   summary.stopped = stopped.load();
+  summary.at_episode_boundary =
+      std::ranges::all_of(workers, [](const A3cWorker<E>& worker) { return worker.at_episode_boundary(); });
   progress.finish(summary.steps, recent.mean(), summary.seconds);
   return summary;
 }

@@ -1,0 +1,926 @@
+#!/usr/bin/python3
+"""Turns an experiment directory (written by mapg-experiment) into the thesis's tables and figures.
+
+Reads DIR/experiment.json and, for every run it lists, DIR/<run dir>/summary.json, eval*.csv,
+episodes.csv and trace.csv (the files the experiment runner and the train program write), and writes
+DIR/report.md (Markdown) and DIR/figures/*.png, one section per entry of the experiment's "reports"
+list. The tables are also printed to stdout, followed by the path of report.md.
+
+Report kinds: score_table (Tables 5.2/5.3), box_plot (Fig. 5.2), learning_curves (Figs. 5.5/5.6),
+sampler_table (Sec. 5.5, Eq. 5.1), trace (Fig. 5.3), spread_curve (Fig. 5.4), wall_clock.
+
+Numbers: a cell is the mean and the population standard deviation (divide by n) of the per-episode
+values pooled over all seeds, printed as "mean ± 3σ" (the thesis's measure). Both numbers are
+rounded to integers when |mean| >= 100 and to one decimal otherwise. `nan` values (not measured)
+are left out; a cell without any value prints "—". The Eq. 5.1 deviation is printed in percent with
+two decimals, head standard deviations with three significant digits. Runs without summary.json are
+listed as missing and their cells say "(n of N seeds)"; a malformed file is an error (exit status 1).
+Figures are named figures/<experiment name>-<box|curves|trace|spread>.png (a repeated kind adds -2, -3).
+
+Tables need only the standard library; figures need matplotlib (Debian's python3-matplotlib, hence
+/usr/bin/python3), imported only when figures are drawn.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import sys
+
+PROGRAM = "experiment_report"
+DASH = "\u2014"
+PM = "\u00b1"
+KINDS = ("score_table", "box_plot", "learning_curves", "sampler_table", "trace", "spread_curve", "wall_clock")
+EVAL_COLUMNS = ("episode", "return", "length", "head_std", "q_deviation", "distance")
+CURVE_BINS = 50
+
+
+class ReportError(Exception):
+    """A problem with the input that ends the program with a one-line message."""
+
+
+BOOLEANS = {"true": 1.0, "false": 0.0}  # episodes.csv's terminated and truncated columns
+
+
+def fail(message):
+    raise ReportError(message)
+
+
+def warn(message):
+    print(f"{PROGRAM}: warning: {message}", file=sys.stderr)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Numbers and their formatting
+
+def mean_sigma(values):
+    """Mean and population standard deviation (divide by n) of a non-empty list."""
+    n = len(values)
+    mean = math.fsum(values) / n
+    return mean, math.sqrt(math.fsum((v - mean) ** 2 for v in values) / n)
+
+
+def _fixed(value, decimals):
+    text = f"{value:.{decimals}f}"
+    return text[1:] if re.fullmatch(r"-0(\.0*)?", text) else text
+
+
+def decimals_for(mean):
+    """Integers for scores of magnitude >= 100, one decimal below (the thesis prints integers)."""
+    return 0 if abs(mean) >= 100 else 1
+
+
+def format_value(value):
+    return DASH if value is None else _fixed(value, decimals_for(value))
+
+
+def format_pm(values):
+    """"mean ± 3σ" of per-episode values, or "—" when there are none."""
+    if not values:
+        return DASH
+    mean, sigma = mean_sigma(values)
+    digits = decimals_for(mean)
+    return f"{_fixed(mean, digits)} {PM} {_fixed(3 * sigma, digits)}"
+
+
+def format_given(value):
+    """A published number as the thesis prints it (no added decimals)."""
+    value = float(value)
+    return str(int(value)) if value.is_integer() else f"{value:g}"
+
+
+def format_percent(fraction):
+    return DASH if fraction is None else f"{100 * fraction:.2f} %"
+
+
+def finite(values):
+    return [v for v in values if not math.isnan(v)]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Reading and checking experiment.json
+
+def describe(value):
+    text = json.dumps(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def get(obj, key, kind, path, where, required=True, default=None):
+    """obj[key] checked against `kind` ("str", "int", "number", "list", "object", "bool"); the error
+    names the file and the field (`where`)."""
+    if key not in obj:
+        if required:
+            fail(f"{path}: field \"{where}\" is missing")
+        return default
+    value = obj[key]
+    checks = {
+        "str": lambda v: isinstance(v, str),
+        "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
+        "number": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+        "list": lambda v: isinstance(v, list),
+        "object": lambda v: isinstance(v, dict),
+        "bool": lambda v: isinstance(v, bool),
+    }
+    names = {"str": "a string", "int": "an integer", "number": "a number", "list": "a list",
+             "object": "an object", "bool": "true or false"}
+    if not checks[kind](value):
+        fail(f"{path}: field \"{where}\" must be {names[kind]} (got {describe(value)})")
+    return value
+
+
+def read_json(path, what):
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except FileNotFoundError:
+        fail(f"{path} does not exist ({what})")
+    except json.JSONDecodeError as error:
+        fail(f"{path} is not valid JSON: {error}")
+    except OSError as error:
+        fail(f"cannot read {path}: {error}")
+    if not isinstance(data, dict):
+        fail(f"{path}: expected a JSON object at the top level (got {describe(data)})")
+    return data
+
+
+def load_experiment(directory):
+    path = os.path.join(directory, "experiment.json")
+    data = read_json(path, "the experiment runner writes it; is this an experiment directory?")
+    if get(data, "format", "str", path, "format") != "mapg.experiment":
+        fail(f"{path}: field \"format\" must be \"mapg.experiment\" (got {describe(data['format'])})")
+    if get(data, "version", "int", path, "version") != 1:
+        fail(f"{path}: field \"version\" is {data['version']}; this script reads version 1")
+    exp = {
+        "path": path,
+        "name": get(data, "name", "str", path, "name"),
+        "size": get(data, "size", "str", path, "size", required=False, default="?"),
+        "title": get(data, "title", "str", path, "title", required=False),
+        "description": get(data, "description", "str", path, "description", required=False, default=""),
+        "steps": get(data, "steps", "int", path, "steps"),
+    }
+    exp["title"] = exp["title"] or exp["name"]
+
+    envs = get(data, "envs", "list", path, "envs")
+    for i, env in enumerate(envs):
+        if not isinstance(env, str) or not env:
+            fail(f"{path}: field \"envs[{i}]\" must be a non-empty string (got {describe(env)})")
+    if not envs:
+        fail(f"{path}: field \"envs\" is empty")
+    exp["envs"] = envs
+
+    agents = []
+    for i, agent in enumerate(get(data, "agents", "list", path, "agents")):
+        where = f"agents[{i}]"
+        if not isinstance(agent, dict):
+            fail(f"{path}: field \"{where}\" must be an object (got {describe(agent)})")
+        label = get(agent, "label", "str", path, f"{where}.label")
+        if any(a["label"] == label for a in agents):
+            fail(f"{path}: field \"{where}.label\" repeats the label {label!r} (labels must be unique)")
+        heads = get(agent, "heads", "int", path, f"{where}.heads", required=False, default=1)
+        if heads < 1:
+            fail(f"{path}: field \"{where}.heads\" must be >= 1 (got {heads})")
+        agents.append({"label": label, "algo": get(agent, "algo", "str", path, f"{where}.algo"),
+                       "heads": heads})
+    if not agents:
+        fail(f"{path}: field \"agents\" is empty")
+    exp["agents"] = agents
+    labels = [a["label"] for a in agents]
+
+    seeds = get(data, "seeds", "list", path, "seeds")
+    for i, seed in enumerate(seeds):
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            fail(f"{path}: field \"seeds[{i}]\" must be an integer (got {describe(seed)})")
+    if not seeds:
+        fail(f"{path}: field \"seeds\" is empty")
+    exp["seeds"] = seeds
+
+    evaluation = get(data, "evaluation", "object", path, "evaluation")
+    exp["eval_episodes"] = get(evaluation, "episodes", "int", path, "evaluation.episodes", required=False)
+    samplers = get(evaluation, "samplers", "list", path, "evaluation.samplers")
+    for i, sampler in enumerate(samplers):
+        if not isinstance(sampler, str) or not sampler:
+            fail(f"{path}: field \"evaluation.samplers[{i}]\" must be a non-empty string (got {describe(sampler)})")
+    if not samplers:
+        fail(f"{path}: field \"evaluation.samplers\" is empty (the first sampler is the primary evaluation)")
+    exp["samplers"] = samplers
+
+    runs = []
+    for i, run in enumerate(get(data, "runs", "list", path, "runs")):
+        where = f"runs[{i}]"
+        if not isinstance(run, dict):
+            fail(f"{path}: field \"{where}\" must be an object (got {describe(run)})")
+        entry = {"id": get(run, "id", "str", path, f"{where}.id"),
+                 "env": get(run, "env", "str", path, f"{where}.env"),
+                 "agent": get(run, "agent", "str", path, f"{where}.agent"),
+                 "seed": get(run, "seed", "int", path, f"{where}.seed"),
+                 "dir": os.path.join(directory, get(run, "dir", "str", path, f"{where}.dir"))}
+        if entry["env"] not in envs:
+            fail(f"{path}: field \"{where}.env\" is {entry['env']!r}, which is not in \"envs\" {envs}")
+        if entry["agent"] not in labels:
+            fail(f"{path}: field \"{where}.agent\" is {entry['agent']!r}, which is not an agent label {labels}")
+        runs.append(entry)
+    exp["runs"] = runs
+
+    reports = []
+    for i, report in enumerate(get(data, "reports", "list", path, "reports")):
+        reports.append(check_report(report, i, path, labels, seeds, envs))
+    exp["reports"] = reports
+    return exp
+
+
+def check_report(report, i, path, labels, seeds, envs):
+    where = f"reports[{i}]"
+    if not isinstance(report, dict):
+        fail(f"{path}: field \"{where}\" must be an object (got {describe(report)})")
+    kind = get(report, "kind", "str", path, f"{where}.kind")
+    if kind not in KINDS:
+        fail(f"{path}: field \"{where}.kind\" is {kind!r}; known kinds: {', '.join(KINDS)}")
+    get(report, "title", "str", path, f"{where}.title", required=False)
+    if kind in ("score_table", "box_plot"):
+        metric = get(report, "metric", "str", path, f"{where}.metric", required=False, default="return")
+        if metric not in ("return", "distance"):
+            fail(f"{path}: field \"{where}.metric\" must be \"return\" or \"distance\" (got {metric!r})")
+    if kind == "score_table":
+        thesis = get(report, "thesis", "object", path, f"{where}.thesis", required=False, default={})
+        for env, cells in thesis.items():
+            if not isinstance(cells, dict):
+                fail(f"{path}: field \"{where}.thesis.{env}\" must be an object of agent label -> "
+                     f"[mean, three_sigma] (got {describe(cells)})")
+            for label, cell in cells.items():
+                ok = cell is None or (isinstance(cell, list) and len(cell) == 2 and all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in cell))
+                if not ok:
+                    fail(f"{path}: field \"{where}.thesis.{env}.{label}\" must be [mean, three_sigma] or null "
+                         f"(got {describe(cell)})")
+        names = get(report, "thesis_env_names", "object", path, f"{where}.thesis_env_names",
+                    required=False, default={})
+        for env, name in names.items():
+            if not isinstance(name, str):
+                fail(f"{path}: field \"{where}.thesis_env_names.{env}\" must be a string (got {describe(name)})")
+    if kind in ("trace", "spread_curve"):
+        label = get(report, "agent", "str", path, f"{where}.agent")
+        if label not in labels:
+            fail(f"{path}: field \"{where}.agent\" is {label!r}, which is not an agent label {labels}")
+        env = get(report, "env", "str", path, f"{where}.env", required=False)
+        if env is not None and env not in envs:
+            fail(f"{path}: field \"{where}.env\" is {env!r}, which is not in \"envs\" {envs}")
+    if kind == "trace":
+        seed = get(report, "seed", "int", path, f"{where}.seed", required=False, default=seeds[0])
+        if seed not in seeds:
+            fail(f"{path}: field \"{where}.seed\" is {seed}, which is not in \"seeds\" {seeds}")
+    return report
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Reading the runs
+
+class Data:
+    """The runs' files, read on demand and cached; records missing runs and missing files."""
+
+    def __init__(self, exp):
+        self.exp = exp
+        self.csv_cache = {}
+        self.problems = []  # (run id, text) of files that are absent but not required to be
+        for run in exp["runs"]:
+            self.load_summary(run)
+
+    def load_summary(self, run):
+        path = os.path.join(run["dir"], "summary.json")
+        run["summary"] = None
+        if not os.path.exists(path):
+            run["status"] = "missing"
+            run["reason"] = "no summary.json (not run or not finished)"
+            return
+        summary = read_json(path, "a run's summary")
+        if get(summary, "format", "str", path, "format") != "mapg.train.summary":
+            fail(f"{path}: field \"format\" must be \"mapg.train.summary\" (got {describe(summary['format'])})")
+        status = get(summary, "status", "str", path, "status")
+        if status != "complete":
+            run["status"] = "incomplete"
+            run["reason"] = f"summary.json has status {status!r}"
+            return
+        for i, evaluation in enumerate(get(summary, "evaluations", "list", path, "evaluations")):
+            if not isinstance(evaluation, dict):
+                fail(f"{path}: field \"evaluations[{i}]\" must be an object (got {describe(evaluation)})")
+            get(evaluation, "sampler", "str", path, f"evaluations[{i}].sampler")
+            get(evaluation, "file", "str", path, f"evaluations[{i}].file")
+        run["status"] = "complete"
+        run["summary"] = summary
+        run["summary_path"] = path
+
+    def note(self, run, text):
+        if (run["id"], text) not in self.problems:
+            self.problems.append((run["id"], text))
+
+    def runs(self, env=None, agent=None, seed=None, complete=True):
+        return [r for r in self.exp["runs"]
+                if (env is None or r["env"] == env) and (agent is None or r["agent"] == agent)
+                and (seed is None or r["seed"] == seed) and (not complete or r["status"] == "complete")]
+
+    def table(self, path, required):
+        """The columns of a CSV file as {name: [float]}; an absent file gives None, a missing column or a
+        value that is not a number (nan allowed) is an error naming the file."""
+        if path in self.csv_cache:
+            columns = self.csv_cache[path]
+        else:
+            if not os.path.exists(path):
+                return None
+            try:
+                with open(path, newline="", encoding="utf-8") as handle:
+                    reader = csv.reader(handle)
+                    header = next(reader, None)
+                    if header is None:
+                        fail(f"{path} is empty (expected a header line)")
+                    header = [name.strip() for name in header]
+                    columns = {name: [] for name in header}
+                    for line, row in enumerate(reader, start=2):
+                        if not row:
+                            continue
+                        if len(row) != len(header):
+                            fail(f"{path}, line {line}: {len(row)} fields, the header has {len(header)}")
+                        for name, text in zip(header, row):
+                            try:
+                                columns[name].append(BOOLEANS[text] if text in BOOLEANS else float(text))
+                            except ValueError:
+                                fail(f"{path}, line {line}: column {name} is not a number ({text!r})")
+            except OSError as error:
+                fail(f"cannot read {path}: {error}")
+            self.csv_cache[path] = columns
+        missing = [name for name in required if name not in columns]
+        if missing:
+            fail(f"{path}: no column {', '.join(missing)} (columns: {', '.join(columns)})")
+        return columns
+
+    def eval_path(self, run, sampler):
+        for evaluation in run["summary"]["evaluations"]:
+            if evaluation["sampler"] == sampler:
+                return os.path.join(run["dir"], evaluation["file"])
+        if sampler == self.exp["samplers"][0]:
+            return os.path.join(run["dir"], "eval.csv")
+        return os.path.join(run["dir"], "eval-" + sampler.replace(":", "-") + ".csv")
+
+    def eval_column(self, run, sampler, column):
+        """Finite per-episode values of `column` of one run's evaluation with `sampler`, or None."""
+        path = self.eval_path(run, sampler)
+        columns = self.table(path, ["return", column])
+        if columns is None:
+            self.note(run, f"no {os.path.basename(path)} (evaluation with sampler {sampler})")
+            return None
+        return finite(columns[column])
+
+    def pooled(self, env, agent, sampler, column):
+        """(values pooled over seeds, seeds with values, seeds expected) of one cell."""
+        expected = len(self.runs(env, agent, complete=False))
+        values, used = [], 0
+        for run in self.runs(env, agent):
+            run_values = self.eval_column(run, sampler, column)
+            if run_values:
+                values.extend(run_values)
+                used += 1
+        return values, used, expected
+
+    def episodes(self, run, columns):
+        path = os.path.join(run["dir"], "episodes.csv")
+        table = self.table(path, ["end_step"] + columns)
+        if table is None:
+            self.note(run, "no episodes.csv")
+        return table
+
+
+def seeds_note(used, expected):
+    return "" if used == expected or used == 0 else f" ({used} of {expected} seeds)"
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Markdown
+
+def cell_text(text):
+    return str(text).replace("|", "\\|")
+
+
+def markdown_table(header, rows):
+    lines = ["| " + " | ".join(cell_text(h) for h in header) + " |",
+             "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(cell_text(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+class Section:
+    def __init__(self, title):
+        self.title = title
+        self.parts = []   # Markdown blocks
+        self.tables = []  # the tables also printed to stdout
+
+    def text(self, text):
+        self.parts.append(text)
+
+    def table(self, header, rows, caption=None):
+        table = markdown_table(header, rows)
+        self.parts.append(table)
+        self.tables.append((caption or self.title, table))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Figures
+
+class Figures:
+    """Lazy matplotlib, unique file names under the figures directory, atomic writes."""
+
+    def __init__(self, directory, prefix, enabled):
+        self.directory = directory
+        self.prefix = re.sub(r"[^A-Za-z0-9._-]+", "-", prefix).strip("-") or "experiment"
+        self.enabled = enabled
+        self.plt = None
+        self.tried = False
+        self.used = set()
+        self.reason = "figures not drawn (--no-figures)"
+
+    def pyplot(self):
+        if not self.enabled:
+            return None
+        if not self.tried:
+            self.tried = True
+            try:
+                import matplotlib
+                matplotlib.use("Agg")
+                import matplotlib.pyplot as plt
+                self.plt = plt
+            except ImportError as error:
+                warn(f"matplotlib is not available to {sys.executable} ({error}); writing the tables only "
+                     "(on Debian: apt-get install python3-matplotlib)")
+                self.reason = "figure not drawn (matplotlib is not available)"
+        return self.plt
+
+    def name(self, suffix):
+        base = f"{self.prefix}-{suffix}"
+        name, count = base, 1
+        while name in self.used:
+            count += 1
+            name = f"{base}-{count}"
+        self.used.add(name)
+        return name + ".png"
+
+    def save(self, figure, name):
+        os.makedirs(self.directory, exist_ok=True)
+        output = os.path.join(self.directory, name)
+        temporary = output + ".tmp.png"
+        try:
+            figure.savefig(temporary)
+            os.replace(temporary, output)
+        except OSError as error:
+            fail(f"cannot write {output}: {error}")
+        finally:
+            self.plt.close(figure)
+        return output
+
+
+def link_figure(section, name, caption):
+    section.text(f"![{caption}](figures/{name})")
+
+
+def grid(plt, panels, width=5.0, height=3.6):
+    columns = min(panels, 3)
+    rows = (panels + columns - 1) // columns
+    figure, axes = plt.subplots(rows, columns, figsize=(width * columns, height * rows), dpi=110, squeeze=False)
+    flat = [a for row in axes for a in row]
+    for extra in flat[panels:]:
+        extra.set_visible(False)
+    return figure, flat[:panels]
+
+
+def binned(series, bins=CURVE_BINS):
+    """Seed-averaged curve: `series` is a list (one per seed) of (steps, values). The step axis is cut into
+    at most `bins` equal bins (fewer when a seed has fewer points); each seed's mean per bin is taken, then
+    the mean, min and max over the seeds with a value in that bin. Returns (x, mean, low, high, seeds)."""
+    series = [(s, v) for s, v in series if s]
+    if not series:
+        return [], [], [], [], []
+    top = max(max(steps) for steps, _ in series)
+    count = max(1, min(bins, min(len(steps) for steps, _ in series)))
+    width = top / count if top > 0 else 1.0
+    per_seed = []
+    for steps, values in series:
+        sums, counts = [0.0] * count, [0] * count
+        for step, value in zip(steps, values):
+            if math.isnan(value):
+                continue
+            index = min(count - 1, max(0, math.ceil(step / width) - 1))  # bins are (k w, (k+1) w]
+            sums[index] += value
+            counts[index] += 1
+        per_seed.append([s / c if c else None for s, c in zip(sums, counts)])
+    x, mean, low, high, seeds = [], [], [], [], []
+    for index in range(count):
+        values = [seed[index] for seed in per_seed if seed[index] is not None]
+        if values:
+            x.append((index + 0.5) * width)
+            mean.append(math.fsum(values) / len(values))
+            low.append(min(values))
+            high.append(max(values))
+            seeds.append(len(values))
+    return x, mean, low, high, seeds
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The report kinds
+
+def metric_column(report):
+    return report.get("metric", "return")
+
+
+def score_table(report, data, figures):
+    exp = data.exp
+    metric = metric_column(report)
+    primary = exp["samplers"][0]
+    section = Section(report.get("title") or f"Scores ({metric}, mean {PM} 3\u03c3)")
+    labels = [a["label"] for a in exp["agents"]]
+    thesis = report.get("thesis", {})
+    env_names = report.get("thesis_env_names", {})
+    what = "distance raced (m)" if metric == "distance" else "return"
+    section.text(f"Mean {PM} 3\u03c3 of the per-episode {what} of the primary evaluation (sampler `{primary}`), "
+                 f"pooled over the episodes of all {len(exp['seeds'])} seeds"
+                 + ("; the row marked *thesis* gives the published numbers" if thesis else "") + ".")
+    rows = []
+    for env in exp["envs"]:
+        row = [env]
+        for label in labels:
+            values, used, expected = data.pooled(env, label, primary, metric)
+            row.append(format_pm(values) + seeds_note(used, expected))
+        rows.append(row)
+        if thesis:
+            published = thesis.get(env, {})
+            thesis_row = [f"{env_names.get(env, env)} (thesis)"]
+            for label in labels:
+                cell = published.get(label)
+                thesis_row.append(DASH if cell is None else f"{format_given(cell[0])} {PM} {format_given(cell[1])}")
+            rows.append(thesis_row)
+    section.table(["Environment"] + labels, rows)
+
+    section.text(f"Per seed: the mean {what} of each seed's evaluation episodes.")
+    seed_rows = []
+    for env in exp["envs"]:
+        for label in labels:
+            row = [env, label]
+            for seed in exp["seeds"]:
+                runs = data.runs(env, label, seed)
+                values = data.eval_column(runs[0], primary, metric) if runs else None
+                row.append(format_value(mean_sigma(values)[0]) if values else DASH)
+            seed_rows.append(row)
+    section.table(["Environment", "Agent"] + [f"seed {s}" for s in exp["seeds"]], seed_rows,
+                  caption=section.title + " \u2014 per seed")
+    return section
+
+
+def box_plot(report, data, figures):
+    exp = data.exp
+    metric = metric_column(report)
+    primary = exp["samplers"][0]
+    section = Section(report.get("title") or f"Box plot of the evaluation {metric}")
+    labels = [a["label"] for a in exp["agents"]]
+    cells = {(env, label): data.pooled(env, label, primary, metric) for env in exp["envs"] for label in labels}
+    plt = figures.pyplot()
+    if plt is None:
+        section.text(f"*({figures.reason})*")
+        return section
+    figure, axes = grid(plt, len(exp["envs"]))
+    for ax, env in zip(axes, exp["envs"]):
+        values = [cells[(env, label)][0] for label in labels]
+        positions = [i + 1 for i, v in enumerate(values) if v]
+        if positions:
+            ax.boxplot([v for v in values if v], positions=positions, widths=0.6)
+        ax.set_xticks(range(1, len(labels) + 1))
+        ax.set_xticklabels([label if values[i] else f"{label}\n(no data)" for i, label in enumerate(labels)],
+                           rotation=20, fontsize="small")
+        ax.set_xlim(0.4, len(labels) + 0.6)
+        ax.set_title(env)
+        ax.set_ylabel("distance (m)" if metric == "distance" else "evaluation return")
+        ax.grid(True, axis="y", alpha=0.3)
+    figure.suptitle(section.title)
+    figure.tight_layout()
+    name = figures.name("box")
+    figures.save(figure, name)
+    link_figure(section, name, section.title)
+    section.text(f"Per-episode {metric} of the primary evaluation (sampler `{primary}`), pooled over seeds; "
+                 "one panel per environment, one box per agent.")
+    return section
+
+
+def agent_curve(data, env, label, column):
+    series = []
+    for run in data.runs(env, label):
+        table = data.episodes(run, [column])
+        if table is not None:
+            series.append((table["end_step"], table[column]))
+    return binned(series)
+
+
+def learning_curves(report, data, figures):
+    exp = data.exp
+    section = Section(report.get("title") or "Learning curves")
+    labels = [a["label"] for a in exp["agents"]]
+    curves = {(env, label): agent_curve(data, env, label, "return") for env in exp["envs"] for label in labels}
+    section.text("Training-episode return against environment step, in bins of the episodes' end step; "
+                 "the mean over seeds, the band spans the seeds' min..max (with 2 or more seeds). "
+                 "The table gives the last bin.")
+    rows = []
+    for env in exp["envs"]:
+        rows.append([env] + [format_value(curves[(env, label)][1][-1]) if curves[(env, label)][1] else DASH
+                             for label in labels])
+    section.table(["Environment"] + labels, rows, caption=section.title + " \u2014 return in the last bin")
+    plt = figures.pyplot()
+    if plt is None:
+        section.text(f"*({figures.reason})*")
+        return section
+    figure, axes = grid(plt, len(exp["envs"]))
+    for ax, env in zip(axes, exp["envs"]):
+        for index, label in enumerate(labels):
+            x, mean, low, high, seeds = curves[(env, label)]
+            if not x:
+                continue
+            color = f"C{index % 10}"
+            ax.plot(x, mean, color=color, linewidth=1.6, label=label)
+            if max(seeds) >= 2:
+                ax.fill_between(x, low, high, color=color, alpha=0.2, linewidth=0)
+        ax.set_title(env)
+        ax.set_xlabel("environment step")
+        ax.set_ylabel("training return")
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize="small")
+    figure.suptitle(section.title)
+    figure.tight_layout()
+    name = figures.name("curves")
+    figures.save(figure, name)
+    link_figure(section, name, section.title)
+    return section
+
+
+def sampler_table(report, data, figures):
+    exp = data.exp
+    primary = exp["samplers"][0]
+    section = Section(report.get("title") or "Action samplers during evaluation")
+    section.text(f"Mean {PM} 3\u03c3 of the evaluation return with each sampler, pooled over seeds, for the agents "
+                 f"with M > 1; the last column is the mean relative Q deviation of Eq. 5.1 "
+                 f"((max_m Q \u2212 min_m Q) / mean_m |Q|) over the primary evaluation's episodes "
+                 f"(sampler `{primary}`), in percent.")
+    rows = []
+    for env in exp["envs"]:
+        for agent in exp["agents"]:
+            if agent["heads"] <= 1:
+                continue
+            row = [env, agent["label"], str(agent["heads"])]
+            for sampler in exp["samplers"]:
+                values, used, expected = data.pooled(env, agent["label"], sampler, "return")
+                row.append(format_pm(values) + seeds_note(used, expected))
+            deviations, _, _ = data.pooled(env, agent["label"], primary, "q_deviation")
+            row.append(format_percent(math.fsum(deviations) / len(deviations) if deviations else None))
+            rows.append(row)
+    if not rows:
+        section.text("*(no agent with M > 1 in this experiment)*")
+        return section
+    section.table(["Environment", "Agent", "M"] + [f"`{s}`" for s in exp["samplers"]] + ["Eq. 5.1 Q deviation"], rows)
+    return section
+
+
+def pick_run(data, report, section):
+    """The run a trace refers to: the agent and seed, on report["env"] or else preferably the pendulum."""
+    label = report["agent"]
+    seed = report.get("seed", data.exp["seeds"][0])
+    candidates = data.runs(report.get("env"), label, seed, complete=False)
+    if not report.get("env"):
+        pendulum = [r for r in candidates if r["env"] == "pendulum"]
+        candidates = pendulum or candidates
+    if not candidates:
+        section.text(f"*(no run of agent {label!r} with seed {seed} in this experiment)*")
+        return None
+    run = candidates[0]
+    if len(candidates) > 1:
+        section.text(f"*(agent {label!r} seed {seed} ran on several environments; showing {run['env']}; "
+                     "set \"env\" in the report entry to choose)*")
+    if run["status"] != "complete":
+        section.text(f"*(run `{run['id']}` is {run['status']}: {run['reason']})*")
+        return None
+    return run
+
+
+def trace(report, data, figures):
+    section = Section(report.get("title") or f"Trace of one evaluation episode ({report['agent']})")
+    run = pick_run(data, report, section)
+    if run is None:
+        return section
+    path = os.path.join(run["dir"], "trace.csv")
+    pendulum = run["env"] == "pendulum"
+    table = data.table(path, ["episode", "step", "reward", "head_std"] + (["obs_0", "obs_1"] if pendulum else []))
+    if table is None:
+        data.note(run, "no trace.csv (evaluation.trace_episodes is 0?)")
+        section.text(f"*(run `{run['id']}` has no trace.csv)*")
+        return section
+    if not table["episode"]:
+        section.text(f"*({path} has no steps)*")
+        return section
+    first = table["episode"][0]
+    rows = [i for i, e in enumerate(table["episode"]) if e == first]
+    steps = [table["step"][i] for i in rows]
+    head_std = [table["head_std"][i] for i in rows]
+    if pendulum:
+        # The thesis's Fig. 5.3 angle: hanging = 0 deg, upright = +-180 deg (obs has theta = 0 upright).
+        second = [math.degrees(math.atan2(-table["obs_1"][i], -table["obs_0"][i])) for i in rows]
+        second_label = "angle (deg; 0 hanging, \u00b1180 upright)"
+    else:
+        second = [table["reward"][i] for i in rows]
+        second_label = "reward"
+    known = finite(head_std)
+    section.text(f"Run `{run['id']}`, episode {first:g} of trace.csv ({len(rows)} steps): "
+                 f"head standard deviation mean {f'{mean_sigma(known)[0]:.3g}' if known else DASH}, "
+                 f"max {f'{max(known):.3g}' if known else DASH}"
+                 + (f"; final angle {second[-1]:.0f}\u00b0" if pendulum else "") + ".")
+    plt = figures.pyplot()
+    if plt is None:
+        section.text(f"*({figures.reason})*")
+        return section
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
+    top.plot(steps, second, color="tab:blue", linewidth=1.4)
+    top.set_ylabel(second_label)
+    if pendulum:
+        top.set_ylim(-190, 190)
+        top.set_yticks([-180, -90, 0, 90, 180])
+        for level in (-180, 180):
+            top.axhline(level, color="gray", linestyle="--", linewidth=0.8)
+    bottom.plot(steps, head_std, color="tab:red", linewidth=1.4)
+    bottom.set_ylabel("std of actions across heads")
+    bottom.set_xlabel("step")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+    top.set_title(f"{section.title}: {run['env']}, {run['agent']}, seed {run['seed']}")
+    figure.tight_layout()
+    name = figures.name("trace")
+    figures.save(figure, name)
+    link_figure(section, name, section.title)
+    return section
+
+
+def spread_curve(report, data, figures):
+    exp = data.exp
+    label = report["agent"]
+    section = Section(report.get("title") or f"Head spread during training ({label})")
+    envs = [report["env"]] if report.get("env") else [e for e in exp["envs"] if data.runs(e, label, complete=False)]
+    curves = {env: (agent_curve(data, env, label, "mean_head_std"), agent_curve(data, env, label, "return"))
+              for env in envs}
+    section.text("From episodes.csv: the mean standard deviation of the actions across the heads and the training "
+                 "return against environment step, binned and averaged over seeds.")
+    rows = []
+    for env in envs:
+        spread, returns = curves[env]
+        n = len(data.runs(env, label))
+        expected = len(data.runs(env, label, complete=False))
+        rows.append([env, f"{n} of {expected}",
+                     f"{spread[1][0]:.3g}" if spread[1] else DASH, f"{spread[1][-1]:.3g}" if spread[1] else DASH,
+                     format_value(returns[1][0]) if returns[1] else DASH,
+                     format_value(returns[1][-1]) if returns[1] else DASH])
+    section.table(["Environment", "Seeds", "Head std, first bin", "Head std, last bin",
+                   "Return, first bin", "Return, last bin"], rows, caption=section.title)
+    plt = figures.pyplot()
+    if plt is None:
+        section.text(f"*({figures.reason})*")
+        return section
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
+    for index, env in enumerate(envs):
+        color = f"C{index % 10}"
+        (sx, smean, slow, shigh, sseeds), (rx, rmean, rlow, rhigh, rseeds) = curves[env]
+        if sx:
+            top.plot(sx, smean, color=color, linewidth=1.4, label=env)
+            if max(sseeds) >= 2:
+                top.fill_between(sx, slow, shigh, color=color, alpha=0.2, linewidth=0)
+        if rx:
+            bottom.plot(rx, rmean, color=color, linewidth=1.4, label=env)
+            if max(rseeds) >= 2:
+                bottom.fill_between(rx, rlow, rhigh, color=color, alpha=0.2, linewidth=0)
+    top.set_ylabel("std of actions across heads")
+    bottom.set_ylabel("training return")
+    bottom.set_xlabel("environment step")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize="small")
+    top.set_title(f"{section.title}")
+    figure.tight_layout()
+    name = figures.name("spread")
+    figures.save(figure, name)
+    link_figure(section, name, section.title)
+    return section
+
+
+def wall_clock(report, data, figures):
+    section = Section(report.get("title") or "Wall-clock time of training")
+    rows = []
+    total_seconds, total_steps = 0.0, 0
+    for run in data.exp["runs"]:
+        row = [run["id"], run["env"], run["agent"], str(run["seed"])]
+        if run["status"] != "complete":
+            rows.append(row + [DASH] * 4)
+            continue
+        path = run["summary_path"]
+        train = get(run["summary"], "train", "object", path, "train")
+        steps = get(train, "steps", "int", path, "train.steps")
+        episodes = get(train, "episodes", "int", path, "train.episodes", required=False)
+        seconds = get(train, "seconds", "number", path, "train.seconds")
+        total_seconds += seconds
+        total_steps += steps
+        rate = f"{steps / seconds:.0f}" if seconds > 0 else DASH
+        rows.append(row + [str(steps), DASH if episodes is None else str(episodes), f"{seconds:.1f}", rate])
+    rows.append(["total", "", "", "", str(total_steps), "", f"{total_seconds:.1f}",
+                 f"{total_steps / total_seconds:.0f}" if total_seconds > 0 else DASH])
+    section.table(["Run", "Env", "Agent", "Seed", "Steps", "Episodes", "Train seconds", "Steps/s"], rows)
+    return section
+
+
+BUILDERS = {"score_table": score_table, "box_plot": box_plot, "learning_curves": learning_curves,
+            "sampler_table": sampler_table, "trace": trace, "spread_curve": spread_curve, "wall_clock": wall_clock}
+
+
+# ---------------------------------------------------------------------------------------------------------
+
+def header(exp, data):
+    complete = len(data.runs())
+    lines = [f"# {exp['title']}", ""]
+    if exp["description"]:
+        lines += [exp["description"], ""]
+    samplers = ", ".join(f"`{s}`" + (" (primary)" if i == 0 else "") for i, s in enumerate(exp["samplers"]))
+    lines += [f"- Experiment: `{exp['name']}`, size `{exp['size']}`",
+              f"- Training steps per run: {exp['steps']}",
+              f"- Seeds: {', '.join(str(s) for s in exp['seeds'])}",
+              f"- Environments: {', '.join(exp['envs'])}",
+              f"- Agents: {', '.join(a['label'] for a in exp['agents'])}",
+              f"- Evaluation: {exp['eval_episodes'] if exp['eval_episodes'] is not None else '?'} episodes per run; "
+              f"samplers {samplers}",
+              f"- Runs complete: {complete} of {len(exp['runs'])}",
+              f"- Numbers: mean {PM} 3\u03c3 (population \u03c3) of per-episode values pooled over seeds; integers "
+              f"when |mean| \u2265 100, else one decimal; {DASH} where there is no value", ""]
+    return lines
+
+
+def missing_section(exp, data):
+    lines = []
+    for run in exp["runs"]:
+        if run["status"] != "complete":
+            lines.append(f"- `{run['id']}` ({run['env']}, {run['agent']}, seed {run['seed']}): "
+                         f"{run['status']} \u2014 {run['reason']}")
+    for run_id, text in data.problems:
+        lines.append(f"- `{run_id}`: {text}")
+    if not lines:
+        return []
+    return ["## Missing or incomplete runs", ""] + lines + [""]
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        description="Write the tables and figures of an experiment directory (written by mapg-experiment): "
+                    "reads DIR/experiment.json and the runs' files, writes DIR/report.md and DIR/figures/*.png, "
+                    "prints the tables and the path of report.md.")
+    parser.add_argument("directory", metavar="DIR", help="the experiment directory (mapg-experiment's --out)")
+    parser.add_argument("--out", metavar="FILE",
+                        help="where to write the report (default DIR/report.md); figures go to figures/ beside it")
+    parser.add_argument("--no-figures", action="store_true", help="write the tables only (no matplotlib needed)")
+    args = parser.parse_args(argv)
+    if not os.path.isdir(args.directory):
+        fail(f"{args.directory} is not a directory")
+
+    exp = load_experiment(args.directory)
+    data = Data(exp)
+    output = args.out or os.path.join(args.directory, "report.md")
+    figures = Figures(os.path.join(os.path.dirname(os.path.abspath(output)), "figures"), exp["name"],
+                      not args.no_figures)
+
+    lines = header(exp, data)
+    printed = []
+    for report in exp["reports"]:
+        section = BUILDERS[report["kind"]](report, data, figures)
+        lines += [f"## {section.title}", ""]
+        for part in section.parts:
+            lines += [part, ""]
+        printed += section.tables
+    if not exp["reports"]:
+        lines += ["*(the experiment lists no reports)*", ""]
+    lines += missing_section(exp, data)
+
+    temporary = output + ".tmp"
+    try:
+        with open(temporary, "w", encoding="utf-8") as handle:
+            handle.write("\n".join(lines).rstrip("\n") + "\n")
+        os.replace(temporary, output)
+    except OSError as error:
+        fail(f"cannot write {output}: {error}")
+
+    for caption, table in printed:
+        print(f"{caption}\n\n{table}\n")
+    print(output)
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except ReportError as error:
+        print(f"{PROGRAM}: {error}", file=sys.stderr)
+        sys.exit(1)
