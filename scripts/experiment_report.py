@@ -130,6 +130,16 @@ def get(obj, key, kind, path, where, required=True, default=None):
     return value
 
 
+def string_list(items, path, where, empty_note=""):
+    """`items` after checking that it holds non-empty strings and is not empty."""
+    for i, item in enumerate(items):
+        if not isinstance(item, str) or not item:
+            fail(f"{path}: field \"{where}[{i}]\" must be a non-empty string (got {describe(item)})")
+    if not items:
+        fail(f"{path}: field \"{where}\" is empty{empty_note}")
+    return items
+
+
 def read_json(path, what):
     try:
         with open(path, encoding="utf-8") as handle:
@@ -162,13 +172,7 @@ def load_experiment(directory):
     }
     exp["title"] = exp["title"] or exp["name"]
 
-    envs = get(data, "envs", "list", path, "envs")
-    for i, env in enumerate(envs):
-        if not isinstance(env, str) or not env:
-            fail(f"{path}: field \"envs[{i}]\" must be a non-empty string (got {describe(env)})")
-    if not envs:
-        fail(f"{path}: field \"envs\" is empty")
-    exp["envs"] = envs
+    envs = exp["envs"] = string_list(get(data, "envs", "list", path, "envs"), path, "envs")
 
     agents = []
     for i, agent in enumerate(get(data, "agents", "list", path, "agents")):
@@ -199,12 +203,8 @@ def load_experiment(directory):
     evaluation = get(data, "evaluation", "object", path, "evaluation")
     exp["eval_episodes"] = get(evaluation, "episodes", "int", path, "evaluation.episodes", required=False)
     samplers = get(evaluation, "samplers", "list", path, "evaluation.samplers")
-    for i, sampler in enumerate(samplers):
-        if not isinstance(sampler, str) or not sampler:
-            fail(f"{path}: field \"evaluation.samplers[{i}]\" must be a non-empty string (got {describe(sampler)})")
-    if not samplers:
-        fail(f"{path}: field \"evaluation.samplers\" is empty (the first sampler is the primary evaluation)")
-    exp["samplers"] = samplers
+    exp["samplers"] = string_list(samplers, path, "evaluation.samplers",
+                                  " (the first sampler is the primary evaluation)")
 
     runs = []
     for i, run in enumerate(get(data, "runs", "list", path, "runs")):
