@@ -249,10 +249,10 @@ def check_report(report, i, path, labels, seeds, envs):
                 fail(f"{path}: field \"{where}.thesis.{env}\" must be an object of agent label -> "
                      f"[mean, three_sigma] (got {describe(cells)})")
             for label, cell in cells.items():
-                ok = cell is None or (isinstance(cell, list) and len(cell) == 2 and all(
+                ok = cell is None or (isinstance(cell, list) and len(cell) in (1, 2) and all(
                     isinstance(x, (int, float)) and not isinstance(x, bool) for x in cell))
                 if not ok:
-                    fail(f"{path}: field \"{where}.thesis.{env}.{label}\" must be [mean, three_sigma] or null "
+                    fail(f"{path}: field \"{where}.thesis.{env}.{label}\" must be [mean, three_sigma], [mean] or null "
                          f"(got {describe(cell)})")
         names = get(report, "thesis_env_names", "object", path, f"{where}.thesis_env_names",
                     required=False, default={})
@@ -553,7 +553,12 @@ def score_table(report, data, figures):
             thesis_row = [f"{env_names.get(env, env)} (thesis)"]
             for label in labels:
                 cell = published.get(label)
-                thesis_row.append(DASH if cell is None else f"{format_given(cell[0])} {PM} {format_given(cell[1])}")
+                if cell is None:
+                    thesis_row.append(DASH)
+                elif len(cell) == 1:  # published without a spread (the TORCS distances, §5.3.2)
+                    thesis_row.append(format_given(cell[0]))
+                else:
+                    thesis_row.append(f"{format_given(cell[0])} {PM} {format_given(cell[1])}")
             rows.append(thesis_row)
     section.table(["Environment"] + labels, rows)
 
