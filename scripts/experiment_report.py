@@ -476,6 +476,13 @@ class Figures:
         return output
 
 
+def publish(section, figures, figure, kind):
+    """Saves `figure` as the next figure of `kind` and links it from `section`."""
+    name = figures.name(kind)
+    figures.save(figure, name)
+    link_figure(section, name, section.title)
+
+
 def link_figure(section, name, caption):
     section.text(f"![{caption}](figures/{name})")
 
@@ -603,9 +610,7 @@ def box_plot(report, data, figures):
         ax.grid(True, axis="y", alpha=0.3)
     figure.suptitle(section.title)
     figure.tight_layout()
-    name = figures.name("box")
-    figures.save(figure, name)
-    link_figure(section, name, section.title)
+    publish(section, figures, figure, "box")
     section.text(f"Per-episode {metric} of the primary evaluation (sampler `{primary}`), pooled over seeds; "
                  "one panel per environment, one box per agent.")
     return section
@@ -655,9 +660,7 @@ def learning_curves(report, data, figures):
             ax.legend(fontsize="small")
     figure.suptitle(section.title)
     figure.tight_layout()
-    name = figures.name("curves")
-    figures.save(figure, name)
-    link_figure(section, name, section.title)
+    publish(section, figures, figure, "curves")
     return section
 
 
@@ -759,9 +762,7 @@ def trace(report, data, figures):
         ax.grid(True, alpha=0.3)
     top.set_title(f"{section.title}: {run['env']}, {run['agent']}, seed {run['seed']}")
     figure.tight_layout()
-    name = figures.name("trace")
-    figures.save(figure, name)
-    link_figure(section, name, section.title)
+    publish(section, figures, figure, "trace")
     return section
 
 
@@ -810,9 +811,7 @@ def spread_curve(report, data, figures):
             ax.legend(fontsize="small")
     top.set_title(f"{section.title}")
     figure.tight_layout()
-    name = figures.name("spread")
-    figures.save(figure, name)
-    link_figure(section, name, section.title)
+    publish(section, figures, figure, "spread")
     return section
 
 

@@ -10,6 +10,7 @@
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/nn/adam.hpp"
+#include "mapg/nn/archive.hpp"
 #include "mapg/nn/gaussian.hpp"
 #include "mapg/nn/mlp.hpp"
 
@@ -177,30 +178,14 @@ public:
     require(!include_replay, "A3c::checkpoint_fields", "A3C keeps no replay to save; include_replay",
             include_replay);
     std::lock_guard lock(mutex_);
-    bool apply = false;  // reading, past the pass that checks every field
-    if constexpr (Archive::reading) apply = !archive.checking();
-    // Fields are read into copies of the agent's buffers, so the checking pass compares their shapes.
-    const auto buffer = [&](const std::string& name, auto&& view) {
-      Vector<Scalar> copy = view;
-      archive.field(name, copy);
-      if (apply) view = copy;
-    };
-    const auto optimizer = [&](const std::string& name, Adam<Scalar>& adam) {
-      Vector<Scalar> m = adam.first_moment(), v = adam.second_moment();
-      long long steps = adam.steps();
-      archive.field(name + ".m", m);
-      archive.field(name + ".v", v);
-      archive.field(name + ".steps", steps);
-      if (apply) adam.restore(m, v, steps);
-    };
-    buffer("actor", actor_.parameters());
-    buffer("critic", critic_.parameters());
-    buffer("sigma_parameter", rho_);
-    optimizer("actor.adam", actor_optimizer_);
-    optimizer("sigma.adam", sigma_optimizer_);
-    optimizer("critic.adam", critic_optimizer_);
+    detail::archive_buffer<Scalar>(archive, "actor", actor_.parameters());
+    detail::archive_buffer<Scalar>(archive, "critic", critic_.parameters());
+    detail::archive_buffer<Scalar>(archive, "sigma_parameter", rho_);
+    detail::archive_adam(archive, "actor.adam", actor_optimizer_);
+    detail::archive_adam(archive, "sigma.adam", sigma_optimizer_);
+    detail::archive_adam(archive, "critic.adam", critic_optimizer_);
     archive.field("updates", updates_);
-    stream_fields(archive, apply);
+    stream_fields(archive, detail::archive_applies(archive));
   }
 
 private:

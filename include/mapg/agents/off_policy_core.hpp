@@ -10,6 +10,7 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/nn/adam.hpp"
+#include "mapg/nn/archive.hpp"
 #include "mapg/nn/critic.hpp"
 #include "mapg/nn/mlp.hpp"
 #include "mapg/nn/multi_head.hpp"
@@ -244,34 +245,17 @@ public:
   /// count and, if asked, the replay (by age, so sampling after a restore is the same as before).
   template <class Archive>
   void checkpoint_fields(Archive& archive, bool include_replay) {
-    const auto apply = [&archive] {
-      if constexpr (Archive::reading) return !archive.checking();
-      return false;
-    };
-    const auto buffer = [&](const std::string& name, auto&& view) {
-      Vector<S> copy = view;
-      archive.field(name, copy);
-      if (apply()) view = copy;
-    };
-    const auto optimizer = [&](const std::string& name, Adam<S>& adam) {
-      Vector<S> m = adam.first_moment(), v = adam.second_moment();
-      long long steps = adam.steps();
-      archive.field(name + ".m", m);
-      archive.field(name + ".v", v);
-      archive.field(name + ".steps", steps);
-      if (apply()) adam.restore(m, v, steps);
-    };
-    buffer("actor", actor_.parameters());
-    buffer("actor.target", target_actor_.parameters());
-    optimizer("actor.adam", actor_optimizer_);
+    detail::archive_buffer<S>(archive, "actor", actor_.parameters());
+    detail::archive_buffer<S>(archive, "actor.target", target_actor_.parameters());
+    detail::archive_adam(archive, "actor.adam", actor_optimizer_);
     for (std::size_t k = 0; k < critics_.size(); ++k) {
       const std::string name = "critic" + std::to_string(k);
-      buffer(name, critics_[k].net.parameters());
-      buffer(name + ".target", critics_[k].target.parameters());
-      optimizer(name + ".adam", critics_[k].optimizer);
+      detail::archive_buffer<S>(archive, name, critics_[k].net.parameters());
+      detail::archive_buffer<S>(archive, name + ".target", critics_[k].target.parameters());
+      detail::archive_adam(archive, name + ".adam", critics_[k].optimizer);
     }
     archive.field("updates", updates_);
-    if (include_replay) replay_fields(archive, apply());
+    if (include_replay) replay_fields(archive, archive_applies(archive));
   }
 
 
