@@ -476,6 +476,14 @@ class Figures:
         return output
 
 
+def episodes_phrase(exp):
+    """"over the 100 evaluation episodes of each of 3 seeds, pooled" (what a score cell summarises)."""
+    seeds = len(exp["seeds"])
+    episodes = exp.get("eval_episodes")
+    per_seed = f"the {episodes} evaluation episodes" if episodes else "the evaluation episodes"
+    return f"over {per_seed} of each of {seeds} seeds, pooled" if seeds > 1 else f"over {per_seed} of 1 seed"
+
+
 def publish(section, figures, figure, kind):
     """Saves `figure` as the next figure of `kind` and links it from `section`."""
     name = figures.name(kind)
@@ -546,7 +554,7 @@ def score_table(report, data, figures):
     env_names = report.get("thesis_env_names", {})
     what = "distance raced (m)" if metric == "distance" else "return"
     section.text(f"Mean {PM} 3\u03c3 of the per-episode {what} of the primary evaluation (sampler `{primary}`), "
-                 f"pooled over the episodes of all {len(exp['seeds'])} seeds"
+                 f"{episodes_phrase(exp)}"
                  + ("; the row marked *thesis* gives the published numbers" if thesis else "") + ".")
     rows = []
     for env in exp["envs"]:
