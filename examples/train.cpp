@@ -608,7 +608,6 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
   using S = typename Env::Scalar;
   const std::filesystem::path dir = o.out;
   std::filesystem::create_directories(dir);
-  std::filesystem::remove(dir / "summary.json");  // it marks a complete run: not this one, not yet
 
   // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation.
   mapg::Rng seed_rng(o.seed);
@@ -639,6 +638,7 @@ int run(const Options& o, const EnvEntry<Env>& entry, const MakeAgent& make_agen
     }
   }
 
+  std::filesystem::remove(dir / "summary.json");  // it marks a complete run: not this one, not yet
   write_config_json(dir / "config.json", o, entry.describe, train, describe_algo);
   // A resumed run keeps the episodes up to its checkpoint; a process killed after it may have written more.
   if (!o.resume.empty()) mapg::truncate_csv_rows(dir / "episodes.csv", static_cast<std::size_t>(position.episodes));
