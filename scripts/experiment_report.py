@@ -768,7 +768,7 @@ def trace(report, data, figures):
     bottom.set_xlabel("step")
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
-    top.set_title(f"{section.title}: {run['env']}, {run['agent']}, seed {run['seed']}")
+    top.set_title(f"{section.title}\n{run['env']}, {run['agent']}, seed {run['seed']}", fontsize="medium")
     figure.tight_layout()
     publish(section, figures, figure, "trace")
     return section
