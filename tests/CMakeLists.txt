@@ -7,6 +7,7 @@ add_executable(mapg_tests main.cpp ${MAPG_TEST_SOURCES})
 target_link_libraries(mapg_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
 # test_experiment_file.cpp checks the experiment runner's file format (examples/experiment/).
 target_include_directories(mapg_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+target_compile_definitions(mapg_tests PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/examples/experiments")
 # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
 catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
 

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -140,4 +141,30 @@ TEST_CASE("a size's own mistakes are reported in the size", "[experiment]") {
   CHECK_NOTHROW(mapg::experiment::load_experiment(path));
   CHECK_THROWS_WITH(mapg::experiment::load_experiment(path, "quick"),
                     Contains("size quick") && Contains("seeds[1]") && Contains("repeats seed 1"));
+}
+
+TEST_CASE("the shipped experiment files load in every size they offer", "[experiment]") {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(MAPG_EXPERIMENTS_DIR)) {
+    if (entry.path().extension() == ".json") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  REQUIRE(files.size() == 5);  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study
+  for (const auto& file : files) {
+    const auto full = mapg::experiment::load_experiment(file);
+    CHECK(full.steps == 2'000'000);  // the thesis's budget (§5.2.1)
+    CHECK(full.evaluation.episodes == 100);
+    CHECK(std::find(full.size_names.begin(), full.size_names.end(), "quick") != full.size_names.end());
+    for (const auto& size : full.size_names) {
+      INFO(file.filename().string() << " size " << size);
+      const auto experiment = mapg::experiment::load_experiment(file, size);
+      const auto runs = mapg::experiment::expand(experiment);
+      CHECK(runs.size() == experiment.envs.size() * experiment.agents.size() * experiment.seeds.size());
+      std::vector<std::string> ids;
+      for (const auto& run : runs) ids.push_back(run.id);
+      std::sort(ids.begin(), ids.end());
+      CHECK(std::adjacent_find(ids.begin(), ids.end()) == ids.end());
+      CHECK(experiment.reports.as_array().size() >= 1);
+    }
+  }
 }
