@@ -71,7 +71,7 @@ TEST_CASE("an experiment expands to env x agent x seed runs with train's flags",
   CHECK(value_of(runs[4].args, "--env") == std::vector<std::string>{"torcs:ridge"});
 }
 
-TEST_CASE("a size replaces members and merges objects; agents keep their own settings", "[experiment]") {
+TEST_CASE("a size replaces members and merges objects, and agents keep their own settings", "[experiment]") {
   const auto path = write_experiment(
       "sized.json", experiment_text(R"([{"label": "A", "algo": "mapg", "heads": 2, "noise": "none",
                                          "train": {"tau": 0.01}},
