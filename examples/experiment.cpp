@@ -28,8 +28,6 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <map>
-#include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
