@@ -1,7 +1,12 @@
 #pragma once
-// The few pieces of command-line parsing the example programs share: a usage error and checked numbers.
+// The few pieces of command-line handling the example programs share: a usage error, checked numbers, and the
+// report of an error that ends a program.
+
+#include <mapg/core/error.hpp>
 
 #include <charconv>
+#include <cstdio>
+#include <exception>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -32,6 +37,20 @@ inline double parse_real(std::string_view flag, std::string_view text) {
     throw UsageError{std::string(flag) + " expects a number, got '" + std::string(text) + "'"};
   }
   return value;
+}
+
+/// Runs `body()` and returns its exit status; a mapg::Error or another exception it throws is printed as
+/// "PROGRAM: message" on stderr and gives status 1.
+template <class Body>
+int exit_status_of(const char* program, Body&& body) {
+  try {
+    return body();
+  } catch (const mapg::Error& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+  }
+  return 1;
 }
 
 }  // namespace mapg::examples

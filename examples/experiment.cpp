@@ -501,13 +501,5 @@ int main(int argc, char** argv) {
     print_usage(stderr);
     return 2;
   }
-  try {
-    return execute(options);
-  } catch (const mapg::Error& e) {
-    std::fprintf(stderr, "mapg-experiment: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mapg-experiment: error: %s\n", e.what());
-    return 1;
-  }
+  return mapg::examples::exit_status_of("mapg-experiment", [&] { return execute(options); });
 }

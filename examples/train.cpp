@@ -939,13 +939,5 @@ int main(int argc, char** argv) {
     print_usage(stderr);
     return 2;
   }
-  try {
-    return dispatch(options);
-  } catch (const mapg::Error& e) {
-    std::fprintf(stderr, "train: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "train: error: %s\n", e.what());
-    return 1;
-  }
+  return mapg::examples::exit_status_of("train", [&] { return dispatch(options); });
 }
