@@ -26,9 +26,7 @@ struct HalfCheetah {
   HalfCheetahConfig config{};
 
   void validate() const {
-    detail::require_weight(config.forward_reward_weight, "HalfCheetahConfig.forward_reward_weight");
-    detail::require_weight(config.ctrl_cost_weight, "HalfCheetahConfig.ctrl_cost_weight");
-    detail::require_weight(config.reset_noise_scale, "HalfCheetahConfig.reset_noise_scale");
+    detail::require_weights(config, "HalfCheetahConfig");
   }
 
   // v4 draws the velocity noise from a normal distribution (the position noise is uniform).

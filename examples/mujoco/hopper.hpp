@@ -39,18 +39,14 @@ struct Hopper {
   HopperConfig config{};
 
   void validate() const {
-    detail::require_weight(config.forward_reward_weight, "HopperConfig.forward_reward_weight");
-    detail::require_weight(config.ctrl_cost_weight, "HopperConfig.ctrl_cost_weight");
-    detail::require_weight(config.healthy_reward, "HopperConfig.healthy_reward");
-    detail::require_weight(config.reset_noise_scale, "HopperConfig.reset_noise_scale");
+    detail::require_weights(config, "HopperConfig");
     detail::require_range(config.healthy_state_low, config.healthy_state_high, "HopperConfig.healthy_state");
     detail::require_range(config.healthy_z_low, config.healthy_z_high, "HopperConfig.healthy_z");
     detail::require_range(config.healthy_angle_low, config.healthy_angle_high, "HopperConfig.healthy_angle");
   }
 
   void reset_noise(Data& data, Rng& rng) const {
-    detail::add_uniform_noise(data.qpos(), rng, config.reset_noise_scale);
-    detail::add_uniform_noise(data.qvel(), rng, config.reset_noise_scale);
+    detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);
   }
 
   [[nodiscard]] double position(const Data& data) const { return data.qpos()[0]; }

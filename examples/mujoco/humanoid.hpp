@@ -34,16 +34,12 @@ struct Humanoid {
   HumanoidConfig config{};
 
   void validate() const {
-    detail::require_weight(config.forward_reward_weight, "HumanoidConfig.forward_reward_weight");
-    detail::require_weight(config.ctrl_cost_weight, "HumanoidConfig.ctrl_cost_weight");
-    detail::require_weight(config.healthy_reward, "HumanoidConfig.healthy_reward");
-    detail::require_weight(config.reset_noise_scale, "HumanoidConfig.reset_noise_scale");
+    detail::require_weights(config, "HumanoidConfig");
     detail::require_range(config.healthy_z_low, config.healthy_z_high, "HumanoidConfig.healthy_z");
   }
 
   void reset_noise(Data& data, Rng& rng) const {
-    detail::add_uniform_noise(data.qpos(), rng, config.reset_noise_scale);
-    detail::add_uniform_noise(data.qvel(), rng, config.reset_noise_scale);
+    detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);
   }
 
   [[nodiscard]] double position(const Data& data) const { return data.mass_center()[0]; }

@@ -536,6 +536,24 @@ inline void require_weight(double value, const std::string& where) {
   require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
 }
 
+/// The weights of every task's config: forward_reward_weight, ctrl_cost_weight, reset_noise_scale and, where the
+/// task has one, healthy_reward; each finite and >= 0 (errors name `config_name`.field).
+template <class Config>
+void require_weights(const Config& config, const std::string& config_name) {
+  require_weight(config.forward_reward_weight, config_name + ".forward_reward_weight");
+  require_weight(config.ctrl_cost_weight, config_name + ".ctrl_cost_weight");
+  if constexpr (requires { config.healthy_reward; }) {
+    require_weight(config.healthy_reward, config_name + ".healthy_reward");
+  }
+  require_weight(config.reset_noise_scale, config_name + ".reset_noise_scale");
+}
+
+/// v4's reset noise of most tasks: U(−scale, scale) on every qpos, then on every qvel entry.
+inline void add_uniform_reset_noise(Data& data, Rng& rng, double scale) {
+  add_uniform_noise(data.qpos(), rng, scale);
+  add_uniform_noise(data.qvel(), rng, scale);
+}
+
 /// The terms every task shares: x velocity Δx/dt, forward reward weight·velocity, control cost weight·Σa².
 /// (`config` is any task config with forward_reward_weight and ctrl_cost_weight.)
 template <class Config>

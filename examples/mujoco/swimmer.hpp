@@ -27,14 +27,11 @@ struct Swimmer {
   SwimmerConfig config{};
 
   void validate() const {
-    detail::require_weight(config.forward_reward_weight, "SwimmerConfig.forward_reward_weight");
-    detail::require_weight(config.ctrl_cost_weight, "SwimmerConfig.ctrl_cost_weight");
-    detail::require_weight(config.reset_noise_scale, "SwimmerConfig.reset_noise_scale");
+    detail::require_weights(config, "SwimmerConfig");
   }
 
   void reset_noise(Data& data, Rng& rng) const {
-    detail::add_uniform_noise(data.qpos(), rng, config.reset_noise_scale);
-    detail::add_uniform_noise(data.qvel(), rng, config.reset_noise_scale);
+    detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);
   }
 
   [[nodiscard]] double position(const Data& data) const { return data.qpos()[0]; }

@@ -33,17 +33,13 @@ struct Walker2d {
   Walker2dConfig config{};
 
   void validate() const {
-    detail::require_weight(config.forward_reward_weight, "Walker2dConfig.forward_reward_weight");
-    detail::require_weight(config.ctrl_cost_weight, "Walker2dConfig.ctrl_cost_weight");
-    detail::require_weight(config.healthy_reward, "Walker2dConfig.healthy_reward");
-    detail::require_weight(config.reset_noise_scale, "Walker2dConfig.reset_noise_scale");
+    detail::require_weights(config, "Walker2dConfig");
     detail::require_range(config.healthy_z_low, config.healthy_z_high, "Walker2dConfig.healthy_z");
     detail::require_range(config.healthy_angle_low, config.healthy_angle_high, "Walker2dConfig.healthy_angle");
   }
 
   void reset_noise(Data& data, Rng& rng) const {
-    detail::add_uniform_noise(data.qpos(), rng, config.reset_noise_scale);
-    detail::add_uniform_noise(data.qvel(), rng, config.reset_noise_scale);
+    detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);
   }
 
   [[nodiscard]] double position(const Data& data) const { return data.qpos()[0]; }
