@@ -39,12 +39,17 @@ inline double parse_real(std::string_view flag, std::string_view text) {
   return value;
 }
 
-/// Runs `body()` and returns its exit status; a mapg::Error or another exception it throws is printed as
-/// "PROGRAM: message" on stderr and gives status 1.
+/// A program's main: runs `body()` and returns its exit status. A UsageError it throws prints "PROGRAM: message"
+/// and the usage (`print_usage(stderr)`), status 2; a mapg::Error or another exception prints "PROGRAM: message",
+/// status 1.
 template <class Body>
-int exit_status_of(const char* program, Body&& body) {
+int exit_status_of(const char* program, void (*print_usage)(std::FILE*), Body&& body) {
   try {
     return body();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: %s\n\n", program, e.message.c_str());
+    print_usage(stderr);
+    return 2;
   } catch (const mapg::Error& e) {
     std::fprintf(stderr, "%s: %s\n", program, e.what());
   } catch (const std::exception& e) {

@@ -489,17 +489,12 @@ int execute(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options options;
-  try {
-    options = parse(argc, argv);
+  return mapg::examples::exit_status_of("mapg-experiment", print_usage, [&] {
+    const Options options = parse(argc, argv);
     if (options.help) {
       print_usage(stdout);
       return 0;
     }
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "mapg-experiment: %s\n\n", e.message.c_str());
-    print_usage(stderr);
-    return 2;
-  }
-  return mapg::examples::exit_status_of("mapg-experiment", [&] { return execute(options); });
+    return execute(options);
+  });
 }

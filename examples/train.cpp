@@ -28,6 +28,7 @@
 #include <mapg/noise/no_noise.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <charconv>
@@ -125,25 +126,31 @@ struct Options {
   bool list_envs = false;
 };
 
-// The environments compiled into this program, as the --help text and the --env error list them.
-const char* env_list() {
+// The environments compiled into this program; "torcs" also takes ":TRACK" (a shipped track or a track file).
+constexpr std::array env_names{
+    "pendulum",
 #ifdef MAPG_WITH_MUJOCO
-  return "pendulum, hopper, walker2d, halfcheetah, swimmer, humanoid, torcs[:oval|ridge|canyon|FILE.trk]";
-#else
-  return "pendulum, torcs[:oval|ridge|canyon|FILE.trk] (the MuJoCo tasks need MuJoCo at build time)";
+    "hopper", "walker2d", "halfcheetah", "swimmer", "humanoid",
 #endif
+    "torcs",
+};
+
+// The environments as the --help text and the --env error list them.
+std::string env_list() {
+  std::string list;
+  for (const std::string_view name : env_names) list += (list.empty() ? "" : ", ") + std::string(name);
+  list += "[:oval|ridge|canyon|FILE.trk]";
+#ifndef MAPG_WITH_MUJOCO
+  list += " (the MuJoCo tasks need MuJoCo at build time)";
+#endif
+  return list;
 }
 
 // `torcs` or `torcs:TRACK`: the racing simulator (examples/torcs/) on a shipped track or a track file.
 bool is_torcs(std::string_view name) { return name == "torcs" || name.starts_with("torcs:"); }
 
 bool env_known(std::string_view name) {
-#ifdef MAPG_WITH_MUJOCO
-  if (name == "hopper" || name == "walker2d" || name == "halfcheetah" || name == "swimmer" || name == "humanoid") {
-    return true;
-  }
-#endif
-  return name == "pendulum" || is_torcs(name);
+  return is_torcs(name) || std::find(env_names.begin(), env_names.end(), name) != env_names.end();
 }
 
 void print_usage(std::FILE* out) {
@@ -187,7 +194,7 @@ void print_usage(std::FILE* out) {
                "                         (default uniform for td3, as in its paper; policy otherwise)\n"
                "  --list-envs            print the environments built in, one per line, and exit\n"
                "  --help                 this text\n",
-               env_list(), static_cast<long long>(Defaults::steps), Defaults::eval_episodes,
+               env_list().c_str(), static_cast<long long>(Defaults::steps), Defaults::eval_episodes,
                static_cast<long long>(mapg::TrainConfig{}.warmup_steps), static_cast<long long>(mapg::MapgConfig{}.batch_size),
                mapg::MapgConfig{}.tau, mapg::MapgConfig{}.actor_lr, mapg::MapgConfig{}.critic_lr);
 }
@@ -912,32 +919,23 @@ int dispatch(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options options;
-  try {
-    options = parse(argc, argv);
+  return mapg::examples::exit_status_of("train", print_usage, [&] {
+    const Options options = parse(argc, argv);
     if (options.help) {
       print_usage(stdout);
       return 0;
     }
     if (options.list_envs) {
-#ifdef MAPG_WITH_MUJOCO
-      std::printf("pendulum\nhopper\nwalker2d\nhalfcheetah\nswimmer\nhumanoid\ntorcs\n");
-#else
-      std::printf("pendulum\ntorcs\n");
-#endif
+      for (const std::string_view name : env_names) std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
       return 0;
     }
-    // Check the settings the library would reject before any file is written.
-    mapg::validate(train_config(options));
-    agent_config(options).validate();
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "train: %s\n\n", e.message.c_str());
-    print_usage(stderr);
-    return 2;
-  } catch (const mapg::Error& e) {
-    std::fprintf(stderr, "train: %s\n\n", e.what());
-    print_usage(stderr);
-    return 2;
-  }
-  return mapg::examples::exit_status_of("train", [&] { return dispatch(options); });
+    // Refuse the settings the library would reject before any file is written.
+    try {
+      mapg::validate(train_config(options));
+      agent_config(options).validate();
+    } catch (const mapg::Error& e) {
+      throw UsageError{e.what()};
+    }
+    return dispatch(options);
+  });
 }
