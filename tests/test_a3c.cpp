@@ -480,7 +480,7 @@ TEST_CASE("A3cConfig and A3cTrainConfig reject bad values, naming the field", "[
   rejects({.sigma_floor = 0.0}, "A3cConfig.sigma_floor");
   rejects({.reward_scale = -1.0}, "A3cConfig.reward_scale");
   rejects({.max_gradient_norm = -1.0}, "A3cConfig.max_gradient_norm");
-  rejects({.adam_beta1 = 1.0}, "A3cConfig.adam_beta1");
+  rejects({.adam = {.beta1 = 1.0}}, "A3cConfig.adam.beta1");
 
   mapg::A3c<mapg::Pendulum<float>> agent(env, mapg::A3cConfig{.threads = 1}, rng);
   const auto make = [] { return mapg::Pendulum<float>(); };

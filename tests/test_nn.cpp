@@ -195,8 +195,8 @@ TEST_CASE("multi-head mask: gradient reaches only the executed head's branch", "
 }
 
 TEST_CASE("Adam matches the paper's update written out by hand", "[nn]") {
-  mapg::AdamConfig config{.learning_rate = 0.1, .beta1 = 0.9, .beta2 = 0.999, .epsilon = 1e-8};
-  mapg::Adam<double> adam(2, config);
+  mapg::AdamConfig config{.beta1 = 0.9, .beta2 = 0.999, .epsilon = 1e-8};
+  mapg::Adam<double> adam(2, 0.1, config);
   Vec theta(2);
   theta << 1.0, -2.0;
   double m0 = 0, m1 = 0, v0 = 0, v1 = 0, t0 = 1.0, t1 = -2.0;
@@ -218,8 +218,9 @@ TEST_CASE("Adam matches the paper's update written out by hand", "[nn]") {
 }
 
 TEST_CASE("bad Adam settings are rejected with the field name", "[nn]") {
-  CHECK_THROWS_WITH((mapg::Adam<float>(3, {.learning_rate = -1})), Catch::Contains("AdamConfig.learning_rate"));
-  CHECK_THROWS_WITH((mapg::Adam<float>(3, {.beta2 = 1.0})), Catch::Contains("AdamConfig.beta2"));
+  CHECK_THROWS_WITH((mapg::Adam<float>(3, -1.0)), Catch::Contains("Adam.learning_rate"));
+  CHECK_THROWS_WITH((mapg::Adam<float>(3, 0.1, {.beta2 = 1.0})),
+                    Catch::Contains("AdamConfig.beta2: must be in [0, 1) (got 1)"));
 }
 
 TEST_CASE("soft target update is Eq. 2.10", "[nn]") {

@@ -121,7 +121,7 @@ TEST_CASE("TD3 and SVG(0) reject bad settings with the field name", "[agent][td3
   CHECK_THROWS_WITH((mapg::Td3<BoxEnv>(env, td3, rng)), Catch::Contains("Td3Config.target_noise"));
   td3.target_noise = 0.2;
   td3.actor_critic.gamma = 2;
-  CHECK_THROWS_WITH((mapg::Td3<BoxEnv>(env, td3, rng)), Catch::Contains("Td3Config.actor_critic.gamma"));
+  CHECK_THROWS_WITH((mapg::Td3<BoxEnv>(env, td3, rng)), Catch::Contains("Td3Config.gamma"));
   mapg::Svg0Config svg{.actor_critic = small({})};
   svg.epsilon_scale = std::nan("");
   CHECK_THROWS_WITH((mapg::Svg0<BoxEnv>(env, svg, rng)), Catch::Contains("Svg0Config.epsilon_scale"));

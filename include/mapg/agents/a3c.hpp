@@ -99,9 +99,9 @@ public:
     actor_.initialize(rng, config_.output_init_scale);
     critic_.initialize(rng, config_.output_init_scale);
     rho_ = Vector<Scalar>::Constant(1, static_cast<Scalar>(sigma_map_.parameter_for(config_.initial_sigma)));
-    actor_optimizer_ = Adam<Scalar>(actor_.parameter_count(), adam(config_.actor_lr));
-    sigma_optimizer_ = Adam<Scalar>(1, adam(config_.actor_lr));
-    critic_optimizer_ = Adam<Scalar>(critic_.parameter_count(), adam(config_.critic_lr));
+    actor_optimizer_ = Adam<Scalar>(actor_.parameter_count(), config_.actor_lr, config_.adam);
+    sigma_optimizer_ = Adam<Scalar>(1, config_.actor_lr, config_.adam);
+    critic_optimizer_ = Adam<Scalar>(critic_.parameter_count(), config_.critic_lr, config_.adam);
   }
 
   A3c(const A3c&) = delete;
@@ -190,10 +190,6 @@ public:
 
 private:
   friend class A3cWorker<E>;
-
-  [[nodiscard]] AdamConfig adam(double learning_rate) const {
-    return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
-  }
 
   // A worker's local networks: copies of the global ones (shapes, parameters; fresh gradients and tapes).
   void copy_networks(Mlp<Scalar>& actor, Mlp<Scalar>& critic, Vector<Scalar>& rho) const {

@@ -3,9 +3,12 @@
 // Set fields with designated initialisers; the agent validates the whole aggregate on construction.
 
 #include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/types.hpp"
+#include "mapg/nn/adam.hpp"
 
 #include <cmath>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -29,43 +32,40 @@ struct A3cConfig {
   double sigma_floor = 0.01;                ///< σ = sigma_floor + softplus(ρ) never falls below this (> 0)
   double reward_scale = 1.0;                ///< rewards are multiplied by this for learning only (> 0)
   double max_gradient_norm = 0.0;           ///< clip each worker's gradient to this L2 norm; 0 = no clipping
-  double adam_beta1 = 0.9;
-  double adam_beta2 = 0.999;
-  double adam_epsilon = 1e-8;
+  AdamConfig adam{};                        ///< the moments of every Adam (actor, σ, critic)
   double output_init_scale = 3e-3;          ///< output layers start in U(±scale), as MAPG's (DDPG paper §7)
 
-  /// Throws mapg::Error naming the first field that is out of range, and its value.
-  void validate() const {
-    require(threads >= 1, "A3cConfig.threads", "must be >= 1", threads);
-    require(threads <= 1024, "A3cConfig.threads", "must be <= 1024", threads);
-    require(n_steps >= 1, "A3cConfig.n_steps", "must be >= 1", n_steps);
-    widths(actor_hidden, "A3cConfig.actor_hidden");
-    widths(critic_hidden, "A3cConfig.critic_hidden");
-    require(std::isfinite(gamma) && gamma >= 0 && gamma <= 1, "A3cConfig.gamma", "must be in [0, 1]", gamma);
-    positive(actor_lr, "A3cConfig.actor_lr");
-    positive(critic_lr, "A3cConfig.critic_lr");
-    require(std::isfinite(entropy_weight) && entropy_weight >= 0, "A3cConfig.entropy_weight",
-            "must be finite and >= 0", entropy_weight);
-    positive(sigma_floor, "A3cConfig.sigma_floor");
-    require(std::isfinite(initial_sigma) && initial_sigma > sigma_floor, "A3cConfig.initial_sigma",
-            "must be finite and above sigma_floor", initial_sigma);
-    positive(reward_scale, "A3cConfig.reward_scale");
-    require(std::isfinite(max_gradient_norm) && max_gradient_norm >= 0, "A3cConfig.max_gradient_norm",
-            "must be finite and >= 0 (0 turns clipping off)", max_gradient_norm);
-    require(adam_beta1 >= 0 && adam_beta1 < 1, "A3cConfig.adam_beta1", "must be in [0, 1)", adam_beta1);
-    require(adam_beta2 >= 0 && adam_beta2 < 1, "A3cConfig.adam_beta2", "must be in [0, 1)", adam_beta2);
-    positive(adam_epsilon, "A3cConfig.adam_epsilon");
-    require(std::isfinite(output_init_scale) && output_init_scale >= 0, "A3cConfig.output_init_scale",
-            "must be finite and non-negative", output_init_scale);
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("threads", self.threads, "asynchronous workers, each with its own env").at_least(1).at_most(1024));
+    visit(Setting("n_steps", self.n_steps, "longest rollout before an update (n of the n-step return)").at_least(1));
+    visit(Setting("actor_hidden", self.actor_hidden, "actor hidden widths (ReLU); the output is the mean, tanh")
+              .not_empty()
+              .above(0));
+    visit(Setting("critic_hidden", self.critic_hidden, "V critic hidden widths (ReLU); the output is V(s)")
+              .not_empty()
+              .above(0));
+    visit(Setting("gamma", self.gamma, "discount").at_least(0).at_most(1));
+    visit(Setting("actor_lr", self.actor_lr, "Adam learning rate of the actor and of sigma").above(0));
+    visit(Setting("critic_lr", self.critic_lr, "Adam learning rate of the critic").above(0));
+    visit(Setting("entropy_weight", self.entropy_weight, "beta of the entropy bonus (thesis 5.2.2)").at_least(0));
+    visit(Setting("initial_sigma", self.initial_sigma, "policy sigma at the start (> sigma_floor)").above(0));
+    visit(Setting("sigma_floor", self.sigma_floor, "sigma = sigma_floor + softplus(rho) stays above this").above(0));
+    visit(Setting("reward_scale", self.reward_scale, "rewards are multiplied by this for learning only").above(0));
+    visit(Setting("max_gradient_norm", self.max_gradient_norm, "clip each worker's gradient norm; 0: no clipping")
+              .at_least(0));
+    visit(group("adam", self.adam, "Adam's moments, for the actor, sigma and the critic"));
+    visit(Setting("output_init_scale", self.output_init_scale, "output layers start in U(-scale, scale)")
+              .at_least(0));
   }
 
-private:
-  static void positive(double value, std::string_view field) {
-    require(std::isfinite(value) && value > 0, field, "must be positive and finite", value);
-  }
-  static void widths(const std::vector<Index>& hidden, std::string_view field) {
-    require(!hidden.empty(), field, "needs at least one hidden layer; size", hidden.size());
-    for (const Index width : hidden) require(width > 0, field, "widths must be positive", width);
+  /// Throws mapg::Error naming the first field that is out of range, and its value.
+  void validate(std::string_view name = "A3cConfig") const {
+    check_settings(*this, name);
+    if (!(initial_sigma > sigma_floor)) {
+      fail(std::string(name) + ".initial_sigma", "must be above sigma_floor = ", sigma_floor, " (got ", initial_sigma,
+           ")");
+    }
   }
 };
 

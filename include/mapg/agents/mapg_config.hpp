@@ -3,12 +3,15 @@
 // Set fields with designated initialisers; the agent validates the whole aggregate on construction.
 
 #include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/types.hpp"
+#include "mapg/nn/adam.hpp"
 
 #include <array>
 #include <cmath>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mapg {
@@ -19,6 +22,11 @@ enum class CriticTarget {
   sampled_head,     ///< y = r + γ c · Q'(s', ρ'_k(s')), k uniform per sample: one critic pass instead of M
 };
 
+/// The names of CriticTarget's values, as settings, flags and records spell them.
+constexpr std::array<std::pair<CriticTarget, std::string_view>, 2> setting_choices(CriticTarget) {
+  return {{{CriticTarget::mean_over_heads, "mean_over_heads"}, {CriticTarget::sampled_head, "sampled_head"}}};
+}
+
 [[nodiscard]] constexpr std::string_view to_string(CriticTarget target) noexcept {
   return target == CriticTarget::mean_over_heads ? "mean_over_heads" : "sampled_head";
 }
@@ -26,7 +34,8 @@ enum class CriticTarget {
 /// The M of `Mapg<E, dynamic_heads>`: the head count is read from `MapgConfig::heads` at run time.
 inline constexpr int dynamic_heads = 0;
 
-/// Hyper-parameters of Mapg (and so of Ddpg). Defaults: thesis §5.2.1 and the DDPG paper.
+/// Hyper-parameters of Mapg (and so of Ddpg, and the actor-critic part of Td3 and Svg0). Defaults: thesis
+/// §5.2.1 and the DDPG paper. Each field is described once in `describe`; `validate` checks those bounds.
 struct MapgConfig {
   int heads = 0;  ///< M for `Mapg<E, dynamic_heads>` (>= 1); with a compile-time M leave 0 or give M itself
   std::vector<Index> actor_hidden{64, 64};     ///< actor hidden widths, ReLU; the output is M·act with tanh
@@ -38,41 +47,38 @@ struct MapgConfig {
   Index batch_size = 64;
   Index replay_capacity = 1'000'000;
   CriticTarget target = CriticTarget::mean_over_heads;
-  double adam_beta1 = 0.9;
-  double adam_beta2 = 0.999;
-  double adam_epsilon = 1e-8;
+  AdamConfig adam{};                ///< the moments of both networks' Adam
   double output_init_scale = 3e-3;  ///< output layers start in U(±scale) (DDPG paper §7)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("heads", self.heads, "action heads M (0: the agent's compile-time M)").at_least(0).at_most(1000));
+    visit(Setting("actor_hidden", self.actor_hidden, "actor hidden widths (ReLU); the output is M x act, tanh")
+              .not_empty()
+              .above(0));
+    visit(Setting("critic_hidden", self.critic_hidden, "critic widths: obs -> [0], the action joins, -> [1] -> Q")
+              .above(0));
+    visit(Setting("actor_lr", self.actor_lr, "actor Adam learning rate").above(0));
+    visit(Setting("critic_lr", self.critic_lr, "critic Adam learning rate").above(0));
+    visit(Setting("gamma", self.gamma, "discount").at_least(0).at_most(1));
+    visit(Setting("tau", self.tau, "soft target update rate (Eq. 2.10)").above(0).at_most(1));
+    visit(Setting("batch_size", self.batch_size, "minibatch size").above(0));
+    visit(Setting("replay_capacity", self.replay_capacity, "replay transitions kept (>= batch_size)")
+              .above(0)
+              .below(4294967296.0));
+    visit(Setting("target", self.target, "critic target over the heads: Eq. 4.2's mean, or one sampled head"));
+    visit(group("adam", self.adam, "Adam's moments, for the actor and the critic"));
+    visit(Setting("output_init_scale", self.output_init_scale, "output layers start in U(-scale, scale)")
+              .at_least(0));
+  }
 
   /// Throws mapg::Error naming the first field that is out of range (as `name.field`), and its value.
   void validate(std::string_view name = "MapgConfig") const {
-    const auto field = [name](std::string_view f) { return std::string(name) + "." + std::string(f); };
-    require(heads >= 0, field("heads"), "must be >= 0", heads);
-    require(!actor_hidden.empty(), field("actor_hidden"), "needs at least one hidden layer; size",
-            actor_hidden.size());
-    for (const Index width : actor_hidden) {
-      require(width > 0, field("actor_hidden"), "widths must be positive", width);
+    check_settings(*this, name);
+    if (replay_capacity < batch_size) {
+      fail(std::string(name) + ".replay_capacity", "must hold at least one batch of batch_size = ", batch_size,
+           " (got ", replay_capacity, ")");
     }
-    require(critic_hidden[0] > 0, field("critic_hidden[0]"), "must be positive", critic_hidden[0]);
-    require(critic_hidden[1] > 0, field("critic_hidden[1]"), "must be positive", critic_hidden[1]);
-    positive(actor_lr, field("actor_lr"));
-    positive(critic_lr, field("critic_lr"));
-    require(std::isfinite(gamma) && gamma >= 0 && gamma <= 1, field("gamma"), "must be in [0, 1]", gamma);
-    require(std::isfinite(tau) && tau > 0 && tau <= 1, field("tau"), "must be in (0, 1]", tau);
-    require(batch_size > 0, field("batch_size"), "must be positive", batch_size);
-    require(replay_capacity >= batch_size, field("replay_capacity"), "must hold at least one batch",
-            replay_capacity);
-    require(replay_capacity < (Index{1} << 32), field("replay_capacity"), "must be below 2^32",
-            replay_capacity);
-    require(adam_beta1 >= 0 && adam_beta1 < 1, field("adam_beta1"), "must be in [0, 1)", adam_beta1);
-    require(adam_beta2 >= 0 && adam_beta2 < 1, field("adam_beta2"), "must be in [0, 1)", adam_beta2);
-    positive(adam_epsilon, field("adam_epsilon"));
-    require(std::isfinite(output_init_scale) && output_init_scale >= 0, field("output_init_scale"),
-            "must be finite and non-negative", output_init_scale);
-  }
-
-private:
-  static void positive(double value, const std::string& field) {
-    require(std::isfinite(value) && value > 0, field, "must be positive and finite", value);
   }
 };
 

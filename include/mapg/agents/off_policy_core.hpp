@@ -59,13 +59,13 @@ public:
     actor_ = Mlp<S>(observation_size_ + extra_inputs, widths, Activation::relu, Activation::tanh);
     actor_.initialize(rng, config_.output_init_scale);
     target_actor_ = actor_;  // Algorithm 1: θ' ← θ
-    actor_optimizer_ = Adam<S>(actor_.parameter_count(), adam(config_.actor_lr));
+    actor_optimizer_ = Adam<S>(actor_.parameter_count(), config_.actor_lr, config_.adam);
     critics_.resize(static_cast<std::size_t>(critics));
     for (auto& critic : critics_) {
       critic.net = Critic<S>(observation_size_, action_size_, config_.critic_hidden);
       critic.net.initialize(rng, config_.output_init_scale);
       critic.target = critic.net;
-      critic.optimizer = Adam<S>(critic.net.parameter_count(), adam(config_.critic_lr));
+      critic.optimizer = Adam<S>(critic.net.parameter_count(), config_.critic_lr, config_.adam);
     }
     q_heads_.resize(heads);
     sampled_heads_.resize(static_cast<std::size_t>(config_.batch_size));
@@ -289,10 +289,6 @@ private:
       replay_.push(all.observation.col(i), all.action.col(i), static_cast<int>(heads[i]), all.reward[i],
                    all.next_observation.col(i), all.continuation[i] == S(0));
     }
-  }
-
-  [[nodiscard]] AdamConfig adam(double learning_rate) const {
-    return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
   }
 
   MapgConfig config_;

@@ -16,15 +16,22 @@
 
 namespace mapg {
 
-/// Hyper-parameters of Svg0: the same actor-critic settings as MAPG (thesis §5.2.3: same networks).
+/// Hyper-parameters of Svg0: the same actor-critic settings as MAPG (thesis §5.2.3: same networks), and ε's scale.
 struct Svg0Config {
   MapgConfig actor_critic{};  ///< networks, rates, replay, heads, target mode
   double epsilon_scale = 1.0;  ///< ε ~ N(0, scale² I); 0 makes the actor deterministic (DDPG without noise)
 
-  void validate() const {
-    actor_critic.validate("Svg0Config.actor_critic");
-    require(std::isfinite(epsilon_scale) && epsilon_scale >= 0, "Svg0Config.epsilon_scale", "must be finite and >= 0",
-            epsilon_scale);
+  /// The actor-critic settings are SVG(0)'s own (`agent.tau`, not `agent.actor_critic.tau`).
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(merged(self.actor_critic));
+    visit(Setting("epsilon_scale", self.epsilon_scale, "epsilon ~ N(0, scale^2 I); 0: a deterministic actor")
+              .at_least(0));
+  }
+
+  void validate(std::string_view name = "Svg0Config") const {
+    check_settings(*this, name);
+    actor_critic.validate(name);
   }
 };
 
@@ -48,7 +55,7 @@ public:
 
   Svg0(const E& env, Svg0Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
       : Base(env, (config.validate(), config.actor_critic),
-             detail::head_count<M>(config.actor_critic, "Svg0Config.actor_critic"), 1, env.action_size(), rng,
+             detail::head_count<M>(config.actor_critic, "Svg0Config"), 1, env.action_size(), rng,
              std::move(noise), std::move(sampler)),
         config_(std::move(config)) {
     act_input_.resize(this->core_.observation_size() + this->core_.action_size());

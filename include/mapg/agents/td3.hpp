@@ -31,20 +31,26 @@ inline MapgConfig td3_actor_critic_defaults() {
   return config;
 }
 
-/// Hyper-parameters of Td3. Noise scales are in normalised action units ([−1, 1] per dimension).
+/// Hyper-parameters of Td3: MAPG's actor-critic settings (with TD3's defaults) and the three of its own. Noise
+/// scales are in normalised action units ([−1, 1] per dimension).
 struct Td3Config {
   MapgConfig actor_critic = td3_actor_critic_defaults();  ///< networks, rates, replay, heads, target mode
   double target_noise = 0.2;       ///< σ of the Gaussian added to the target actor's actions (smoothing)
   double target_noise_clip = 0.5;  ///< that noise is clipped to ±this
   int policy_delay = 2;            ///< actor and target updates once every this many critic updates
 
-  void validate() const {
-    actor_critic.validate("Td3Config.actor_critic");
-    require(std::isfinite(target_noise) && target_noise >= 0, "Td3Config.target_noise", "must be finite and >= 0",
-            target_noise);
-    require(std::isfinite(target_noise_clip) && target_noise_clip >= 0, "Td3Config.target_noise_clip",
-            "must be finite and >= 0", target_noise_clip);
-    require(policy_delay >= 1, "Td3Config.policy_delay", "must be >= 1", policy_delay);
+  /// The actor-critic settings are TD3's own (`agent.tau`, not `agent.actor_critic.tau`).
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(merged(self.actor_critic));
+    visit(Setting("target_noise", self.target_noise, "sigma of the target policy smoothing noise").at_least(0));
+    visit(Setting("target_noise_clip", self.target_noise_clip, "that noise is clipped to +-this").at_least(0));
+    visit(Setting("policy_delay", self.policy_delay, "critic updates per actor and target update").at_least(1));
+  }
+
+  void validate(std::string_view name = "Td3Config") const {
+    check_settings(*this, name);
+    actor_critic.validate(name);
   }
 };
 
@@ -66,7 +72,7 @@ public:
 
   Td3(const E& env, Td3Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
       : Base(env, (config.validate(), config.actor_critic),
-             detail::head_count<M>(config.actor_critic, "Td3Config.actor_critic"), 2, 0, rng, std::move(noise),
+             detail::head_count<M>(config.actor_critic, "Td3Config"), 2, 0, rng, std::move(noise),
              std::move(sampler)),
         config_(std::move(config)) {}
 

@@ -5,6 +5,7 @@
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
 
@@ -20,6 +21,14 @@ namespace mapg {
 struct PendulumConfig {
   double gravity = 10.0;        ///< m/s²; Pendulum-v1's keyword `g` (finite, >= 0)
   int max_episode_steps = 200;  ///< time limit; reaching it truncates the episode (> 0)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("gravity", self.gravity, "m/s^2 (Pendulum-v1's g)").at_least(0));
+    visit(Setting("max_episode_steps", self.max_episode_steps, "time limit, a truncation").at_least(1));
+  }
+
+  void validate(std::string_view name = "PendulumConfig") const { check_settings(*this, name); }
 };
 
 /// The pendulum's physical state: angle (0 = upright, not wrapped) and angular velocity.
@@ -62,10 +71,7 @@ public:
   static constexpr double length = 1.0;      ///< m
 
   explicit Pendulum(PendulumConfig config = {}) : config_(config) {
-    require(std::isfinite(config_.gravity) && config_.gravity >= 0.0, "PendulumConfig.gravity",
-            "must be finite and >= 0", config_.gravity);
-    require(config_.max_episode_steps > 0, "PendulumConfig.max_episode_steps", "must be > 0",
-            config_.max_episode_steps);
+    config_.validate();
     action_low_ = Vector<S>::Constant(1, static_cast<S>(-max_torque));
     action_high_ = Vector<S>::Constant(1, static_cast<S>(max_torque));
   }

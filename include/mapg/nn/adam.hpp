@@ -3,18 +3,29 @@
 // Construct with the buffer size and a learning rate, then `step(params, grads)` once per update.
 
 #include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/types.hpp"
 
 #include <cmath>
 
 namespace mapg {
 
-/// Adam's hyper-parameters; defaults are the paper's.
+/// Adam's moment settings (the learning rate is the caller's: each network has its own); defaults are the
+/// paper's. Every agent's config holds one as its `adam` group.
 struct AdamConfig {
-  double learning_rate = 1e-3;
-  double beta1 = 0.9;
-  double beta2 = 0.999;
+  double beta1 = 0.9;    ///< decay of the first moment
+  double beta2 = 0.999;  ///< decay of the second moment
   double epsilon = 1e-8;
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("beta1", self.beta1, "Adam's first-moment decay").at_least(0).below(1));
+    visit(Setting("beta2", self.beta2, "Adam's second-moment decay").at_least(0).below(1));
+    visit(Setting("epsilon", self.epsilon, "Adam's denominator offset").above(0));
+  }
+
+  /// Throws mapg::Error naming the first bad field as `name.field`, and its value.
+  void validate(std::string_view name = "AdamConfig") const { check_settings(*this, name); }
 };
 
 /// Adam state (first and second moments, step count) for a buffer of fixed size. One pass over the buffer
@@ -23,13 +34,11 @@ template <class S>
 class Adam {
 public:
   Adam() = default;
-  Adam(Index size, const AdamConfig& config) : config_(config) {
-    require(std::isfinite(config.learning_rate) && config.learning_rate > 0, "AdamConfig.learning_rate",
-            "must be positive and finite", config.learning_rate);
-    require(config.beta1 >= 0 && config.beta1 < 1, "AdamConfig.beta1", "must be in [0, 1)", config.beta1);
-    require(config.beta2 >= 0 && config.beta2 < 1, "AdamConfig.beta2", "must be in [0, 1)", config.beta2);
-    require(std::isfinite(config.epsilon) && config.epsilon > 0, "AdamConfig.epsilon", "must be positive",
-            config.epsilon);
+  Adam(Index size, double learning_rate, const AdamConfig& config = {})
+      : learning_rate_(learning_rate), config_(config) {
+    require(std::isfinite(learning_rate) && learning_rate > 0, "Adam.learning_rate", "must be positive and finite",
+            learning_rate);
+    config.validate();
     m_ = Vector<S>::Zero(size);
     v_ = Vector<S>::Zero(size);
   }
@@ -50,7 +59,7 @@ public:
     const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
     const S b1 = static_cast<S>(config_.beta1);
     const S b2 = static_cast<S>(config_.beta2);
-    const S rate = static_cast<S>(config_.learning_rate * std::sqrt(correction2) / correction1);
+    const S rate = static_cast<S>(learning_rate_ * std::sqrt(correction2) / correction1);
     const S eps = static_cast<S>(config_.epsilon * std::sqrt(correction2));
     m_.array() = b1 * m_.array() + (S(1) - b1) * gradients.array();
     v_.array() = b2 * v_.array() + (S(1) - b2) * gradients.array().square();
@@ -68,11 +77,13 @@ public:
     v_ = second_moment;
     steps_ = steps;
   }
+  [[nodiscard]] double learning_rate() const noexcept { return learning_rate_; }
   [[nodiscard]] const AdamConfig& config() const noexcept { return config_; }
   [[nodiscard]] const Vector<S>& first_moment() const noexcept { return m_; }
   [[nodiscard]] const Vector<S>& second_moment() const noexcept { return v_; }
 
 private:
+  double learning_rate_ = 1e-3;
   AdamConfig config_{};
   Vector<S> m_;
   Vector<S> v_;

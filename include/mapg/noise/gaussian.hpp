@@ -4,6 +4,7 @@
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/types.hpp"
 
 #include <cmath>
@@ -14,16 +15,20 @@ namespace mapg {
 /// Use designated initialisers, e.g. `GaussianNoise noise({.sigma = 0.2});`.
 struct GaussianNoiseConfig {
   double sigma = 0.1;  ///< standard deviation (finite, >= 0)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("sigma", self.sigma, "standard deviation of each component").at_least(0));
+  }
+
+  void validate(std::string_view name = "GaussianNoiseConfig") const { check_settings(*this, name); }
 };
 
 /// i.i.d. zero-mean Gaussian noise, N(0, σ²) per component and step.
 /// Call `reset(action_size)` at episode start (it only sets the size), `sample(rng)` per step.
 class GaussianNoise {
 public:
-  explicit GaussianNoise(GaussianNoiseConfig config = {}) : config_(config) {
-    require(std::isfinite(config_.sigma) && config_.sigma >= 0.0, "GaussianNoiseConfig.sigma",
-            "must be finite and >= 0", config_.sigma);
-  }
+  explicit GaussianNoise(GaussianNoiseConfig config = {}) : config_(config) { config_.validate(); }
 
   /// Sets the action size; there is no state to clear.
   void reset(Index size) {

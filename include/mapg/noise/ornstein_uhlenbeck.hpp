@@ -5,6 +5,7 @@
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/types.hpp"
 
 #include <cmath>
@@ -18,6 +19,24 @@ struct OrnsteinUhlenbeckConfig {
   double sigma = 0.2;   ///< diffusion scale (finite, >= 0)
   double theta = 0.15;  ///< reversion rate (finite, >= 0; theta·dt < 2 so the process stays bounded)
   double dt = 1.0;      ///< time step of one sample (finite, > 0)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("mu", self.mu, "the mean the process reverts to"));
+    visit(Setting("sigma", self.sigma, "diffusion scale").at_least(0));
+    visit(Setting("theta", self.theta, "reversion rate (theta * dt < 2)").at_least(0));
+    visit(Setting("dt", self.dt, "time step of one sample").above(0));
+  }
+
+  /// Throws mapg::Error naming the first bad field as `name.field`, and its value.
+  void validate(std::string_view name = "OrnsteinUhlenbeckConfig") const {
+    check_settings(*this, name);
+    // With θdt >= 2 the factor (1 − θdt) has magnitude >= 1 and the "noise" grows without bound.
+    if (!(theta * dt < 2.0)) {
+      fail(std::string(name) + ".theta", "theta * dt must be < 2, or the process diverges (got theta ", theta,
+           ", dt ", dt, ")");
+    }
+  }
 };
 
 /// An Ornstein–Uhlenbeck process per action dimension, discretised by Euler–Maruyama:
@@ -28,20 +47,7 @@ struct OrnsteinUhlenbeckConfig {
 /// 1 − θdt. `reset` puts x back at μ; dimensions are independent.
 class OrnsteinUhlenbeck {
 public:
-  explicit OrnsteinUhlenbeck(OrnsteinUhlenbeckConfig config = {}) : config_(config) {
-    require(std::isfinite(config_.mu), "OrnsteinUhlenbeckConfig.mu", "must be finite", config_.mu);
-    require(std::isfinite(config_.sigma) && config_.sigma >= 0.0, "OrnsteinUhlenbeckConfig.sigma",
-            "must be finite and >= 0", config_.sigma);
-    require(std::isfinite(config_.theta) && config_.theta >= 0.0, "OrnsteinUhlenbeckConfig.theta",
-            "must be finite and >= 0", config_.theta);
-    require(std::isfinite(config_.dt) && config_.dt > 0.0, "OrnsteinUhlenbeckConfig.dt", "must be finite and > 0",
-            config_.dt);
-    // With θdt >= 2 the factor (1 − θdt) has magnitude >= 1 and the "noise" grows without bound.
-    if (!(config_.theta * config_.dt < 2.0)) {
-      fail("OrnsteinUhlenbeckConfig.theta", "theta * dt must be < 2, or the process diverges (got theta ",
-           config_.theta, ", dt ", config_.dt, ")");
-    }
-  }
+  explicit OrnsteinUhlenbeck(OrnsteinUhlenbeckConfig config = {}) : config_(config) { config_.validate(); }
 
   /// Starts a new episode for an action of `size` dimensions, with every component at μ.
   void reset(Index size) {

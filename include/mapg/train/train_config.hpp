@@ -3,6 +3,7 @@
 // how many), kept apart from the agent's own hyperparameters.
 
 #include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/train/progress.hpp"
 
 #include <cstdint>
@@ -26,19 +27,28 @@ struct TrainConfig {
   /// episode means in EpisodeRecord::mean_head_std and mean_q_deviation. It costs one more actor pass and M
   /// critic evaluations per step, and changes nothing else: the run is the same with or without it.
   bool measure_head_spread = false;
-  ProgressOptions progress{};  ///< the progress display (default: stderr)
+  ProgressOptions progress{};  ///< the progress display (default: stderr); how a run is shown, not a setting
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("steps", self.steps, "total environment steps").above(0));
+    visit(Setting("warmup_steps", self.warmup_steps, "steps before the first update (< steps)").at_least(0));
+    visit(Setting("train_every", self.train_every, "update every this many env steps").at_least(1));
+    visit(Setting("updates_per_step", self.updates_per_step, "updates each time").at_least(1));
+    visit(Setting("uniform_warmup", self.uniform_warmup,
+                  "during warm-up act uniformly in the bounds (true) or by the policy with noise (false)"));
+    visit(Setting("measure_head_spread", self.measure_head_spread,
+                  "log the heads' action sigma and Eq. 5.1 Q deviation per episode (changes nothing else)"));
+  }
 };
 
 /// Throws mapg::Error naming the first bad field of `config` and its value.
 inline void validate(const TrainConfig& config) {
-  require(config.steps > 0, "TrainConfig.steps", "must be > 0", config.steps);
-  require(config.warmup_steps >= 0, "TrainConfig.warmup_steps", "must be >= 0", config.warmup_steps);
+  check_settings(config, "TrainConfig");
   if (config.warmup_steps >= config.steps) {
     fail("TrainConfig.warmup_steps", "must be < steps (", config.steps, "), or no update would ever run (got ",
          config.warmup_steps, ")");
   }
-  require(config.train_every >= 1, "TrainConfig.train_every", "must be >= 1", config.train_every);
-  require(config.updates_per_step >= 1, "TrainConfig.updates_per_step", "must be >= 1", config.updates_per_step);
   validate(config.progress, "TrainConfig.progress");
 }
 
