@@ -1,0 +1,62 @@
+#pragma once
+// Settings on the command line: one CLI11 flag per described setting, named by its dotted path
+// (`--agent.tau 0.01`, `--agent.tau=0.01`), its help line made from the description (doc, default, bounds).
+
+#include <mapg/core/settings.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <map>
+#include <set>
+#include <string>
+
+namespace mapg::examples {
+
+/// The paths of the settings a command line gave (the others keep their defaults or a record's values).
+using GivenSettings = std::set<std::string>;
+
+/// The placeholder `--help` shows for a value of type T.
+template <class T>
+std::string type_name_of() {
+  if constexpr (SettingList<T>) return "LIST";
+  else if constexpr (std::same_as<T, bool>) return "BOOL";
+  else if constexpr (std::integral<T>) return "INT";
+  else if constexpr (std::floating_point<T>) return "FLOAT";
+  else if constexpr (NamedEnum<T>) return "NAME";
+  else return "TEXT";
+}
+
+/// Registers `--PREFIX.PATH` on `app` for every setting of `config`, in the option group `group`. Each value is read
+/// with `from_text`, checked against the setting's bounds and then stored into `config`; a bad one stops the parse
+/// with a message naming the flag and the value (`--agent.tau: must be in (0, 1] (got 1.5)`). `aliases` maps a
+/// path to further names of its flag (`{"agent.tau", "--tau"}`). `given`, when not null, collects the paths set.
+template <Described C>
+void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const std::string& group,
+                       const std::map<std::string, std::string>& aliases = {}, GivenSettings* given = nullptr) {
+  for_each_setting(config, [&](const std::string& path, const auto& setting) {
+    using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
+    const std::string full = prefix + path;
+    const std::string flag = "--" + full;
+    std::string names = flag;
+    if (const auto alias = aliases.find(full); alias != aliases.end()) names += "," + alias->second;
+    std::string help(setting.doc());
+    if (const std::string requirement = setting.requirement(); !requirement.empty()) help += "; " + requirement;
+    const auto store = [flag, full, setting, given](const std::string& text) {
+      Value parsed{};
+      if (!from_text(text, parsed)) {
+        throw CLI::ValidationError(flag, "expects " + text_kind<Value>() + ", got '" + text + "'");
+      }
+      if (const auto problem = setting.problem(parsed)) {
+        throw CLI::ValidationError(flag, *problem + " (got " + text + ")");
+      }
+      setting.value() = std::move(parsed);
+      if (given != nullptr) given->insert(full);
+    };
+    app.add_option_function<std::string>(names, store, help)
+        ->group(group)
+        ->type_name(type_name_of<Value>())
+        ->default_str(to_text(setting.value()));
+  });
+}
+
+}  // namespace mapg::examples

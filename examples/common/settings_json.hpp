@@ -1,0 +1,181 @@
+#pragma once
+// Settings in JSON (nlohmann-json): a described config as a nested object whose key paths are the settings'
+// dotted paths (`{"adam": {"beta1": 0.9}}` for `adam.beta1`), and read back all or nothing.
+
+#include <mapg/core/error.hpp>
+#include <mapg/core/settings.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace mapg::examples {
+
+using Json = nlohmann::ordered_json;
+
+namespace detail {
+
+// One value: numbers as JSON numbers (±∞, which JSON lacks, as the strings "inf" and "-inf"), enums by name.
+template <class T>
+Json scalar_to_json(const T& value) {
+  if constexpr (std::floating_point<T>) {
+    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+    return static_cast<double>(value);
+  } else if constexpr (NamedEnum<T>) {
+    return to_text(value);
+  } else {
+    return value;
+  }
+}
+
+template <class T>
+bool scalar_from_json(const Json& json, T& out) {
+  if constexpr (std::same_as<T, bool>) {
+    if (!json.is_boolean()) return false;
+    out = json.get<bool>();
+    return true;
+  } else if constexpr (std::integral<T>) {
+    if (!json.is_number_integer()) return false;
+    // Through the text form, so that a value out of T's range is refused rather than wrapped.
+    return from_text(json.dump(), out);
+  } else if constexpr (std::floating_point<T>) {
+    if (json.is_string()) {
+      const auto& text = json.get_ref<const std::string&>();
+      return (text == "inf" || text == "-inf") && from_text(text, out);
+    }
+    if (!json.is_number()) return false;
+    out = static_cast<T>(json.get<double>());
+    return true;
+  } else {
+    return json.is_string() && from_text(json.get<std::string>(), out);
+  }
+}
+
+inline std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> parts;
+  for (std::size_t begin = 0;;) {
+    const std::size_t end = std::min(path.find('.', begin), path.size());
+    parts.push_back(path.substr(begin, end - begin));
+    if (end == path.size()) return parts;
+    begin = end + 1;
+  }
+}
+
+// The member at `path` below `object`, or null when any step is missing.
+inline const Json* find_path(const Json& object, const std::string& path) {
+  const Json* at = &object;
+  for (const auto& part : split_path(path)) {
+    if (!at->is_object()) return nullptr;
+    const auto it = at->find(part);
+    if (it == at->end()) return nullptr;
+    at = &*it;
+  }
+  return at;
+}
+
+inline void collect_leaves(const Json& object, const std::string& prefix, std::vector<std::string>& out) {
+  for (const auto& [key, value] : object.items()) {
+    const std::string path = prefix + key;
+    if (value.is_object()) collect_leaves(value, path + ".", out);
+    else out.push_back(path);
+  }
+}
+
+}  // namespace detail
+
+/// A setting's value as JSON; lists as arrays.
+template <SettingType T>
+Json to_json_value(const T& value) {
+  if constexpr (SettingList<T>) {
+    Json list = Json::array();
+    for (const auto& item : value) list.push_back(detail::scalar_to_json(item));
+    return list;
+  } else {
+    return detail::scalar_to_json(value);
+  }
+}
+
+/// Reads a setting's value from JSON; false (and `out` unchanged) when `json` is not a value of type T.
+template <SettingType T>
+bool from_json_value(const Json& json, T& out) {
+  if constexpr (SettingList<T>) {
+    if (!json.is_array()) return false;
+    using E = typename mapg::detail::SettingList<T>::Element;
+    std::vector<E> items(json.size());
+    for (std::size_t i = 0; i < json.size(); ++i) {
+      if (!detail::scalar_from_json(json[i], items[i])) return false;
+    }
+    if constexpr (requires { std::tuple_size<T>::value; }) {
+      if (items.size() != std::tuple_size<T>::value) return false;
+      std::move(items.begin(), items.end(), out.begin());
+    } else {
+      out = std::move(items);
+    }
+    return true;
+  } else {
+    return detail::scalar_from_json(json, out);
+  }
+}
+
+/// `config` as a JSON object: every setting, nested by its dotted path.
+template <Described C>
+Json settings_to_json(const C& config) {
+  Json object = Json::object();
+  for_each_setting(config, [&](const std::string& path, const auto& setting) {
+    Json* at = &object;
+    const auto parts = detail::split_path(path);
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) at = &(*at)[parts[i]];
+    (*at)[parts.back()] = to_json_value(setting.value());
+  });
+  return object;
+}
+
+/// The dotted paths of every setting of `config`.
+template <Described C>
+std::vector<std::string> setting_paths(const C& config) {
+  std::vector<std::string> paths;
+  for_each_setting(config, [&](const std::string& path, const auto&) { paths.push_back(path); });
+  return paths;
+}
+
+/// Reads the settings `object` holds into `config`, all or nothing: a member that names no setting, a value of the
+/// wrong type or one outside its bounds throws mapg::Error naming `where` and the key path
+/// (`run/config.json: agent.tau: must be in (0, 1] (got 1.5)`), and leaves `config` as it was. Settings the
+/// object does not mention keep their values. `given`, when not null, collects the paths read.
+template <Described C>
+void settings_from_json(const Json& object, C& config, const std::string& where, const std::string& prefix = {},
+                        std::set<std::string>* given = nullptr) {
+  if (!object.is_object()) fail(where, prefix.empty() ? "settings" : prefix, " must be an object, got ", object.dump());
+  const std::vector<std::string> known = setting_paths(config);
+  std::vector<std::string> present;
+  detail::collect_leaves(object, "", present);
+  for (const auto& path : present) {
+    if (std::find(known.begin(), known.end(), path) == known.end()) {
+      std::string list;
+      for (const auto& name : known) list += (list.empty() ? "" : ", ") + prefix + name;
+      fail(where, prefix + path, ": no such setting; the settings here are: ", list);
+    }
+  }
+  C result = config;
+  std::vector<std::string> read;
+  for_each_setting(result, [&](const std::string& path, const auto& setting) {
+    const Json* value = detail::find_path(object, path);
+    if (value == nullptr) return;
+    using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
+    Value parsed{};
+    if (!from_json_value(*value, parsed)) {
+      fail(where, prefix + path, ": expects ", text_kind<Value>(), ", got ", value->dump());
+    }
+    if (const auto problem = setting.problem(parsed)) fail(where, prefix + path, ": ", *problem, " (got ", value->dump(), ")");
+    setting.value() = std::move(parsed);
+    read.push_back(prefix + path);
+  });
+  config = std::move(result);
+  if (given != nullptr) given->insert(read.begin(), read.end());
+}
+
+}  // namespace mapg::examples
