@@ -4,8 +4,27 @@
 # python3-matplotlib lives with /usr/bin/python3, which need not be the python3 first on PATH.
 set(MAPG_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python interpreter with matplotlib, used by the train example")
 
+# What the programs share (examples/common/): their command lines on CLI11 and their records on nlohmann-json, both
+# header-only Debian packages, used by the programs only (the library's headers need neither).
+find_package(CLI11 2.1 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+add_library(mapg_programs INTERFACE)
+target_link_libraries(mapg_programs INTERFACE mapg::mapg mapg_project_options CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(mapg_programs INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(mapg_programs INTERFACE MAPG_VERSION="${PROJECT_VERSION}")
+
+# The git commit of the sources, for config.json: regenerated at every build (written only when it changed, so that
+# an unchanged commit recompiles nothing); empty outside a git checkout.
+add_custom_target(mapg_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
+    -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
+  COMMENT "mapg: recording the git commit for config.json" VERBATIM)
+
 add_executable(train train.cpp)
-target_link_libraries(train PRIVATE mapg::mapg mapg_project_options)
+target_link_libraries(train PRIVATE mapg_programs)
+add_dependencies(train mapg_git_commit)
+target_include_directories(train PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(train PRIVATE
   MAPG_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_learning_curve.py"
   MAPG_PYTHON="${MAPG_PYTHON}")
@@ -20,7 +39,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/mujoco/find_mujoco.cmake)
 if(mujoco_FOUND)
   message(STATUS "mapg: MuJoCo ${mujoco_VERSION} found; building the MuJoCo tasks into train, and rollout")
   target_link_libraries(train PRIVATE mujoco::mujoco)
-  target_include_directories(train PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(train PRIVATE MAPG_WITH_MUJOCO
     MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
 

@@ -2,10 +2,12 @@
 // Settings on the command line: one CLI11 flag per described setting, named by its dotted path
 // (`--agent.tau 0.01`, `--agent.tau=0.01`), its help line made from the description (doc, default, bounds).
 
+#include <mapg/core/error.hpp>
 #include <mapg/core/settings.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -26,12 +28,16 @@ std::string type_name_of() {
   else return "TEXT";
 }
 
-/// Registers `--PREFIX.PATH` on `app` for every setting of `config`, in the option group `group`. Each value is read
-/// with `from_text`, checked against the setting's bounds and then stored into `config`; a bad one stops the parse
-/// with a message naming the flag and the value (`--agent.tau: must be in (0, 1] (got 1.5)`). `aliases` maps a
-/// path to further names of its flag (`{"agent.tau", "--tau"}`). `given`, when not null, collects the paths set.
+/// The `--help` section of a flag, given its setting's full path.
+using GroupOf = std::function<std::string(const std::string& path)>;
+
+/// Registers `--PREFIX.PATH` on `app` for every setting of `config`, in the `--help` section `group_of(full path)`.
+/// Each value is read with `from_text`, checked against the setting's bounds and then stored into `config`; a bad
+/// one stops the parse with a message naming the flag and the value (`--agent.tau: must be in (0, 1] (got 1.5)`).
+/// `aliases` maps a full path to further names of its flag (`{"agent.tau", "--tau"}`). `given`, when not null,
+/// collects the full paths the command line set.
 template <Described C>
-void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const std::string& group,
+void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const GroupOf& group_of,
                        const std::map<std::string, std::string>& aliases = {}, GivenSettings* given = nullptr) {
   for_each_setting(config, [&](const std::string& path, const auto& setting) {
     using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
@@ -53,10 +59,27 @@ void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, cons
       if (given != nullptr) given->insert(full);
     };
     app.add_option_function<std::string>(names, store, help)
-        ->group(group)
+        ->group(group_of(full))
         ->type_name(type_name_of<Value>())
         ->default_str(to_text(setting.value()));
   });
+}
+
+/// Sets the setting at `path` of `config` from `text`, checked as a flag's value is; mapg::Error naming `where` if the
+/// path names no setting or the text is not a valid value. Returns nothing; `config` is unchanged on an error.
+template <Described C>
+void set_setting(C& config, const std::string& path, const std::string& text, const std::string& where) {
+  bool found = false;
+  for_each_setting(config, [&](const std::string& p, const auto& setting) {
+    if (p != path) return;
+    found = true;
+    using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
+    Value parsed{};
+    if (!from_text(text, parsed)) fail(where, "expects ", text_kind<Value>(), ", got '", text, "'");
+    if (const auto problem = setting.problem(parsed)) fail(where, *problem, " (got ", text, ")");
+    setting.value() = std::move(parsed);
+  });
+  if (!found) fail(where, "names no setting '", path, "'");
 }
 
 }  // namespace mapg::examples

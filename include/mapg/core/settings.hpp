@@ -401,13 +401,12 @@ void for_each_setting(C& config, Leaf&& leaf, std::string prefix = {}) {
   std::remove_const_t<C>::describe(config, visit);
 }
 
-/// Throws mapg::Error naming the first setting of `config` outside its bounds as `name.path`, with its value:
-/// `MapgConfig.tau: must be in (0, 1] (got 1.5)`.
+/// Throws mapg::Error naming the first setting of `config` outside its bounds as `name.path` (`path` when `name` is
+/// empty), with its value: `MapgConfig.tau: must be in (0, 1] (got 1.5)`.
 template <Described C>
 void check_settings(const C& config, std::string_view name) {
-  for_each_setting(config, [name](const std::string& path, const auto& setting) {
-    setting.check(std::string(name) + "." + path);
-  });
+  const std::string prefix = name.empty() ? std::string() : std::string(name) + ".";
+  for_each_setting(config, [&prefix](const std::string& path, const auto& setting) { setting.check(prefix + path); });
 }
 
 }  // namespace mapg

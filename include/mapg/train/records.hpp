@@ -13,10 +13,16 @@
 
 namespace mapg {
 
+/// Whether episodes.csv holds the two wall-clock columns (`seconds`, `elapsed_seconds`). They differ from one run
+/// of the same settings to the next, so a record meant to be reproduced byte for byte leaves them out.
+enum class WallClock { included, excluded };
+
 /// The columns of episodes.csv, in the order `EpisodeLog` writes them (the fields of EpisodeRecord).
-inline std::vector<std::string> episode_csv_header() {
-  return {"episode", "end_step", "length",  "return",           "terminated", "truncated",
-          "seconds", "elapsed_seconds", "updates", "mean_critic_loss", "mean_q", "mean_head_std", "mean_q_deviation"};
+inline std::vector<std::string> episode_csv_header(WallClock wall_clock = WallClock::included) {
+  std::vector<std::string> header{"episode", "end_step", "length", "return", "terminated", "truncated"};
+  if (wall_clock == WallClock::included) header.insert(header.end(), {"seconds", "elapsed_seconds"});
+  header.insert(header.end(), {"updates", "mean_critic_loss", "mean_q", "mean_head_std", "mean_q_deviation"});
+  return header;
 }
 
 /// episodes.csv, written while training: create it (header row), then `write(record)` per episode,
@@ -25,12 +31,18 @@ inline std::vector<std::string> episode_csv_header() {
 class EpisodeLog {
 public:
   /// Starts `path` anew, or with `append` continues it (a resumed run).
-  explicit EpisodeLog(const std::filesystem::path& path, bool append = false)
-      : csv_(path, episode_csv_header(), append) {}
+  explicit EpisodeLog(const std::filesystem::path& path, bool append = false,
+                      WallClock wall_clock = WallClock::included)
+      : csv_(path, episode_csv_header(wall_clock), append), wall_clock_(wall_clock) {}
 
   void write(const EpisodeRecord& r) {
-    csv_.write_row(r.episode, r.end_step, r.length, r.episode_return, r.terminated, r.truncated, r.seconds,
-                   r.elapsed_seconds, r.updates, r.mean_critic_loss, r.mean_q, r.mean_head_std, r.mean_q_deviation);
+    if (wall_clock_ == WallClock::included) {
+      csv_.write_row(r.episode, r.end_step, r.length, r.episode_return, r.terminated, r.truncated, r.seconds,
+                     r.elapsed_seconds, r.updates, r.mean_critic_loss, r.mean_q, r.mean_head_std, r.mean_q_deviation);
+    } else {
+      csv_.write_row(r.episode, r.end_step, r.length, r.episode_return, r.terminated, r.truncated, r.updates,
+                     r.mean_critic_loss, r.mean_q, r.mean_head_std, r.mean_q_deviation);
+    }
   }
 
   /// Closes the file, reporting a failure the destructor would hide.
@@ -40,6 +52,7 @@ public:
 
 private:
   CsvWriter csv_;
+  WallClock wall_clock_;
 };
 
 /// A per-episode column of eval.csv beyond the protocol's own (a task's metric, e.g. TORCS's distance raced).

@@ -42,14 +42,14 @@ struct TrainConfig {
   }
 };
 
-/// Throws mapg::Error naming the first bad field of `config` and its value.
-inline void validate(const TrainConfig& config) {
-  check_settings(config, "TrainConfig");
+/// Throws mapg::Error naming the first bad field of `config` (as `name.field`) and its value.
+inline void validate(const TrainConfig& config, std::string_view name = "TrainConfig") {
+  check_settings(config, name);
   if (config.warmup_steps >= config.steps) {
-    fail("TrainConfig.warmup_steps", "must be < steps (", config.steps, "), or no update would ever run (got ",
-         config.warmup_steps, ")");
+    fail(std::string(name) + ".warmup_steps", "must be < steps (", config.steps,
+         "), or no update would ever run (got ", config.warmup_steps, ")");
   }
-  validate(config.progress, "TrainConfig.progress");
+  validate(config.progress, std::string(name) + ".progress");
 }
 
 }  // namespace mapg

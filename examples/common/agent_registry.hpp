@@ -1,0 +1,22 @@
+#pragma once
+// The agents the programs know, by name. Each entry is a type with:
+//   static constexpr std::string_view name, description;
+//   static constexpr std::array<std::string_view, N> noise_types;  the noise it takes, the default first
+//   using Config = ...;                                             a described config (core/settings.hpp)
+//   static Config defaults(); static TrainConfig train_defaults(); the settings it starts from
+//   static int heads(const Config&); static void validate(const Config&, std::string_view name);
+//   static int build(const Env&, const Config&, const NoiseSettings&, Rng&, Use&& use);
+//     constructs the agent and returns use(agent, training), `training` a functor as OffPolicyTraining
+// Adding an agent is one header under agents/ and one line below (docs/guide.md shows it).
+
+#include "common/agents/a3c.hpp"
+#include "common/agents/mapg.hpp"
+#include "common/agents/svg0.hpp"
+#include "common/agents/td3.hpp"
+#include "common/registry.hpp"
+
+namespace mapg::examples {
+
+using AgentRegistry = Registry<MapgAgent, DdpgAgent, Td3Agent, Svg0Agent, A3cAgent>;
+
+}  // namespace mapg::examples

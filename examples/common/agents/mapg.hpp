@@ -1,0 +1,56 @@
+#pragma once
+// The registry's MAPG and DDPG (thesis Algorithm 1; DDPG is MAPG with one head): the run-time head count
+// Mapg<Env, dynamic_heads>, with Ornstein–Uhlenbeck noise or none (exploration by the heads alone, thesis §5.6).
+
+#include "common/agents/off_policy_training.hpp"
+#include "common/run_settings.hpp"
+
+#include <mapg/agents/mapg.hpp>
+#include <mapg/noise/no_noise.hpp>
+#include <mapg/noise/ornstein_uhlenbeck.hpp>
+
+#include <array>
+#include <string_view>
+
+namespace mapg::examples {
+
+/// MAPG with M heads (default 10); `build` hands the constructed agent and its training to `use`.
+struct MapgAgent {
+  static constexpr std::string_view name = "mapg";
+  static constexpr std::string_view description = "Multiple Action Policy Gradients: M actor heads, one executed";
+  static constexpr std::array<std::string_view, 2> noise_types{"ornstein_uhlenbeck", "none"};
+  using Config = MapgConfig;
+
+  static Config defaults() { return {.heads = 10}; }
+  static TrainConfig train_defaults() { return {.measure_head_spread = true}; }
+  static int heads(const Config& config) { return config.heads; }
+  static void validate(const Config& config, std::string_view name) {
+    config.validate(name);
+    require(config.heads >= 1, std::string(name) + ".heads", "must be >= 1", config.heads);
+  }
+
+  template <class Env, class Use>
+  static int build(const Env& env, const Config& config, const NoiseSettings& noise, Rng& rng, Use&& use) {
+    if (noise.type == "none") {
+      auto agent = Mapg<Env, dynamic_heads, NoNoise>(env, config, rng, NoNoise{});
+      return use(agent, OffPolicyTraining{});
+    }
+    auto agent = Mapg<Env, dynamic_heads>(env, config, rng, OrnsteinUhlenbeck(noise.ornstein_uhlenbeck));
+    return use(agent, OffPolicyTraining{});
+  }
+};
+
+/// DDPG: MAPG with exactly one head (the same code; tests/test_agent.cpp proves the equivalence).
+struct DdpgAgent : MapgAgent {
+  static constexpr std::string_view name = "ddpg";
+  static constexpr std::string_view description = "DDPG: MAPG with one head";
+
+  static Config defaults() { return {.heads = 1}; }
+  static void validate(const Config& config, std::string_view name) {
+    config.validate(name);
+    require(config.heads == 1, std::string(name) + ".heads", "must be 1 for ddpg (use mapg for more heads)",
+            config.heads);
+  }
+};
+
+}  // namespace mapg::examples

@@ -1,0 +1,40 @@
+#pragma once
+// The registry's SVG(0) (thesis §3.2.3): a stochastic actor π(s, ε) trained through the critic by
+// reparameterisation, with replay; it explores by its own ε, so it takes no noise.
+
+#include "common/agents/off_policy_training.hpp"
+#include "common/run_settings.hpp"
+
+#include <mapg/agents/svg0.hpp>
+
+#include <array>
+#include <string_view>
+
+namespace mapg::examples {
+
+struct Svg0Agent {
+  static constexpr std::string_view name = "svg0";
+  static constexpr std::string_view description = "SVG(0): reparameterised stochastic actor, replay";
+  static constexpr std::array<std::string_view, 1> noise_types{"none"};
+  using Config = Svg0Config;
+
+  static Config defaults() {
+    Config config;
+    config.actor_critic.heads = 1;
+    return config;
+  }
+  static TrainConfig train_defaults() { return {.measure_head_spread = true}; }
+  static int heads(const Config& config) { return config.actor_critic.heads; }
+  static void validate(const Config& config, std::string_view name) {
+    config.validate(name);
+    require(config.actor_critic.heads >= 1, std::string(name) + ".heads", "must be >= 1", config.actor_critic.heads);
+  }
+
+  template <class Env, class Use>
+  static int build(const Env& env, const Config& config, const NoiseSettings&, Rng& rng, Use&& use) {
+    auto agent = Svg0<Env, dynamic_heads>(env, config, rng);
+    return use(agent, OffPolicyTraining{});
+  }
+};
+
+}  // namespace mapg::examples

@@ -1,0 +1,41 @@
+#pragma once
+// The registry's TD3 (Fujimoto et al. 2018): twin critics, target policy smoothing and a delayed actor, with
+// Gaussian exploration noise and uniform warm-up actions by default, as in its paper; M heads as MAPG.
+
+#include "common/agents/off_policy_training.hpp"
+#include "common/run_settings.hpp"
+
+#include <mapg/agents/td3.hpp>
+#include <mapg/noise/gaussian.hpp>
+
+#include <array>
+#include <string_view>
+
+namespace mapg::examples {
+
+struct Td3Agent {
+  static constexpr std::string_view name = "td3";
+  static constexpr std::string_view description = "TD3: twin critics, target smoothing, delayed actor";
+  static constexpr std::array<std::string_view, 1> noise_types{"gaussian"};
+  using Config = Td3Config;
+
+  static Config defaults() {
+    Config config;
+    config.actor_critic.heads = 1;
+    return config;
+  }
+  static TrainConfig train_defaults() { return {.uniform_warmup = true, .measure_head_spread = true}; }
+  static int heads(const Config& config) { return config.actor_critic.heads; }
+  static void validate(const Config& config, std::string_view name) {
+    config.validate(name);
+    require(config.actor_critic.heads >= 1, std::string(name) + ".heads", "must be >= 1", config.actor_critic.heads);
+  }
+
+  template <class Env, class Use>
+  static int build(const Env& env, const Config& config, const NoiseSettings& noise, Rng& rng, Use&& use) {
+    auto agent = Td3<Env, dynamic_heads>(env, config, rng, GaussianNoise(noise.gaussian));
+    return use(agent, OffPolicyTraining{});
+  }
+};
+
+}  // namespace mapg::examples

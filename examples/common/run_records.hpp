@@ -1,0 +1,204 @@
+#pragma once
+// The records of a training run beyond the library's CSV files: config.json (every setting, and enough to run it
+// again with `train --config`), summary.json (what the run reached, written last) and trace.csv (the first
+// evaluation episodes step by step, thesis Fig. 5.3).
+
+#include "common/run_settings.hpp"
+#include "common/settings_json.hpp"
+
+#include <mapg/core/error.hpp>
+#include <mapg/train/atomic_file.hpp>
+#include <mapg/train/csv.hpp>
+#include <mapg/train/evaluate.hpp>
+#include <mapg/train/loop.hpp>
+#include <mapg/train/records.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#ifndef MAPG_VERSION
+#define MAPG_VERSION "unknown"
+#endif
+
+namespace mapg::examples {
+
+inline constexpr std::string_view config_format = "mapg.train.config";
+inline constexpr int config_version = 2;
+
+/// The members of config.json that describe the record rather than the run's settings.
+inline constexpr std::array<std::string_view, 7> config_metadata{"format",  "version", "program", "mapg_version",
+                                                                 "git_commit", "scalar", "env_info"};
+
+/// Writes `text` to `path` through a temporary file and a rename (a crash never leaves half a record).
+inline void save_json(const std::filesystem::path& path, const Json& json, const std::string& where) {
+  write_file_atomically(path, json.dump(2) + "\n", where);
+}
+
+/// Reads the JSON document at `path`; mapg::Error naming the file (and line and column for a syntax error).
+inline Json load_json(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path.string(), "cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string content = text.str();
+  try {
+    return Json::parse(content);
+  } catch (const Json::parse_error& e) {
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < content.size(); ++i) {
+      if (content[i] == '\n') line = 1 + line, column = 1;
+      else ++column;
+    }
+    fail(path.string() + ":" + std::to_string(line) + ":" + std::to_string(column), "not valid JSON: ", e.what());
+  }
+}
+
+/// config.json: the record's metadata, every setting of `settings` at its key path, and `env_info`.
+template <class Settings>
+Json config_json(const Settings& settings, const Json& env_info, std::string_view git_commit) {
+  Json json = Json::object();
+  json["format"] = config_format;
+  json["version"] = config_version;
+  json["program"] = "train";
+  json["mapg_version"] = MAPG_VERSION;
+  json["git_commit"] = git_commit.empty() ? Json(nullptr) : Json(git_commit);
+  json["scalar"] = "float";
+  const Json all = settings_to_json(settings);
+  for (const auto& [key, value] : all.items()) json[key] = value;
+  json["env_info"] = env_info;
+  return json;
+}
+
+/// The settings part of a config.json document (its metadata left out), after checking its format and version.
+inline Json config_settings(const Json& record, const std::string& where) {
+  if (!record.is_object()) fail(where, "must be a JSON object (a run's config.json)");
+  const auto format = record.find("format");
+  if (format == record.end() || *format != config_format) {
+    fail(where, "is not a train config.json (its \"format\" must be \"", config_format, "\")");
+  }
+  const auto version = record.find("version");
+  if (version == record.end() || *version != config_version) {
+    fail(where, "is a config.json of version ", version == record.end() ? Json(nullptr).dump() : version->dump(),
+         "; this train reads version ", config_version,
+         " (version 1 records did not hold every setting and cannot be run again)");
+  }
+  Json settings = record;
+  for (const auto key : config_metadata) settings.erase(std::string(key));
+  return settings;
+}
+
+/// trace.csv: every step of the first evaluation episodes (thesis Fig. 5.3 plots the pendulum's angle and the
+/// heads' σ over one episode).
+template <class S>
+class Trace {
+public:
+  Trace(int episodes, Index observation_size, Index action_size)
+      : episodes_(episodes), table_(header(observation_size, action_size)) {}
+
+  void operator()(const EvaluationStep<S>& step) {
+    if (step.episode >= episodes_) return;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    row_.assign({static_cast<double>(step.episode), static_cast<double>(step.step), static_cast<double>(step.head),
+                 step.reward, step.spread ? step.spread->mean_action_std : nan,
+                 step.spread ? step.spread->q_relative_deviation : nan});
+    for (const auto x : step.observation) row_.push_back(static_cast<double>(x));
+    for (const auto a : step.action) row_.push_back(static_cast<double>(a));
+    table_.add_numeric_row(row_);
+  }
+
+  void save(const std::filesystem::path& path) const { table_.save(path); }
+
+private:
+  static std::vector<std::string> header(Index observation_size, Index action_size) {
+    std::vector<std::string> names{"episode", "step", "head", "reward", "head_std", "q_deviation"};
+    for (Index i = 0; i < observation_size; ++i) names.push_back("obs_" + std::to_string(i));
+    for (Index i = 0; i < action_size; ++i) names.push_back("action_" + std::to_string(i));
+    return names;
+  }
+
+  int episodes_;
+  CsvTable table_;
+  std::vector<double> row_;
+};
+
+/// A task's own per-episode metric for eval.csv: the distance raced on the racing tracks (thesis §5.3.2).
+template <class Env>
+std::vector<EvaluationColumn> task_columns(const Env& env, int episodes) {
+  if constexpr (requires { env.episode_log().back().distance_raced; }) {
+    const auto& log = env.episode_log();
+    if (log.size() < static_cast<std::size_t>(episodes)) {
+      fail("train", "the env logged ", log.size(), " episodes, fewer than the ", episodes, " evaluated");
+    }
+    EvaluationColumn distance{.name = "distance", .values = {}};
+    for (auto e = log.end() - episodes; e != log.end(); ++e) distance.values.push_back(e->distance_raced);
+    return {distance};
+  } else {
+    return {};
+  }
+}
+
+/// One sampler's evaluation, as eval*.csv and summary.json record it.
+struct EvaluationRecord {
+  SamplerChoice sampler;
+  std::string file;
+  Evaluation evaluation;
+  std::vector<EvaluationColumn> task;
+};
+
+/// Facts of the run for summary.json, beside the training summary and the evaluations.
+struct RunIdentity {
+  std::string env;    ///< as given (`torcs:ridge`)
+  std::string algo;
+  int heads = 1;
+  std::uint64_t seed = 0;
+  std::string noise;  ///< ornstein_uhlenbeck | gaussian | none | policy
+};
+
+/// summary.json: what the run reached and every evaluation, written last (the experiment runner's sign that the run
+/// is complete; "interrupted": stopped early without a checkpoint, the evaluation is of the agent trained so far).
+inline void write_summary_json(const std::filesystem::path& path, const RunIdentity& run, const TrainSummary& summary,
+                               const std::vector<EvaluationRecord>& evaluations) {
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  Json json = {{"format", "mapg.train.summary"},
+               {"version", 1},
+               {"status", summary.stopped ? "interrupted" : "complete"},
+               {"env", run.env},
+               {"algo", run.algo},
+               {"heads", run.heads},
+               {"seed", run.seed},
+               {"noise", run.noise},
+               {"train",
+                {{"steps", summary.steps},
+                 {"episodes", summary.episodes},
+                 {"updates", summary.updates},
+                 {"seconds", summary.seconds}}}};
+  Json list = Json::array();
+  for (const auto& record : evaluations) {
+    const Evaluation& e = record.evaluation;
+    double distance = std::numeric_limits<double>::quiet_NaN();
+    for (const auto& column : record.task) {
+      if (column.name != "distance") continue;
+      distance = 0.0;
+      for (const double d : column.values) distance += d / static_cast<double>(column.values.size());
+    }
+    list.push_back({{"sampler", record.sampler.label()},
+                    {"file", record.file},
+                    {"episodes", e.episodes()},
+                    {"mean", e.mean},
+                    {"stddev", e.stddev},
+                    {"min", e.min},
+                    {"max", e.max},
+                    {"mean_head_std", finite_or_null(e.mean_head_std())},
+                    {"mean_q_deviation", finite_or_null(e.mean_q_deviation())},
+                    {"mean_distance", finite_or_null(distance)}});
+  }
+  json["evaluations"] = list;
+  save_json(path, json, "summary.json");
+}
+
+}  // namespace mapg::examples

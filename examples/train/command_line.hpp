@@ -1,0 +1,182 @@
+#pragma once
+// train's command line. The names that choose the run's types (which env, which agent, which noise, which record
+// to start from) are read first; then every setting of that combination is a flag named by its config.json key
+// path (`--agent.tau 0.01`, `--env.terminate_when_unhealthy=false`), with today's short flags as aliases.
+
+#include "common/command_line.hpp"
+#include "common/run_records.hpp"
+#include "common/run_settings.hpp"
+#include "common/settings_cli.hpp"
+#include "common/settings_json.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace mapg::examples {
+
+/// What train does with a run besides its settings: where the records go, checkpoints, what it shows.
+struct TrainOptions {
+  std::string out;                    ///< records directory (default runs/<env>-<algo>-M<M>-s<seed>)
+  std::string checkpoint;             ///< saved at the end, and on Ctrl-C/SIGTERM at an episode end
+  std::int64_t checkpoint_every = 0;  ///< also save at the first episode end after every N steps
+  std::string resume;                 ///< a checkpoint to continue from
+  bool quiet = false;
+  bool plot = true;
+  bool dry_run = false;               ///< check the settings, print config.json, run nothing
+};
+
+/// The names that fix the run's types, read before the flags: they decide which flags exist.
+struct RunChoice {
+  std::string env_text = "pendulum";  ///< as given, `torcs:oval` included
+  std::string env = "pendulum";       ///< the registry name (`torcs`)
+  std::string env_argument;           ///< what followed ':' (`oval`), the env's `argument` setting
+  std::string agent = "mapg";
+  std::optional<std::string> noise;   ///< a noise type, or "default" (the agent's)
+  std::string config;                 ///< --config FILE
+  Json recorded = Json::object();     ///< that record's settings
+};
+
+namespace detail {
+
+// The value of `--name VALUE` / `--name=VALUE` at argv[i], or nothing if argv[i] is not that flag.
+inline std::optional<std::string> flag_value(int argc, char** argv, int& i, std::string_view name) {
+  const std::string_view arg = argv[i];
+  if (arg == name) {
+    if (i + 1 >= argc) throw UsageError{std::string(name) + " needs a value"};
+    return std::string(argv[++i]);
+  }
+  if (arg.size() > name.size() && arg.starts_with(name) && arg[name.size()] == '=') {
+    return std::string(arg.substr(name.size() + 1));
+  }
+  return std::nullopt;
+}
+
+}  // namespace detail
+
+/// Reads the env, agent, noise and record choices from argv (the last of each wins), the record first, so that
+/// the command line's choices override the record's. A record's env and agent cannot change.
+inline RunChoice choose(int argc, char** argv) {
+  RunChoice choice;
+  std::optional<std::string> config, env, agent;
+  const std::array<std::pair<std::string_view, std::optional<std::string>*>, 7> names{{{"--config", &config},
+      {"--env", &env}, {"--env.name", &env}, {"--algo", &agent}, {"--agent.name", &agent},
+      {"--noise", &choice.noise}, {"--noise.type", &choice.noise}}};
+  for (int i = 1; i < argc; ++i) {
+    for (const auto& [name, target] : names) {
+      if (auto value = detail::flag_value(argc, argv, i, name)) {
+        *target = std::move(value);
+        break;
+      }
+    }
+  }
+  if (config) choice.config = *config;
+  if (!choice.config.empty()) {
+    choice.recorded = config_settings(load_json(choice.config), choice.config);
+    const auto recorded_name = [&](const char* part) -> std::string {
+      const auto* name = choice.recorded.contains(part) ? &choice.recorded[part] : nullptr;
+      if (name == nullptr || !name->contains("name") || !(*name)["name"].is_string()) {
+        fail(choice.config, part, ".name: missing (a config.json names its env and agent)");
+      }
+      return (*name)["name"].get<std::string>();
+    };
+    const std::string recorded_env = recorded_name("env");
+    const std::string recorded_agent = recorded_name("agent");
+    if (agent && *agent != recorded_agent) {
+      throw UsageError{"--config records agent.name " + recorded_agent + "; a flag cannot change it to " + *agent +
+                       " (start a new run instead)"};
+    }
+    if (env && *env != recorded_env) {
+      throw UsageError{"--config records env.name " + recorded_env + "; a flag cannot change it to " + *env};
+    }
+    env = recorded_env;
+    agent = recorded_agent;
+    // Another noise type takes other settings: the record's settings of its own type no longer apply.
+    if (choice.noise && choice.recorded.contains("noise")) choice.recorded["noise"] = Json::object();
+  }
+  if (env) choice.env_text = *env;
+  if (agent) choice.agent = *agent;
+  choice.env = choice.env_text;
+  if (const auto colon = choice.env_text.find(':'); colon != std::string::npos) {
+    choice.env = choice.env_text.substr(0, colon);
+    choice.env_argument = choice.env_text.substr(colon + 1);
+  }
+  return choice;
+}
+
+/// The further names of some settings' flags: the short flags train had before every setting was one.
+inline const std::map<std::string, std::string>& setting_aliases() {
+  static const std::map<std::string, std::string> aliases{
+      {"agent.heads", "--heads"},          {"agent.batch_size", "--batch"},
+      {"agent.tau", "--tau"},              {"agent.actor_lr", "--actor-lr"},
+      {"agent.critic_lr", "--critic-lr"},  {"agent.threads", "--threads"},
+      {"train.steps", "--steps"},          {"train.warmup_steps", "--warmup"},
+      {"train.train_every", "--train-every"}, {"train.updates_per_step", "--updates-per-step"},
+      {"evaluation.episodes", "--eval-episodes"}, {"evaluation.samplers", "--sampler"},
+      {"evaluation.trace_episodes", "--trace-episodes"}};
+  return aliases;
+}
+
+/// The command line of train for `settings`' type: every setting as a flag (its group named after the env and
+/// agent), the aliases, and the options of TrainOptions. `given` collects the settings the flags set.
+template <class Settings>
+void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, GivenSettings& given,
+                     const std::string& env_list, const std::string& agent_list) {
+  // Read before the parse (choose()); declared here for --help and so that the parse accepts them.
+  const auto chosen = [](const std::string&) {};
+  app.add_option_function<std::string>("--config", chosen, "run again from a run's config.json; flags after it "
+                                       "override single settings")->type_name("FILE");
+  app.add_option_function<std::string>("--env", chosen, "alias of --env.name; torcs:TRACK also sets env.track. "
+                                       "Environments: " + env_list)->type_name("NAME");
+  app.add_option_function<std::string>("--algo", chosen, "alias of --agent.name: " + agent_list)->type_name("NAME");
+  app.add_option_function<std::string>("--noise", chosen, "alias of --noise.type; default is the agent's own")
+      ->type_name("TYPE");
+
+  // One --help section per part of the settings: "Settings: agent mapg", "Settings: env hopper", ...
+  const std::string env_name = settings.env.name, agent_name = settings.agent.name;
+  const auto section = [env_name, agent_name](const std::string& path) -> std::string {
+    const std::string part = path.substr(0, path.find('.'));
+    if (part == "env") return "Settings: env " + env_name;
+    if (part == "agent") return "Settings: agent " + agent_name;
+    if (part == "train") return "Settings: schedule";
+    if (part == "noise" || part == "evaluation") return "Settings: " + part;
+    return "Settings: run";
+  };
+  add_setting_flags(app, settings, "", section, setting_aliases(), &given);
+
+  app.add_flag_callback("--no-head-spread", [&settings, &given] {
+    settings.evaluation.head_spread = false;
+    settings.train.measure_head_spread = false;
+    given.insert({"evaluation.head_spread", "train.measure_head_spread"});
+  }, "alias of --evaluation.head_spread false --train.measure_head_spread false");
+  app.add_option_function<std::string>("--warmup-actions", [&settings, &given](const std::string& kind) {
+    if (kind != "policy" && kind != "uniform") {
+      throw CLI::ValidationError("--warmup-actions", "must be policy or uniform (got " + kind + ")");
+    }
+    settings.train.uniform_warmup = kind == "uniform";
+    given.insert("train.uniform_warmup");
+  }, "alias of --train.uniform_warmup: policy (false) or uniform (true)")->type_name("KIND");
+
+  app.add_option("--out", options.out, "where the records go (default runs/<env>-<algo>-M<M>-s<seed>)")
+      ->type_name("DIR")
+      ->check([](const std::string& dir) { return dir.empty() ? std::string("needs a non-empty directory") : ""; });
+  app.add_option("--checkpoint", options.checkpoint,
+                 "save the agent (with its replay) and the run's position to FILE at the end; Ctrl-C or SIGTERM "
+                 "then finishes the episode, saves and exits")->type_name("FILE");
+  app.add_option("--checkpoint-every", options.checkpoint_every,
+                 "also save it at the first episode end after every N steps")->type_name("N")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--resume", options.resume, "continue a run from its checkpoint (same settings; train.steps is "
+                 "the total)")->type_name("FILE");
+  app.add_flag("--quiet", options.quiet, "no progress display");
+  app.add_flag_callback("--no-plot", [&options] { options.plot = false; }, "do not draw learning_curve.png");
+  app.add_flag("--dry-run", options.dry_run, "check the settings, print config.json to stdout and exit");
+}
+
+}  // namespace mapg::examples

@@ -1,0 +1,203 @@
+#pragma once
+// One training run of train: build the env and the agent the settings name, train them (resumable), evaluate them
+// with every sampler on the same episodes, and write the records: config.json, episodes.csv, eval*.csv, trace.csv,
+// summary.json and learning_curve.png.
+
+#include "common/run_records.hpp"
+#include "common/run_settings.hpp"
+#include "train/command_line.hpp"
+
+#include <mapg/analysis/head_spread.hpp>
+#include <mapg/core/random.hpp>
+#include <mapg/samplers/fixed_head.hpp>
+#include <mapg/samplers/greedy_head.hpp>
+#include <mapg/samplers/uniform_head.hpp>
+#include <mapg/train/checkpoint.hpp>
+#include <mapg/train/evaluate.hpp>
+#include <mapg/train/loop.hpp>
+#include <mapg/train/records.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mapg::examples {
+
+/// Runs `python3 script dir` (the learning-curve plot); an explanation of the failure, or nothing on success.
+std::optional<std::string> run_plot(const std::filesystem::path& dir);
+
+namespace detail {
+
+inline std::atomic<bool> interrupted{false};
+
+extern "C" inline void on_interrupt(int signal) {
+  interrupted.store(true);
+  std::signal(signal, SIG_DFL);  // a second Ctrl-C ends the program at once
+}
+
+template <class Agent>
+concept Checkpointable = requires(Agent& agent, CheckpointWriter& writer) { agent.checkpoint_fields(writer, true); };
+
+template <class Agent, class Env, class OnStep>
+Evaluation evaluate_with(const SamplerChoice& choice, int episodes, Env& env, Agent& agent, Rng& rng,
+                         const EvaluateOptions& options, OnStep&& on_step) {
+  if (choice.kind == "greedy") {
+    GreedyHead sampler;
+    return evaluate(env, agent, sampler, episodes, rng, options, on_step);
+  }
+  if (choice.kind == "fixed") {
+    FixedHead sampler{.head = choice.head};
+    return evaluate(env, agent, sampler, episodes, rng, options, on_step);
+  }
+  UniformHead sampler;
+  return evaluate(env, agent, sampler, episodes, rng, options, on_step);
+}
+
+}  // namespace detail
+
+/// Trains `agent` (built by the registry from `settings`) with `training`, then evaluates and records it.
+template <class EnvKind, class Settings, class Agent, class Training>
+int run_training(const Settings& settings, const TrainOptions& o, const RunIdentity& identity, const Json& config,
+                 typename EnvKind::Env& env, Agent& agent, const Training& training, Rng& train_rng, Rng& eval_rng) {
+  using Env = typename EnvKind::Env;
+  using S = typename Env::Scalar;
+  const std::filesystem::path dir = o.out;
+  constexpr bool has_replay = Training::has_replay;
+  const bool measure_spread = settings.evaluation.head_spread && HeadSpreadMeasurable<Agent, Vector<S>>;
+  Env eval_env = EnvKind::make(settings.env.config);
+
+  TrainConfig schedule = settings.train;
+  schedule.progress.quiet = o.quiet;
+  schedule.progress.stream = stderr;
+
+  TrainPosition position{};
+  if constexpr (detail::Checkpointable<Agent>) {
+    if (!o.resume.empty()) {
+      load_checkpoint(o.resume, agent, train_rng, env.name(), &position);
+      std::printf("resuming from %s at step %lld (%lld episodes, %lld updates)\n", o.resume.c_str(),
+                  static_cast<long long>(position.steps), static_cast<long long>(position.episodes),
+                  static_cast<long long>(position.updates));
+      if (position.steps >= schedule.steps) {
+        fail("train", "the checkpoint is at step ", position.steps, ", not before train.steps ", schedule.steps);
+      }
+    }
+  }
+
+  std::filesystem::remove(dir / "summary.json");  // it marks a complete run: not this one, not yet
+  save_json(dir / "config.json", config, "config.json");
+  // episodes.csv holds what the settings determine, so that `train --config` reproduces it byte for byte; the
+  // wall-clock times go to episode_times.csv. A resumed run keeps the episodes up to its checkpoint (a process
+  // killed after it may have written more).
+  const bool resumed = !o.resume.empty();
+  if (resumed) {
+    for (const char* file : {"episodes.csv", "episode_times.csv"}) {
+      truncate_csv_rows(dir / file, static_cast<std::size_t>(position.episodes));
+    }
+  }
+  EpisodeLog episodes(dir / "episodes.csv", resumed, WallClock::excluded);
+  CsvWriter times(dir / "episode_times.csv", {"episode", "end_step", "seconds", "elapsed_seconds"}, resumed);
+
+  // With --checkpoint-every, the first episode end after every N steps saves the run as a stop would.
+  std::int64_t saved_at = position.steps;
+  const auto save_periodically = [&](const TrainPosition& reached) {
+    if constexpr (detail::Checkpointable<Agent>) {
+      if (o.checkpoint_every > 0 && reached.steps - saved_at >= o.checkpoint_every) {
+        save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = has_replay, .position = &reached});
+        saved_at = reached.steps;
+      }
+    }
+  };
+
+  std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", identity.algo.c_str(), identity.heads,
+              identity.env.c_str(), static_cast<long long>(schedule.steps),
+              static_cast<unsigned long long>(settings.seed));
+  std::fflush(stdout);
+  std::signal(SIGINT, detail::on_interrupt);
+  std::signal(SIGTERM, detail::on_interrupt);
+  const auto make_env = [&settings] { return EnvKind::make(settings.env.config); };
+  const TrainSummary summary =
+      training(make_env, env, agent, schedule, train_rng,
+               {.on_episode =
+                    [&](const EpisodeRecord& r) {
+                      episodes.write(r);
+                      times.write_row(r.episode, r.end_step, r.seconds, r.elapsed_seconds);
+                    },
+                .on_boundary = save_periodically,
+                .stop = &detail::interrupted,
+                .stop_at_episode_end = !o.checkpoint.empty(),
+                .resume = position});
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  episodes.close();
+  times.close();
+  if constexpr (detail::Checkpointable<Agent>) {
+    if (!o.checkpoint.empty() && summary.at_episode_boundary) {
+      const TrainPosition reached = summary.position();
+      save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = has_replay, .position = &reached});
+      std::printf("checkpoint: %s (step %lld)\n", o.checkpoint.c_str(), static_cast<long long>(reached.steps));
+      if (summary.stopped) {
+        std::printf("stopped; continue with the same flags and --resume %s\n", o.checkpoint.c_str());
+        return 0;
+      }
+    }
+  }
+  if (summary.stopped) {
+    std::printf("interrupted at step %lld; evaluating the agent trained so far\n", static_cast<long long>(summary.steps));
+  }
+  std::printf("trained %lld steps (%lld episodes, %lld updates) in %.1f s, %.0f steps/s\n",
+              static_cast<long long>(summary.steps), static_cast<long long>(summary.episodes),
+              static_cast<long long>(summary.updates), summary.seconds, summary.steps_per_second);
+
+  // Every sampler sees the same episodes (a copy of one engine): a paired comparison, thesis §5.5.
+  std::vector<EvaluationRecord> evaluations;
+  const EvaluateOptions evaluate_options{.measure_head_spread = measure_spread};
+  const int eval_episodes = settings.evaluation.episodes;
+  const int trace_episodes = settings.evaluation.trace_episodes;
+  for (const SamplerChoice& sampler : settings.samplers()) {
+    const bool primary = evaluations.empty();
+    Rng rng = eval_rng;
+    Trace<S> trace(primary ? trace_episodes : 0, env.observation_size(), env.action_size());
+    EvaluationRecord record{.sampler = sampler, .file = sampler.file_name(primary), .evaluation = {}, .task = {}};
+    record.evaluation = detail::evaluate_with(sampler, eval_episodes, eval_env, agent, rng, evaluate_options, trace);
+    record.task = task_columns(eval_env, eval_episodes);
+    save_evaluation_csv(dir / record.file, record.evaluation, record.task);
+    if (primary && trace_episodes > 0) trace.save(dir / "trace.csv");
+    evaluations.push_back(std::move(record));
+  }
+  write_summary_json(dir / "summary.json", identity, summary, evaluations);
+
+  std::optional<std::string> plot_problem;
+  if (o.plot) {
+    plot_problem = run_plot(dir);
+    if (plot_problem) {
+      std::fprintf(stderr,
+                   "warning: no learning curve was drawn: %s\n"
+                   "         (it needs python3 with matplotlib: apt-get install python3-matplotlib); "
+                   "the records are complete\n",
+                   plot_problem->c_str());
+    }
+  }
+
+  for (const auto& record : evaluations) {
+    std::printf("evaluation: %s\n", format_evaluation(record.evaluation, record.sampler.label()).c_str());
+    if (measure_spread) {
+      std::printf("            heads: mean action sigma %.4g, mean Eq. 5.1 Q deviation %.3g %%\n",
+                  record.evaluation.mean_head_std(), 100.0 * record.evaluation.mean_q_deviation());
+    }
+  }
+  std::printf("records:    %s\n", (dir / "config.json").string().c_str());
+  std::printf("            %s\n", (dir / "episodes.csv").string().c_str());
+  std::printf("            %s\n", (dir / "episode_times.csv").string().c_str());
+  for (const auto& record : evaluations) std::printf("            %s\n", (dir / record.file).string().c_str());
+  if (trace_episodes > 0) std::printf("            %s\n", (dir / "trace.csv").string().c_str());
+  std::printf("            %s\n", (dir / "summary.json").string().c_str());
+  if (o.plot && !plot_problem) std::printf("plot:       %s\n", (dir / "learning_curve.png").string().c_str());
+  return 0;
+}
+
+}  // namespace mapg::examples
