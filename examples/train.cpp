@@ -23,6 +23,7 @@
 #include "common/env_registry.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
+#include "common/settings_doc.hpp"
 #include "train/command_line.hpp"
 #include "train/run.hpp"
 
@@ -140,6 +141,49 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
 
 void print_usage(std::FILE* out) { std::fprintf(out, "Run with --help for more information.\n"); }
 
+// docs/settings.md: every agent's settings (on the pendulum), every env's (under MAPG), the schedule and the
+// evaluation, as the descriptions give them.
+std::string settings_doc() {
+  std::string doc =
+      "# Settings\n\n"
+      "Every setting of `train`, as its description in the code gives it (this page is `train --settings-doc`; a "
+      "test keeps them identical). A setting has one name everywhere: `agent.tau` is the key path in a run's "
+      "config.json, the key in an experiment file's `settings` and the flag `--agent.tau`. Lists are written "
+      "`64,64` on the command line and `[64, 64]` in JSON. The defaults are each agent's and env's own.\n";
+  doc += "\n## The run\n\n";
+  RunSettings<PendulumEnv, MapgAgent> run;
+  doc += settings_table(run, "", [](const std::string& path) { return path.find('.') == std::string::npos; });
+  doc += "\n## Agents (`--algo`)\n";
+  AgentRegistry::for_each([&](auto agent_kind) {
+    using Kind = decltype(agent_kind);
+    RunSettings<PendulumEnv, Kind> settings;
+    doc += "\n### " + std::string(Kind::name) + ": " + std::string(Kind::description) + "\n\n";
+    doc += settings_table(settings.agent, "agent.");
+    std::string types;
+    for (const auto type : Kind::noise_types) types += (types.empty() ? "" : ", ") + std::string("`") + std::string(type) + "`";
+    doc += "\nNoise (`--noise.type`): " + types + ", the first by default.\n";
+  });
+  doc += "\n## Exploration noise (`--noise.type`)\n";
+  for (const auto type : noise_types) {
+    if (type == "none") continue;
+    NoiseSettings noise{.type = std::string(type)};
+    doc += "\n### " + std::string(type) + "\n\n" + settings_table(noise, "noise.");
+  }
+  doc += "\n## Environments (`--env`)\n";
+  EnvRegistry::for_each([&](auto env_kind) {
+    using Kind = decltype(env_kind);
+    RunSettings<Kind, MapgAgent> settings;
+    doc += "\n### " + std::string(Kind::name) + ": " + std::string(Kind::description) + "\n\n";
+    doc += settings_table(settings.env, "env.");
+  });
+  doc += "\n## The schedule\n\n";
+  doc += settings_table(run.train, "train.");
+  doc += "\nTD3 starts with `train.uniform_warmup` true, A3C with `train.steps` 1000000.\n";
+  doc += "\n## The evaluation\n\n";
+  doc += settings_table(run.evaluation, "evaluation.");
+  return doc;
+}
+
 }  // namespace
 
 std::optional<std::string> run_plot(const std::filesystem::path& dir) {
@@ -171,6 +215,10 @@ int main(int argc, char** argv) {
       const std::string_view arg = argv[i];
       if (arg == "--list-envs") {
         for (const auto name : EnvRegistry::names()) std::printf("%.*s\n", static_cast<int>(name.size()), name.data());
+        return 0;
+      }
+      if (arg == "--settings-doc") {
+        std::printf("%s", settings_doc().c_str());
         return 0;
       }
       if (arg == "--list-agents") {

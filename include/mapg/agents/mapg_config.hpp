@@ -52,7 +52,7 @@ struct MapgConfig {
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {
-    visit(Setting("heads", self.heads, "action heads M (0: the agent's compile-time M)").at_least(0).at_most(1000));
+    visit(Setting("heads", self.heads, "action heads M (with a compile-time M: 0 or M itself)").at_least(0).at_most(1000));
     visit(Setting("actor_hidden", self.actor_hidden, "actor hidden widths (ReLU); the output is M x act, tanh")
               .not_empty()
               .above(0));

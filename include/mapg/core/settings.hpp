@@ -239,6 +239,8 @@ public:
       std::string text = not_empty_ ? "must not be empty" : "";
       if (!range.empty()) text += (text.empty() ? "each entry " : "; each entry ") + range;
       return text;
+    } else if constexpr (NamedEnum<Value>) {
+      return "must be one of " + detail::choice_list<Value>();
     } else if constexpr (std::same_as<Value, std::string>) {
       if (!choices_.empty()) {
         std::string list;
