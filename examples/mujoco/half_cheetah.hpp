@@ -2,15 +2,28 @@
 // HalfCheetah (Gymnasium HalfCheetah-v4 semantics) on models/half_cheetah.xml: run forward; never terminates.
 // Observation 17, action 6 in [−1, 1], dt = 0.01 · 5 = 0.05 s, 1000-step time limit (truncation).
 
-#include "mujoco_env.hpp"
+#include "mujoco_settings.hpp"
+
+#include <string_view>
 
 namespace mapg::mujoco {
 
-/// Settings of the HalfCheetah task, Gymnasium v4's keyword defaults. Use designated initialisers.
+/// Settings of the HalfCheetah task, Gymnasium v4's keyword defaults. Use designated initialisers; `describe` gives each
+/// field its name, doc and bounds, and `validate` checks them and the relations between them.
 struct HalfCheetahConfig {
   double forward_reward_weight = 1.0;
   double ctrl_cost_weight = 0.1;
   double reset_noise_scale = 0.1;  ///< qpos += U(−scale, scale); qvel += scale · N(0, 1)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    detail::describe_reward(self, visit);
+    visit(Setting("reset_noise_scale", self.reset_noise_scale,
+                  "reset adds U(-scale, scale) to every qpos and scale * N(0, 1) to every qvel")
+              .at_least(0));
+  }
+
+  void validate(std::string_view name = "HalfCheetahConfig") const { check_settings(*this, name); }
 };
 
 /// The HalfCheetah task: qpos = [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot].
@@ -25,9 +38,7 @@ struct HalfCheetah {
 
   HalfCheetahConfig config{};
 
-  void validate() const {
-    detail::require_weights(config, "HalfCheetahConfig");
-  }
+  void validate() const { config.validate(); }
 
   // v4 draws the velocity noise from a normal distribution (the position noise is uniform).
   void reset_noise(Data& data, Rng& rng) const {

@@ -2,14 +2,16 @@
 // Hopper (Gymnasium Hopper-v4 semantics) on models/hopper.xml: hop forward on one leg without falling.
 // Observation 11, action 3 in [−1, 1], dt = 0.002 · 4 = 0.008 s, 1000-step time limit (truncation).
 
-#include "mujoco_env.hpp"
+#include "mujoco_settings.hpp"
 
 #include <cmath>
 #include <limits>
+#include <string_view>
 
 namespace mapg::mujoco {
 
-/// Settings of the Hopper task, Gymnasium v4's keyword defaults. Use designated initialisers.
+/// Settings of the Hopper task, Gymnasium v4's keyword defaults. Use designated initialisers; `describe` gives each
+/// field its name, doc and bounds, and `validate` checks them and the relations between them.
 struct HopperConfig {
   double forward_reward_weight = 1.0;
   double ctrl_cost_weight = 1e-3;
@@ -22,6 +24,24 @@ struct HopperConfig {
   double healthy_angle_low = -0.2;    ///< torso pitch qpos[2] in (low, high), rad
   double healthy_angle_high = 0.2;
   double reset_noise_scale = 5e-3;    ///< qpos and qvel += U(−scale, scale)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    detail::describe_reward(self, visit);
+    visit(Setting("healthy_state_low", self.healthy_state_low, "healthy: every qpos[2:] and qvel entry is above this")
+              .infinite_allowed());
+    visit(Setting("healthy_state_high", self.healthy_state_high, "healthy: every qpos[2:] and qvel entry is below this")
+              .infinite_allowed());
+    detail::describe_planar_torso(self, visit);
+    visit(Setting("reset_noise_scale", self.reset_noise_scale, "reset adds U(-scale, scale) to every qpos and qvel")
+              .at_least(0));
+  }
+
+  void validate(std::string_view name = "HopperConfig") const {
+    check_settings(*this, name);
+    detail::require_interval(name, "healthy_state_low", healthy_state_low, "healthy_state_high", healthy_state_high);
+    detail::require_planar_torso(*this, name);
+  }
 };
 
 /// The Hopper task: qpos = [rootx, rootz, rooty, thigh, leg, foot], qvel the same six rates.
@@ -38,12 +58,7 @@ struct Hopper {
 
   HopperConfig config{};
 
-  void validate() const {
-    detail::require_weights(config, "HopperConfig");
-    detail::require_range(config.healthy_state_low, config.healthy_state_high, "HopperConfig.healthy_state");
-    detail::require_range(config.healthy_z_low, config.healthy_z_high, "HopperConfig.healthy_z");
-    detail::require_range(config.healthy_angle_low, config.healthy_angle_high, "HopperConfig.healthy_angle");
-  }
+  void validate() const { config.validate(); }
 
   void reset_noise(Data& data, Rng& rng) const {
     detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);

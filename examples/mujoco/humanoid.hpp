@@ -2,11 +2,14 @@
 // Humanoid (Gymnasium Humanoid-v4 semantics) on models/humanoid.xml: a 3-D biped walks forward.
 // Observation 376, action 17 in [−0.4, 0.4], dt = 0.003 · 5 = 0.015 s, 1000-step time limit (truncation).
 
-#include "mujoco_env.hpp"
+#include "mujoco_settings.hpp"
+
+#include <string_view>
 
 namespace mapg::mujoco {
 
-/// Settings of the Humanoid task, Gymnasium v4's keyword defaults. Use designated initialisers.
+/// Settings of the Humanoid task, Gymnasium v4's keyword defaults. Use designated initialisers; `describe` gives each
+/// field its name, doc and bounds, and `validate` checks them and the relations between them.
 struct HumanoidConfig {
   double forward_reward_weight = 1.25;
   double ctrl_cost_weight = 0.1;
@@ -15,6 +18,23 @@ struct HumanoidConfig {
   double healthy_z_low = 1.0;        ///< torso height qpos[2] in (low, high)
   double healthy_z_high = 2.0;
   double reset_noise_scale = 1e-2;   ///< all of qpos (the quaternion too, not renormalised) and qvel += U(±scale)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    detail::describe_reward(self, visit);
+    visit(Setting("healthy_z_low", self.healthy_z_low, "healthy: torso height qpos[2] is above this, m")
+              .infinite_allowed());
+    visit(Setting("healthy_z_high", self.healthy_z_high, "healthy: torso height qpos[2] is below this, m")
+              .infinite_allowed());
+    visit(Setting("reset_noise_scale", self.reset_noise_scale,
+                  "reset adds U(-scale, scale) to every qpos (the quaternion too) and qvel")
+              .at_least(0));
+  }
+
+  void validate(std::string_view name = "HumanoidConfig") const {
+    check_settings(*this, name);
+    detail::require_interval(name, "healthy_z_low", healthy_z_low, "healthy_z_high", healthy_z_high);
+  }
 };
 
 /// The Humanoid task: qpos = [x, y, z, quaternion w x y z, 17 hinges], qvel = 6 free-joint rates + 17.
@@ -33,10 +53,7 @@ struct Humanoid {
 
   HumanoidConfig config{};
 
-  void validate() const {
-    detail::require_weights(config, "HumanoidConfig");
-    detail::require_range(config.healthy_z_low, config.healthy_z_high, "HumanoidConfig.healthy_z");
-  }
+  void validate() const { config.validate(); }
 
   void reset_noise(Data& data, Rng& rng) const {
     detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);

@@ -17,6 +17,7 @@
 #include <mapg/concepts.hpp>
 #include <mapg/core/error.hpp>
 #include <mapg/core/random.hpp>
+#include <mapg/core/settings.hpp>
 #include <mapg/core/step.hpp>
 #include <mapg/core/types.hpp>
 
@@ -320,15 +321,22 @@ struct RewardTerms {
 
 /// Settings shared by every task env.
 struct EnvOptions {
-  int max_episode_steps = 1000;                           ///< time limit, a truncation (> 0)
+  int max_episode_steps = 1000;                           ///< time limit, a truncation (>= 1)
   std::filesystem::path model_dir = default_model_dir();  ///< where `Task::model_file` is looked up
 };
+
+/// The time limit as a setting: TaskEnv checks EnvOptions::max_episode_steps with it, and MujocoSettings
+/// (mujoco_settings.hpp) describes its own with it.
+template <class Steps>
+Setting<Steps> time_limit_setting(Steps& steps) {
+  return Setting("max_episode_steps", steps, "time limit in env steps; reaching it truncates the episode").at_least(1);
+}
 
 /// What a task header provides (hopper.hpp is the example to read):
 ///   static constexpr std::string_view name, model_file; static constexpr ModelShape shape;
 ///   static constexpr Index observation_size; static constexpr int frame_skip;
 ///   static constexpr bool needs_contact_forces (call mj_rnePostConstraint after the substeps);
-///   void validate() const;                 throws mapg::Error for a bad config
+///   void validate() const;                 throws mapg::Error for a bad config (`config.validate()`)
 ///   void reset_noise(Data&, Rng&) const;   perturbs qpos/qvel after mj_resetData (mj_forward follows)
 ///   double position(const Data&) const;    the x whose rate of change is rewarded
 ///   void observe(const Data&, Eigen::Ref<Eigen::VectorXd>) const;
@@ -373,8 +381,7 @@ public:
   explicit TaskEnv(std::shared_ptr<const Model> model, T task = {}, EnvOptions options = {})
       : task_(std::move(task)), options_(std::move(options)), data_(check(std::move(model))) {
     task_.validate();
-    require(options_.max_episode_steps > 0, std::string(T::name) + ".max_episode_steps", "must be > 0",
-            options_.max_episode_steps);
+    time_limit_setting(options_.max_episode_steps).check(std::string(T::name) + ".max_episode_steps");
     const auto range = data_.model().ctrl_range();
     action_low_ = range.col(0).cast<S>();
     action_high_ = range.col(1).cast<S>();
@@ -531,23 +538,6 @@ inline void add_uniform_noise(Eigen::Ref<Eigen::VectorXd> v, Rng& rng, double sc
   for (Index i = 0; i < v.size(); ++i) v[i] += uniform(rng, -scale, scale);
 }
 
-/// Throws unless `value` is finite and >= 0.
-inline void require_weight(double value, const std::string& where) {
-  require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
-}
-
-/// The weights of every task's config: forward_reward_weight, ctrl_cost_weight, reset_noise_scale and, where the
-/// task has one, healthy_reward; each finite and >= 0 (errors name `config_name`.field).
-template <class Config>
-void require_weights(const Config& config, const std::string& config_name) {
-  require_weight(config.forward_reward_weight, config_name + ".forward_reward_weight");
-  require_weight(config.ctrl_cost_weight, config_name + ".ctrl_cost_weight");
-  if constexpr (requires { config.healthy_reward; }) {
-    require_weight(config.healthy_reward, config_name + ".healthy_reward");
-  }
-  require_weight(config.reset_noise_scale, config_name + ".reset_noise_scale");
-}
-
 /// v4's reset noise of most tasks: U(−scale, scale) on every qpos, then on every qvel entry.
 inline void add_uniform_reset_noise(Data& data, Rng& rng, double scale) {
   add_uniform_noise(data.qpos(), rng, scale);
@@ -571,11 +561,6 @@ RewardTerms forward_and_control(const Config& config, double x_before, double x_
 template <class Config>
 double healthy_bonus(const Config& config, bool healthy) {
   return (config.terminate_when_unhealthy || healthy) ? config.healthy_reward : 0.0;
-}
-
-/// Throws unless low < high (infinite ends allowed, NaN not).
-inline void require_range(double low, double high, const std::string& where) {
-  if (!(low < high)) fail(where, "must be an interval low < high (got ", low, ", ", high, ")");
 }
 
 }  // namespace detail

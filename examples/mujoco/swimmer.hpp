@@ -2,15 +2,27 @@
 // Swimmer (Gymnasium Swimmer-v4 semantics) on models/swimmer.xml: a three-link snake swims forward in a
 // viscous fluid; never terminates. Observation 8, action 2 in [−1, 1], dt = 0.01 · 4 = 0.04 s, 1000 steps.
 
-#include "mujoco_env.hpp"
+#include "mujoco_settings.hpp"
+
+#include <string_view>
 
 namespace mapg::mujoco {
 
-/// Settings of the Swimmer task, Gymnasium v4's keyword defaults. Use designated initialisers.
+/// Settings of the Swimmer task, Gymnasium v4's keyword defaults. Use designated initialisers; `describe` gives each
+/// field its name, doc and bounds, and `validate` checks them and the relations between them.
 struct SwimmerConfig {
   double forward_reward_weight = 1.0;
   double ctrl_cost_weight = 1e-4;
   double reset_noise_scale = 0.1;  ///< qpos and qvel += U(−scale, scale)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    detail::describe_reward(self, visit);
+    visit(Setting("reset_noise_scale", self.reset_noise_scale, "reset adds U(-scale, scale) to every qpos and qvel")
+              .at_least(0));
+  }
+
+  void validate(std::string_view name = "SwimmerConfig") const { check_settings(*this, name); }
 };
 
 /// The Swimmer task: qpos = [slider x, slider y, body rotation, joint 1, joint 2].
@@ -26,9 +38,7 @@ struct Swimmer {
 
   SwimmerConfig config{};
 
-  void validate() const {
-    detail::require_weights(config, "SwimmerConfig");
-  }
+  void validate() const { config.validate(); }
 
   void reset_noise(Data& data, Rng& rng) const {
     detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);

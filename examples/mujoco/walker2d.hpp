@@ -2,11 +2,14 @@
 // Walker2d (Gymnasium Walker2d-v4 semantics) on models/walker2d.xml: walk forward on two planar legs.
 // Observation 17, action 6 in [−1, 1], dt = 0.002 · 4 = 0.008 s, 1000-step time limit (truncation).
 
-#include "mujoco_env.hpp"
+#include "mujoco_settings.hpp"
+
+#include <string_view>
 
 namespace mapg::mujoco {
 
-/// Settings of the Walker2d task, Gymnasium v4's keyword defaults. Use designated initialisers.
+/// Settings of the Walker2d task, Gymnasium v4's keyword defaults. Use designated initialisers; `describe` gives each
+/// field its name, doc and bounds, and `validate` checks them and the relations between them.
 struct Walker2dConfig {
   double forward_reward_weight = 1.0;
   double ctrl_cost_weight = 1e-3;
@@ -17,6 +20,19 @@ struct Walker2dConfig {
   double healthy_angle_low = -1.0;   ///< torso pitch qpos[2] in (low, high), rad
   double healthy_angle_high = 1.0;
   double reset_noise_scale = 5e-3;   ///< qpos and qvel += U(−scale, scale)
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    detail::describe_reward(self, visit);
+    detail::describe_planar_torso(self, visit);
+    visit(Setting("reset_noise_scale", self.reset_noise_scale, "reset adds U(-scale, scale) to every qpos and qvel")
+              .at_least(0));
+  }
+
+  void validate(std::string_view name = "Walker2dConfig") const {
+    check_settings(*this, name);
+    detail::require_planar_torso(*this, name);
+  }
 };
 
 /// The Walker2d task: qpos = [rootx, rootz, rooty, right thigh, leg, foot, left thigh, leg, foot].
@@ -32,11 +48,7 @@ struct Walker2d {
 
   Walker2dConfig config{};
 
-  void validate() const {
-    detail::require_weights(config, "Walker2dConfig");
-    detail::require_range(config.healthy_z_low, config.healthy_z_high, "Walker2dConfig.healthy_z");
-    detail::require_range(config.healthy_angle_low, config.healthy_angle_high, "Walker2dConfig.healthy_angle");
-  }
+  void validate() const { config.validate(); }
 
   void reset_noise(Data& data, Rng& rng) const {
     detail::add_uniform_reset_noise(data, rng, config.reset_noise_scale);
