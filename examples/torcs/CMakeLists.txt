@@ -6,11 +6,14 @@ target_include_directories(mapg_torcs INTERFACE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(mapg_torcs INTERFACE MAPG_TORCS_TRACK_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tracks")
 target_link_libraries(mapg_torcs INTERFACE mapg::mapg)
 
+# drive and torcs_server read their flags with CLI11 (header-only), made from the settings' descriptions.
+find_package(CLI11 CONFIG REQUIRED)
+
 add_executable(drive drive.cpp)
-target_link_libraries(drive PRIVATE mapg_torcs mapg_project_options)
+target_link_libraries(drive PRIVATE mapg_torcs mapg_project_options CLI11::CLI11)
 
 add_executable(torcs_server torcs_server.cpp)
-target_link_libraries(torcs_server PRIVATE mapg_torcs mapg_project_options)
+target_link_libraries(torcs_server PRIVATE mapg_torcs mapg_project_options CLI11::CLI11)
 
 # The simulator's benchmark lives in bench/ with the others and is built there, beside update_bench.
 if(MAPG_BUILD_BENCH)

@@ -3,11 +3,14 @@
 // Pacejka combined-slip tyres with load sensitivity, engine torque curve, gearbox, brakes, drag).
 
 #include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <string_view>
 
 namespace mapg::torcs {
 
@@ -58,6 +61,87 @@ struct CarParams {
   double drag = 0.645 * 0.345 * 1.92; ///< N/(m/s)², simuv2 aero.cpp: 0.645 Cx A
   double front_lift = 0.69, rear_lift = 0.7;   ///< downforce per axle Clift·v² N (assumed: Clift used as N/(m/s)²)
   double gravity = 9.81;
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("mass", self.mass, "kg").above(0));
+    visit(Setting("length", self.length, "m, for the yaw inertia").above(0));
+    visit(Setting("width", self.width, "m, for the yaw inertia").above(0));
+    visit(Setting("cg_height", self.cg_height, "m, centre of gravity above the ground, for load transfer").at_least(0));
+    visit(Setting("front_weight", self.front_weight, "share of the static weight on the front axle").above(0).below(1));
+    visit(Setting("inertia_k", self.inertia_k, "mass repartition: yaw inertia = mass (width^2 + k length^2) / 12")
+              .above(0));
+    visit(Setting("front_axle_x", self.front_axle_x, "m, front axle ahead of the CG").above(0));
+    visit(Setting("rear_axle_x", self.rear_axle_x, "m, rear axle from the CG (behind it: negative)").below(0));
+    visit(Setting("front_half_track", self.front_half_track, "m, front wheels' distance from the axis").above(0));
+    visit(Setting("rear_half_track", self.rear_half_track, "m, rear wheels' distance from the axis").above(0));
+    visit(Setting("front_wheel_radius", self.front_wheel_radius, "m").above(0));
+    visit(Setting("rear_wheel_radius", self.rear_wheel_radius, "m").above(0));
+    visit(Setting("wheel_inertia", self.wheel_inertia, "kg m^2 per wheel (assumed)").above(0));
+    visit(Setting("tyre_mu", self.tyre_mu, "tyre friction coefficient").above(0));
+    visit(Setting("tyre_stiffness", self.tyre_stiffness, "magic formula stiffness Ca").above(0));
+    visit(Setting("tyre_dynamic_friction", self.tyre_dynamic_friction,
+                  "sets the magic formula's shape C = 2 - (2/pi) asin(this)")
+              .above(0)
+              .at_most(1));
+    visit(Setting("tyre_elasticity", self.tyre_elasticity, "magic formula curvature E").at_most(1));
+    visit(Setting("load_min", self.load_min, "load sensitivity: lowest tyre mu factor (lfMin)").above(0));
+    visit(Setting("load_max", self.load_max, "load sensitivity: highest tyre mu factor (lfMax)").above(0));
+    visit(Setting("load_k", self.load_k, "load sensitivity: exponent per operating load (lfK, assumed)"));
+    visit(Setting("rolling_resistance", self.rolling_resistance, "rolling resistance force per unit of load")
+              .at_least(0));
+    visit(Setting("slip_speed_floor", self.slip_speed_floor, "m/s; slips divide by max(|v|, this)").above(0));
+    visit(Setting("torque_curve", self.torque_curve, "N m at full throttle at 0, 1000, ..., 10000 rpm").at_least(0));
+    visit(Setting("rpm_limiter", self.rpm_limiter, "rpm where the engine cuts its torque").above(0));
+    visit(Setting("rpm_tickover", self.rpm_tickover, "rpm of the idling engine").above(0));
+    visit(Setting("rpm_max", self.rpm_max, "rpm where the torque curve ends").above(0));
+    visit(Setting("engine_inertia", self.engine_inertia, "kg m^2 (assumed)").above(0));
+    visit(Setting("clutch_rpm", self.clutch_rpm, "rpm a full pedal revs the engine to while the clutch slips at launch "
+                                                 "(assumed)")
+              .above(0));
+    visit(Setting("engine_brake", self.engine_brake, "N m at the limiter with the pedal up, linear in rpm (assumed)")
+              .at_least(0));
+    visit(Setting("gear_ratio", self.gear_ratio, "ratios of gears 1 to 6").above(0));
+    visit(Setting("reverse_ratio", self.reverse_ratio, "ratio of the reverse gear").below(0));
+    visit(Setting("gear_efficiency", self.gear_efficiency, "efficiency of every gear").above(0).at_most(1));
+    visit(Setting("final_ratio", self.final_ratio, "final drive ratio").above(0));
+    visit(Setting("final_efficiency", self.final_efficiency, "final drive efficiency").above(0).at_most(1));
+    visit(Setting("shift_time", self.shift_time, "s without drive while a gear changes").at_least(0));
+    visit(Setting("shift_up_rpm", self.shift_up_rpm, "automatic gearbox: up above this rpm").above(0));
+    visit(Setting("shift_down_rpm", self.shift_down_rpm, "automatic gearbox: down when the lower gear stays below this "
+                                                         "rpm")
+              .above(0));
+    visit(Setting("brake_pressure", self.brake_pressure, "Pa at full pedal").at_least(0));
+    visit(Setting("brake_front_share", self.brake_front_share, "share of the brake pressure on the front wheels")
+              .at_least(0)
+              .at_most(1));
+    visit(Setting("front_disc_radius", self.front_disc_radius, "m").above(0));
+    visit(Setting("rear_disc_radius", self.rear_disc_radius, "m").above(0));
+    visit(Setting("front_piston_area", self.front_piston_area, "m^2").above(0));
+    visit(Setting("rear_piston_area", self.rear_piston_area, "m^2").above(0));
+    visit(Setting("pad_mu", self.pad_mu, "brake pad friction coefficient").at_least(0));
+    visit(Setting("steer_lock", self.steer_lock, "rad the front wheels turn at steer +-1").above(0));
+    visit(Setting("steer_speed", self.steer_speed, "rad/s the front wheels turn at most").above(0));
+    visit(Setting("drag", self.drag, "N/(m/s)^2 of air drag (0.645 Cx A)").at_least(0));
+    visit(Setting("front_lift", self.front_lift, "N/(m/s)^2 of downforce on the front axle (assumed)").at_least(0));
+    visit(Setting("rear_lift", self.rear_lift, "N/(m/s)^2 of downforce on the rear axle (assumed)").at_least(0));
+    visit(Setting("gravity", self.gravity, "m/s^2").above(0));
+  }
+
+  /// Throws mapg::Error naming `name.field` for a value out of its bounds or numbers that do not fit together.
+  void validate(std::string_view name = "torcs.CarParams") const {
+    check_settings(*this, name);
+    const std::string where(name);
+    if (!(rpm_tickover < rpm_limiter)) {
+      fail(where + ".rpm_tickover", "must be below rpm_limiter = ", rpm_limiter, " (got ", rpm_tickover, ")");
+    }
+    if (!(shift_down_rpm < shift_up_rpm)) {
+      fail(where + ".shift_down_rpm", "must be below shift_up_rpm = ", shift_up_rpm, " (got ", shift_down_rpm, ")");
+    }
+    if (!(load_min <= load_max)) {
+      fail(where + ".load_min", "must be at most load_max = ", load_max, " (got ", load_min, ")");
+    }
+  }
 
   [[nodiscard]] double yaw_inertia() const noexcept {
     return mass * (width * width + inertia_k * length * length) / 12.0;
@@ -129,9 +213,7 @@ struct CarControl {
 class Car {
 public:
   explicit Car(CarParams params = {}) : p_(params) {
-    require(p_.mass > 0.0, "torcs.CarParams.mass", "must be > 0", p_.mass);
-    require(p_.wheel_inertia > 0.0, "torcs.CarParams.wheel_inertia", "must be > 0", p_.wheel_inertia);
-    require(p_.slip_speed_floor > 0.0, "torcs.CarParams.slip_speed_floor", "must be > 0", p_.slip_speed_floor);
+    p_.validate();
     const double w = p_.mass * p_.gravity;
     static_load_ = {w * p_.front_weight / 2, w * p_.front_weight / 2, w * (1 - p_.front_weight) / 2,
                     w * (1 - p_.front_weight) / 2};

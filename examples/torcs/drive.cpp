@@ -3,91 +3,118 @@
 // (DDPG, or MAPG with 10 heads) that `drive` first trains with mapg::train and evaluates with
 // mapg::evaluate on the training and a validation track: the thesis's driving check (§5.3.2), whose
 // metric is the distance raced per episode. With --scr the scripted driver drives over the SCR protocol.
+// Every setting of the env, the SCR client and the scripted driver is a flag (`--env.car.mass 1200`), made from
+// the settings' descriptions, as is the table `--list-settings` prints.
 //
 //   drive --track oval --out runs/oval                       # the scripted driver, one lap-long episode
 //   drive --driver mapg --track ridge --validation canyon --steps 100000 --out runs/mapg
 //   drive --scr 127.0.0.1:3001 --out runs/scr                 # against torcs_server or a real TORCS
+//   drive --env.random_start true --env.stuck_speed 2 --scripted.max_speed 60
 
+#include "common/parse_flags.hpp"
+#include "common/settings_cli.hpp"
+#include "common/settings_table.hpp"
 #include "mapg/mapg.hpp"
 #include "torcs/picture.hpp"
 #include "torcs/scr_client_env.hpp"
 #include "torcs/scripted_driver.hpp"
 #include "torcs/torcs_env.hpp"
 
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace {
 
 using namespace mapg::torcs;
+using mapg::examples::GivenSettings;
 
 struct Options {
-  std::string track = "oval";
   std::string validation = "canyon";
   std::string driver = "scripted";
-  std::string scr;  // host:port
+  bool scr = false;  // drive over SCR (--scr HOST:PORT or any --scr.* setting)
   std::string out = "drive-out";
   std::int64_t steps = 100000;
   std::int64_t warmup = 1000;
   int eval_episodes = 100;
-  int episode_steps = 2500;
-  double brake_low = -1.0;
-  double control_period = 0.04;
   std::uint64_t seed = 1;
+  TorcsSettings env{.track = "oval"};
+  ScrClientConfig client{};
+  ScriptedDriverConfig scripted{};
+  GivenSettings given;  // the settings' paths the command line set
+
+  [[nodiscard]] bool gave(const std::string& path) const { return given.contains(path); }
 };
 
-[[noreturn]] void usage(const std::string& problem) {
-  const bool help = problem.empty();
-  if (!help) std::fprintf(stderr, "drive: %s\n", problem.c_str());
-  std::fprintf(help ? stdout : stderr,
-               "usage: drive [--track NAME|FILE] [--driver scripted|ddpg|mapg] [--steps N] [--warmup N]\n"
-               "             [--validation NAME|FILE] [--eval-episodes N] [--episode-steps N] [--brake-low X]\n"
-               "             [--control-period S] [--seed N] [--scr HOST:PORT] [--out DIR]\n");
-  std::exit(help ? 0 : 2);
+// The flags of drive; `o` receives the values.
+void add_flags(CLI::App& app, Options& o, bool& list_settings) {
+  app.add_option("--driver", o.driver, "scripted, ddpg or mapg (trained first, then evaluated)")
+      ->check(CLI::IsMember({"scripted", "ddpg", "mapg"}))
+      ->capture_default_str();
+  app.add_option("--validation", o.validation, "for a trained driver: the validation track (name or .trk file)")
+      ->capture_default_str();
+  app.add_option("--steps", o.steps, "for a trained driver: training steps")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--warmup", o.warmup, "for a trained driver: steps of random actions first")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--eval-episodes", o.eval_episodes, "for a trained driver: evaluation episodes per track")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
+  app.add_option("--out", o.out, "directory of the CSV files and pictures")->capture_default_str();
+  app.add_option_function<std::string>(
+         "--scr",
+         [&o](const std::string& address) {
+           const auto colon = address.rfind(':');
+           std::uint16_t port = 0;
+           if (colon == std::string::npos || colon == 0 || !mapg::from_text(address.substr(colon + 1), port) ||
+               port == 0) {
+             throw CLI::ValidationError("--scr", "expects HOST:PORT, got '" + address + "'");
+           }
+           o.client.host = address.substr(0, colon);
+           o.client.port = port;
+           o.scr = true;
+         },
+         "drive the scripted driver over SCR against the server at HOST:PORT (the --scr.* settings)")
+      ->type_name("HOST:PORT");
+  app.add_flag("--list-settings", list_settings, "print the settings as Markdown tables and exit");
+  mapg::examples::add_setting_flags(app, o.env, "env.", "Env settings",
+                                    {{"env.track", "--track"},
+                                     {"env.max_episode_steps", "--episode-steps"},
+                                     {"env.brake_action_low", "--brake-low"},
+                                     {"env.control_period", "--control-period"}},
+                                    &o.given);
+  mapg::examples::add_setting_flags(app, o.client, "scr.", "SCR client settings (with --scr)", {}, &o.given);
+  mapg::examples::add_setting_flags(app, o.scripted, "scripted.", "Scripted driver settings", {}, &o.given);
 }
 
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto next = [&]() -> std::string {
-      if (i + 1 >= argc) usage("option " + a + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (a == "--track") o.track = next();
-      else if (a == "--validation") o.validation = next();
-      else if (a == "--driver") o.driver = next();
-      else if (a == "--scr") o.scr = next();
-      else if (a == "--out") o.out = next();
-      else if (a == "--steps") o.steps = std::stoll(next());
-      else if (a == "--warmup") o.warmup = std::stoll(next());
-      else if (a == "--eval-episodes") o.eval_episodes = std::stoi(next());
-      else if (a == "--episode-steps") o.episode_steps = std::stoi(next());
-      else if (a == "--brake-low") o.brake_low = std::stod(next());
-      else if (a == "--control-period") o.control_period = std::stod(next());
-      else if (a == "--seed") o.seed = std::stoull(next());
-      else if (a == "--help" || a == "-h") usage("");
-      else usage("unknown option " + a);
-    } catch (const std::logic_error&) {
-      usage("bad value for " + a);
-    }
-  }
-  if (o.driver != "scripted" && o.driver != "ddpg" && o.driver != "mapg") usage("unknown driver " + o.driver);
-  return o;
+void list_settings(const Options& o) {
+  std::printf("Env settings (the flag is --NAME)\n\n%s\n", mapg::examples::settings_table(o.env, "env.").c_str());
+  std::printf("SCR client settings\n\n%s\n", mapg::examples::settings_table(o.client, "scr.").c_str());
+  std::printf("Scripted driver settings\n\n%s", mapg::examples::settings_table(o.scripted, "scripted.").c_str());
 }
 
+// The env's settings for a run; the scripted driver starts at the line unless --env.random_start says otherwise.
 TorcsEnvConfig env_config(const Options& o, bool random_start) {
-  TorcsEnvConfig c;
-  c.rules.control_period = o.control_period;
-  c.rules.max_episode_steps = o.episode_steps;
+  TorcsEnvConfig c = o.env.config;
   c.random_start = random_start;
-  c.brake_action_low = o.brake_low;
   return c;
+}
+
+// The scripted driver for sensors set to `track_angles` on `car`, unless its own settings say otherwise.
+ScriptedDriver scripted_driver(const Options& o, const std::array<double, 19>& track_angles, const CarParams& car) {
+  ScriptedDriverConfig c = o.scripted;
+  if (!o.gave("scripted.track_angles")) c.track_angles = track_angles;
+  if (!o.gave("scripted.steer_lock")) c.steer_lock = car.steer_lock;
+  return ScriptedDriver(c, car);
 }
 
 // Per-step record of one episode, kept for the CSV and the picture.
@@ -134,51 +161,47 @@ void print_summary(const char* what, const EpisodeSummary& e, double control_per
               e.steps * control_period, e.laps, std::string(to_string(e.reason)).c_str());
 }
 
+// The env's action for a control: [steer, accel, brake].
+mapg::Vector<float> action_of(const CarControl& c) {
+  mapg::Vector<float> a(3);
+  a << static_cast<float>(c.steer), static_cast<float>(c.accel), static_cast<float>(c.brake);
+  return a;
+}
+
 int run_scripted(const Options& o) {
   std::filesystem::create_directories(o.out);
-  TorcsEnv<float> env(load_track(o.track, shipped_track_dir()), env_config(o, false));
-  ScriptedDriver driver;
+  const bool random_start = o.gave("env.random_start") && o.env.config.random_start;
+  TorcsEnv<float> env(load_track(o.env.track, shipped_track_dir()), env_config(o, random_start));
+  const ScriptedDriver driver = scripted_driver(o, env.config().simulation.track_angles, env.config().car);
   mapg::Rng rng(o.seed);
   double top = 0.0;
   const auto e = drive_episode(
       env,
       [&](const mapg::Vector<float>&, const Sensors& s) {
         top = std::max(top, s.speed_x);
-        const CarControl c = driver.drive(s);
-        mapg::Vector<float> a(3);
-        a << static_cast<float>(c.steer), static_cast<float>(c.accel), static_cast<float>(c.brake);
-        return a;
+        return action_of(driver.drive(s));
       },
       std::filesystem::path(o.out) / "drive", "scripted driver", rng);
-  print_summary("scripted driver", e, o.control_period);
+  print_summary("scripted driver", e, env.config().rules.control_period);
   std::printf("top speed %.1f km/h; last lap %.2f s\n", top, env.sensors().last_lap_time);
   std::printf("wrote %s/drive.csv, drive.svg, drive.png\n", o.out.c_str());
   return 0;
 }
 
+// The scripted driver over SCR. The env's time limit (--episode-steps) holds here too unless --scr.max_episode_steps
+// is given.
 int run_scr(const Options& o) {
-  const auto colon = o.scr.rfind(':');
-  if (colon == std::string::npos) usage("--scr needs HOST:PORT");
-  ScrClientConfig config;
-  config.host = o.scr.substr(0, colon);
-  config.port = static_cast<std::uint16_t>(std::stoi(o.scr.substr(colon + 1)));
-  config.rules.control_period = o.control_period;
-  config.rules.max_episode_steps = o.episode_steps;
+  ScrClientConfig config = o.client;
+  if (!o.gave("scr.max_episode_steps")) config.rules.max_episode_steps = o.env.config.rules.max_episode_steps;
   ScrClientEnv<float> env(config);
-  ScriptedDriver driver;
+  const ScriptedDriver driver = scripted_driver(o, config.track_angles, config.car);
   mapg::Rng rng(o.seed);
   env.reset(rng);
-  int steps = 0;
   for (;;) {
-    const CarControl c = driver.drive(env.sensors());
-    mapg::Vector<float> a(3);
-    a << static_cast<float>(c.steer), static_cast<float>(c.accel), static_cast<float>(c.brake);
-    const auto r = env.step(a);
-    ++steps;
-    if (r.done()) break;
+    if (env.step(action_of(driver.drive(env.sensors()))).done()) break;
   }
   env.close();
-  print_summary("scripted driver over SCR", env.episode_log().back(), o.control_period);
+  print_summary("scripted driver over SCR", env.episode_log().back(), config.control_period());
   return 0;
 }
 
@@ -213,7 +236,7 @@ int run_learning(const Options& o) {
   mapg::Rng train_rng = seed_rng.split();
   mapg::Rng eval_rng = seed_rng.split();
 
-  TorcsEnv<float> env(load_track(o.track, shipped_track_dir()), env_config(o, true));
+  TorcsEnv<float> env(load_track(o.env.track, shipped_track_dir()), env_config(o, o.env.config.random_start));
   Agent agent(env, mapg::MapgConfig{}, init_rng);
   std::string episodes = "episode,end_step,length,return,distance_raced_m,end,seconds\n";
   std::printf("training %s (M = %d) on %s (%.1f m) for %lld steps, seed %llu\n", o.driver.c_str(),
@@ -237,8 +260,8 @@ int run_learning(const Options& o) {
               static_cast<long long>(summary.episodes), summary.seconds, summary.steps_per_second);
 
   mapg::UniformHead sampler;
-  for (const std::string& spec : {o.track, o.validation}) {
-    TorcsEnv<float> eval_env(load_track(spec, shipped_track_dir()), env_config(o, true));
+  for (const std::string& spec : {o.env.track, o.validation}) {
+    TorcsEnv<float> eval_env(load_track(spec, shipped_track_dir()), env_config(o, o.env.config.random_start));
     const auto evaluation = mapg::evaluate(eval_env, agent, sampler, o.eval_episodes, eval_rng);
     const auto name = eval_env.simulation().track().name();
     const std::string line = write_distances(dir / ("eval_" + name + ".csv"), eval_env.episode_log());
@@ -250,7 +273,7 @@ int run_learning(const Options& o) {
     const auto e = drive_episode(
         show, [&](const mapg::Vector<float>& obs, const Sensors&) { return agent.act(obs, sampler, show_rng); },
         dir / ("drive_" + name), o.driver, show_rng);
-    print_summary(("  from the start line on " + name).c_str(), e, o.control_period);
+    print_summary(("  from the start line on " + name).c_str(), e, show.config().rules.control_period);
   }
   std::fflush(stdout);
   return 0;
@@ -259,9 +282,29 @@ int run_learning(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Options o = parse(argc, argv);
+  Options o;
+  bool list = false;
+  CLI::App app("drive: a driver on a TORCS-style track, with a per-step CSV and a picture of its line", "drive");
+  app.get_formatter()->column_width(40);
+  add_flags(app, o, list);
+  if (const auto status = mapg::examples::parse_flags(app, argc, argv, "drive")) return *status;
+  if (list) {
+    list_settings(o);
+    return 0;
+  }
+  o.scr = o.scr || std::any_of(o.given.begin(), o.given.end(), [](const std::string& p) { return p.starts_with("scr."); });
+  try {  // what the flags' own bounds cannot see: relations between settings, and the tracks named
+    o.env.validate("env");
+    o.client.validate("scr");
+    o.scripted.validate("scripted");
+    if (!o.scr) (void)load_track(o.env.track, shipped_track_dir());
+    if (!o.scr && o.driver != "scripted") (void)load_track(o.validation, shipped_track_dir());
+  } catch (const mapg::Error& e) {
+    std::fprintf(stderr, "drive: %s\nRun with --help for the flags.\n", e.what());
+    return 2;
+  }
   try {
-    if (!o.scr.empty()) return run_scr(o);
+    if (o.scr) return run_scr(o);
     if (o.driver == "scripted") return run_scripted(o);
     if (o.driver == "ddpg") return run_learning<mapg::Ddpg<TorcsEnv<float>>>(o);
     return run_learning<mapg::Mapg<TorcsEnv<float>, 10>>(o);

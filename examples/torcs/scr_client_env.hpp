@@ -5,6 +5,7 @@
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
 #include "torcs/car.hpp"
@@ -16,11 +17,13 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mapg::torcs {
 
-/// Settings of an ScrClientEnv. `rules.control_period` is set to server_tick × action_repeat.
+/// Settings of an ScrClientEnv. `rules.control_period` is set to server_tick × action_repeat. Described with the
+/// rules at its own level (`max_episode_steps`, ...) and the car's settings as a group (`car.shift_up_rpm`).
 struct ScrClientConfig {
   std::string host = "127.0.0.1";
   std::uint16_t port = 3001;
@@ -34,6 +37,35 @@ struct ScrClientConfig {
   double identify_interval = 1.0;    ///< s between init retries (snakeoil: 1 s)
   int identify_attempts = 10;        ///< init retries before giving up
   CarParams car{};                   ///< for the automatic gear rule the client applies from gear and rpm
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("host", self.host, "the SCR server's host name or address").not_empty());
+    visit(Setting("port", self.port, "the SCR server's UDP port").at_least(1));
+    visit(Setting("id", self.id, "the client's name in the init message").not_empty());
+    visit(track_angles_setting(self.track_angles, "degrees of the 19 rangefinders, sent in the init message"));
+    visit(Setting("server_tick", self.server_tick, "s of simulation per server message (TORCS: 0.02)").above(0));
+    visit(Setting("action_repeat", self.action_repeat, "server ticks per env step").at_least(1));
+    visit(merged(self.rules));
+    visit(brake_action_low_setting(self.brake_action_low));
+    visit(Setting("reply_timeout", self.reply_timeout, "s to wait for a server message before giving up").above(0));
+    visit(Setting("identify_interval", self.identify_interval, "s between init retries").above(0));
+    visit(Setting("identify_attempts", self.identify_attempts, "init retries before giving up").at_least(1));
+    visit(group("car", self.car, "the car, for the automatic gear rule the client applies"));
+  }
+
+  /// The env step's length: server_tick × action_repeat.
+  [[nodiscard]] double control_period() const noexcept { return server_tick * action_repeat; }
+
+  void validate(std::string_view name = "torcs.ScrClientConfig") const {
+    check_settings(*this, name);
+    car.validate(std::string(name) + ".car");
+    const double period = control_period();
+    if (const auto problem = control_period_setting(period).problem(period)) {
+      fail(std::string(name) + ".action_repeat", "server_tick * action_repeat is the control period, which ", *problem,
+           " (got ", period, ")");
+    }
+  }
 };
 
 /// A mapg::Env over the SCR protocol. `reset` restarts the race when one is running (meta = 1, wait for
@@ -46,15 +78,8 @@ public:
   using Scalar = S;
 
   explicit ScrClientEnv(ScrClientConfig config = {}) : config_(std::move(config)) {
-    require(config_.server_tick > 0.0, "torcs.ScrClientConfig.server_tick", "must be > 0", config_.server_tick);
-    require(config_.action_repeat >= 1, "torcs.ScrClientConfig.action_repeat", "must be >= 1", config_.action_repeat);
-    require(config_.reply_timeout > 0.0, "torcs.ScrClientConfig.reply_timeout", "must be > 0", config_.reply_timeout);
-    require(config_.identify_attempts >= 1, "torcs.ScrClientConfig.identify_attempts", "must be >= 1",
-            config_.identify_attempts);
-    require(config_.brake_action_low <= 0.0 && config_.brake_action_low >= -1.0,
-            "torcs.ScrClientConfig.brake_action_low", "must be in [-1, 0]", config_.brake_action_low);
-    config_.rules.control_period = config_.server_tick * config_.action_repeat;
-    config_.rules.validate("torcs.ScrClientConfig.rules");
+    config_.validate();
+    config_.rules.control_period = config_.control_period();
     server_ = UdpEndpoint::resolve(config_.host, config_.port);
     name_ = "torcs-scr:" + config_.host + ":" + std::to_string(config_.port);
     low_.resize(3);

@@ -3,6 +3,7 @@
 // `SCR(init …)`, answer `***identified***`, then each tick send the sensors and apply the client's reply.
 
 #include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 #include "torcs/scr_protocol.hpp"
 #include "torcs/simulation.hpp"
 #include "torcs/udp_socket.hpp"
@@ -11,10 +12,12 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace mapg::torcs {
 
-/// Settings of an ScrServer.
+/// Settings of an ScrServer. Described with the simulation's and the car's settings as groups (`simulation.substep`,
+/// `car.mass`); the rangefinders' angles are not settings of a server: each client's init sets them.
 struct ScrServerConfig {
   std::string address = "0.0.0.0";  ///< where to bind; "127.0.0.1" for loopback only
   std::uint16_t port = 3001;        ///< SCR's base port (vtorcs/gym_torcs use 3101); 0 picks a free one
@@ -26,6 +29,26 @@ struct ScrServerConfig {
   int races = 0;                    ///< races to serve before returning (0: no limit)
   SimulationConfig simulation{};    ///< track_angles are replaced by the client's init
   CarParams car{};
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("address", self.address, "where to bind; 127.0.0.1 for loopback only").not_empty());
+    visit(Setting("port", self.port, "UDP port (SCR's base port; gym_torcs uses 3101); 0 picks a free one"));
+    visit(Setting("tick", self.tick, "s of simulation per sensor message (TORCS robots: 0.02)").above(0).at_most(1));
+    visit(Setting("timeout_us", self.timeout_us, "us to wait for a reply before reusing the last action").at_least(0));
+    visit(Setting("max_ticks", self.max_ticks, "ticks per race before ***shutdown*** (0: no limit)").at_least(0));
+    visit(Setting("laps", self.laps, "laps per race before ***shutdown*** (0: no limit)").at_least(0));
+    visit(Setting("idle_timeout", self.idle_timeout, "s to wait for a client before returning (0: forever)")
+              .at_least(0));
+    visit(Setting("races", self.races, "races to serve before returning (0: no limit)").at_least(0));
+    visit(group("simulation", self.simulation, "the physics loop and the sensors"));
+    visit(group("car", self.car, "the car (TORCS car1-trb1)"));
+  }
+
+  void validate(std::string_view name = "torcs.ScrServerConfig") const {
+    check_settings(*this, name);
+    car.validate(std::string(name) + ".car");
+  }
 };
 
 /// What ScrServer::run did.
@@ -43,10 +66,7 @@ struct ScrServerReport {
 class ScrServer {
 public:
   ScrServer(Track track, ScrServerConfig config = {})
-      : config_(config), sim_(std::move(track), config.simulation, config.car) {
-    require(config_.tick > 0.0 && config_.tick <= 1.0, "torcs.ScrServerConfig.tick", "must be in (0, 1] s", config_.tick);
-    require(config_.timeout_us >= 0, "torcs.ScrServerConfig.timeout_us", "must be >= 0", config_.timeout_us);
-    require(config_.idle_timeout >= 0.0, "torcs.ScrServerConfig.idle_timeout", "must be >= 0", config_.idle_timeout);
+      : config_(checked(config)), sim_(std::move(track), config.simulation, config.car) {
     socket_.bind(config_.address, config_.port);
   }
 
@@ -121,6 +141,11 @@ public:
   }
 
 private:
+  static const ScrServerConfig& checked(const ScrServerConfig& config) {
+    config.validate();
+    return config;
+  }
+
   ScrServerConfig config_;
   Simulation sim_;
   UdpSocket socket_;

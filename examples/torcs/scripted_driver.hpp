@@ -2,12 +2,16 @@
 // A rule-based driver on the SCR sensors: steer to the track axis, pick a target speed from how far the
 // track runs straight ahead, hold it with throttle and brake, and shift by rpm. The baseline and test driver.
 
+#include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 #include "torcs/car.hpp"
 #include "torcs/simulation.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
+#include <string_view>
 
 namespace mapg::torcs {
 
@@ -22,13 +26,37 @@ struct ScriptedDriverConfig {
   double spin_limit = 6.0;       ///< m/s of rear wheel slip above which the throttle is cut (traction control)
   double steer_lock = 0.366519;  ///< rad, to turn an angle into a steer command
   std::array<double, 19> track_angles = gym_torcs_track_angles;  ///< the angles the sensors were set to
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("axis_gain", self.axis_gain, "rad of steer per rad of heading error").at_least(0));
+    visit(Setting("position_gain", self.position_gain, "rad of steer per unit of trackPos, back to the centre")
+              .at_least(0));
+    visit(Setting("decel", self.decel, "m/s^2 of braking the target speed allows for before the edge ahead").above(0));
+    visit(Setting("margin", self.margin, "m kept before the edge ahead").at_least(0));
+    visit(Setting("min_speed", self.min_speed, "m/s, the lowest target speed").at_least(0));
+    visit(Setting("max_speed", self.max_speed, "m/s, the highest target speed").above(0));
+    visit(Setting("spin_limit", self.spin_limit, "m/s of rear wheel slip above which the throttle is cut").above(0));
+    visit(Setting("steer_lock", self.steer_lock, "rad of wheel angle at steer +-1 (the car's)").above(0));
+    visit(track_angles_setting(self.track_angles, "degrees the rangefinders were set to"));
+  }
+
+  void validate(std::string_view name = "torcs.ScriptedDriverConfig") const {
+    check_settings(*this, name);
+    if (!(min_speed <= max_speed)) {
+      fail(std::string(name) + ".min_speed", "must be at most max_speed = ", max_speed, " (got ", min_speed, ")");
+    }
+  }
 };
 
 /// Drives from the SCR sensors alone, so it runs the same against TorcsEnv, the SCR server or a real TORCS.
 /// `drive(sensors)` returns the control (steer, pedals and the gear of the automatic rule).
 class ScriptedDriver {
 public:
-  explicit ScriptedDriver(ScriptedDriverConfig config = {}, CarParams car = {}) : c_(config), car_(car) {}
+  explicit ScriptedDriver(ScriptedDriverConfig config = {}, CarParams car = {}) : c_(config), car_(car) {
+    c_.validate();
+    car_.validate();
+  }
 
   [[nodiscard]] CarControl drive(const Sensors& s) const {
     CarControl out;

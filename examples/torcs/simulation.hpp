@@ -3,12 +3,15 @@
 // and the SCR sensors (SCR manual Tables 1–2), shared by the TorcsEnv and the SCR server.
 
 #include "mapg/core/error.hpp"
+#include "mapg/core/settings.hpp"
 #include "torcs/car.hpp"
 #include "torcs/track.hpp"
 
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <string_view>
 
 namespace mapg::torcs {
 
@@ -18,6 +21,13 @@ inline constexpr std::array<double, 19> gym_torcs_track_angles{-45, -19, -12, -7
 /// The SCR server's default angles: −90..90 every 10°.
 inline constexpr std::array<double, 19> scr_default_track_angles{-90, -80, -70, -60, -50, -40, -30, -20, -10, 0,
                                                                   10,  20,  30,  40,  50,  60,  70,  80,  90};
+
+/// The 19 rangefinder angles as a setting, with the doc of its owner (the env, the SCR client, the scripted
+/// driver): each in [−180, 180] degrees.
+template <class Angles>
+Setting<Angles> track_angles_setting(Angles& angles, std::string_view doc) {
+  return Setting("track_angles", angles, doc).at_least(-180).at_most(180);
+}
 
 /// The SCR sensor values, in SCR's units (km/h, m, rad, rad/s). Angles of the rangefinders follow the SCR
 /// manual: they span clockwise, so a negative angle looks to the left of the car's axis.
@@ -41,12 +51,26 @@ struct Sensors {
   std::array<double, 5> focus{-1, -1, -1, -1, -1};  ///< m, or −1 when not available
 };
 
-/// Settings of the physics loop and the sensors.
+/// Settings of the physics loop and the sensors. `describe` covers the physics and the range; the rangefinders'
+/// angles are described by the config that sets them (TorcsEnvConfig; an SCR server takes its client's).
 struct SimulationConfig {
   double substep = 0.002;               ///< s, TORCS's RCM_MAX_DT_SIMU
   double off_track_friction = 0.4;      ///< surface friction beside the track (grass)
   double sensor_range = 200.0;          ///< m, rangefinder range (SCR "2010")
   std::array<double, 19> track_angles = gym_torcs_track_angles;  ///< degrees
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("substep", self.substep, "s per physics step (TORCS's RCM_MAX_DT_SIMU)").above(0).at_most(0.01));
+    visit(Setting("off_track_friction", self.off_track_friction, "surface friction beside the track (grass)")
+              .above(0));
+    visit(Setting("sensor_range", self.sensor_range, "m, range of the rangefinders").above(0));
+  }
+
+  void validate(std::string_view name = "torcs.SimulationConfig") const {
+    check_settings(*this, name);
+    track_angles_setting(track_angles, "").check(std::string(name) + ".track_angles");
+  }
 };
 
 /// A car on a track with TORCS's race bookkeeping. `place` it, `advance` it with a control for a period,
@@ -55,14 +79,7 @@ class Simulation {
 public:
   Simulation(Track track, SimulationConfig config = {}, CarParams car = {})
       : track_(std::move(track)), config_(config), car_(car) {
-    require(config_.substep > 0.0 && config_.substep <= 0.01, "torcs.SimulationConfig.substep",
-            "must be in (0, 0.01] s", config_.substep);
-    require(config_.off_track_friction > 0.0, "torcs.SimulationConfig.off_track_friction", "must be > 0",
-            config_.off_track_friction);
-    require(config_.sensor_range > 0.0, "torcs.SimulationConfig.sensor_range", "must be > 0", config_.sensor_range);
-    for (const double a : config_.track_angles) {
-      require(a >= -180.0 && a <= 180.0, "torcs.SimulationConfig.track_angles", "must be in [-180, 180] degrees", a);
-    }
+    config_.validate();
     place(0.0, 0.0);
   }
 

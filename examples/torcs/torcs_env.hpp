@@ -5,9 +5,9 @@
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
+#include "mapg/core/settings.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
-#include "mapg/train/json_writer.hpp"
 #include "torcs/simulation.hpp"
 
 #include <cmath>
@@ -20,6 +20,8 @@
 namespace mapg::torcs {
 
 /// When a driving episode ends and what it earns; the same rules serve TorcsEnv and the SCR client.
+/// `describe` covers all but the clock, `control_period`: TorcsEnvConfig sets it (`control_period_setting`), the
+/// SCR client derives it from the server's tick.
 struct EpisodeRules {
   double control_period = 0.04;   ///< s per env step (thesis: 0.04; stock TORCS robots 0.02)
   int max_episode_steps = 2500;   ///< truncation (100 s at 0.04 s)
@@ -29,15 +31,33 @@ struct EpisodeRules {
   bool end_backwards = true;      ///< terminate when cos(angle) < 0 (gym_torcs)
   double reward_scale = 0.1;      ///< reward = reward_scale · v·cos α with v in m/s
 
-  void validate(std::string_view where) const {
-    const std::string w(where);
-    require(control_period > 0.0 && control_period <= 1.0, w + ".control_period", "must be in (0, 1] s", control_period);
-    require(max_episode_steps > 0, w + ".max_episode_steps", "must be > 0", max_episode_steps);
-    require(start_phase >= 0.0, w + ".start_phase", "must be >= 0 s", start_phase);
-    require(stuck_speed >= 0.0, w + ".stuck_speed", "must be >= 0 km/h", stuck_speed);
-    require(std::isfinite(reward_scale) && reward_scale > 0.0, w + ".reward_scale", "must be > 0", reward_scale);
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("max_episode_steps", self.max_episode_steps, "time limit in env steps, a truncation").at_least(1));
+    visit(Setting("start_phase", self.start_phase, "s from the start before the stuck rule applies").at_least(0));
+    visit(Setting("stuck_speed", self.stuck_speed, "km/h of progress below which the car is stuck (terminated)")
+              .at_least(0));
+    visit(Setting("end_off_track", self.end_off_track, "terminate when the car leaves the track (|trackPos| > 1)"));
+    visit(Setting("end_backwards", self.end_backwards, "terminate when the car faces backwards (cos(angle) < 0)"));
+    visit(Setting("reward_scale", self.reward_scale, "reward = reward_scale * v cos(alpha), v in m/s").above(0));
   }
 };
+
+/// The env step's length as a setting: in (0, 1] s.
+template <class Seconds>
+Setting<Seconds> control_period_setting(Seconds& period) {
+  return Setting("control_period", period, "s of simulation per env step (thesis 0.04; TORCS robots 0.02)")
+      .above(0)
+      .at_most(1);
+}
+
+/// The lower bound of the brake action as a setting (TorcsEnvConfig, ScrClientConfig): in [−1, 0].
+template <class Low>
+Setting<Low> brake_action_low_setting(Low& low) {
+  return Setting("brake_action_low", low, "lower bound of the brake action; the pedal is max(0, action)")
+      .at_least(-1)
+      .at_most(0);
+}
 
 /// Why an episode ended.
 enum class EndReason { running, off_track, backwards, stuck, time_limit };
@@ -91,6 +111,8 @@ Vector<S> observation_of(const Sensors& s) {
 }
 
 /// Settings of a TorcsEnv. Use designated initialisers: `TorcsEnv<float> env(track, {.random_start = false});`.
+/// Described with the rules at its own level (`max_episode_steps`, `control_period`, ...) and the simulation's and
+/// the car's settings as groups (`simulation.substep`, `car.mass`); the rangefinders' angles are `track_angles`.
 struct TorcsEnvConfig {
   EpisodeRules rules{};
   SimulationConfig simulation{};
@@ -99,6 +121,22 @@ struct TorcsEnvConfig {
   /// Lower bound of the brake action. The pedal is max(0, action), SCR's [0, 1]; a bound of −1 centres the
   /// box on "pedal up", so an untrained actor (tanh output near 0) does not stand on the brake.
   double brake_action_low = 0.0;
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(control_period_setting(self.rules.control_period));
+    visit(merged(self.rules));
+    visit(Setting("random_start", self.random_start, "start each episode at a uniform distance along the track"));
+    visit(brake_action_low_setting(self.brake_action_low));
+    visit(track_angles_setting(self.simulation.track_angles, "degrees of the 19 rangefinders (negative: left)"));
+    visit(group("simulation", self.simulation, "the physics loop and the sensors"));
+    visit(group("car", self.car, "the car (TORCS car1-trb1)"));
+  }
+
+  void validate(std::string_view name = "torcs.TorcsEnvConfig") const {
+    check_settings(*this, name);
+    car.validate(std::string(name) + ".car");
+  }
 };
 
 /// The driving task on the built-in simulator. Action [steer, accel, brake] (DDPG-Keras-Torcs order):
@@ -111,10 +149,7 @@ public:
   using Scalar = S;
 
   TorcsEnv(Track track, TorcsEnvConfig config = {})
-      : config_(config), sim_(std::move(track), config.simulation, config.car) {
-    config_.rules.validate("torcs.TorcsEnvConfig.rules");
-    require(config_.brake_action_low <= 0.0 && config_.brake_action_low >= -1.0, "torcs.TorcsEnvConfig.brake_action_low",
-            "must be in [-1, 0]", config_.brake_action_low);
+      : config_(checked(config)), sim_(std::move(track), config.simulation, config.car) {
     name_ = "torcs:" + sim_.track().name();
     low_.resize(3);
     high_.resize(3);
@@ -182,6 +217,11 @@ public:
   void clear_episode_log() { log_.clear(); }
 
 private:
+  static const TorcsEnvConfig& checked(const TorcsEnvConfig& config) {
+    config.validate();
+    return config;
+  }
+
   TorcsEnvConfig config_;
   Simulation sim_;
   std::string name_;
@@ -222,29 +262,52 @@ inline TorcsEnvConfig training_config() {
 #ifdef MAPG_TORCS_TRACK_DIR
 /// The directory of the shipped tracks, compiled in by the mapg_torcs CMake target.
 inline std::filesystem::path shipped_track_dir() { return MAPG_TORCS_TRACK_DIR; }
-
-/// The factory `train --env torcs[:track]` uses: the training track "ridge" when `track_spec` is empty,
-/// with `training_config()` unless told otherwise.
-inline TorcsEnv<float> make_torcs_env(std::string_view track_spec, TorcsEnvConfig config = training_config()) {
-  return TorcsEnv<float>(load_track(track_spec.empty() ? "ridge" : track_spec, shipped_track_dir()), config);
-}
 #endif
 
-/// Writes the env's settings into an open JSON object (train's config.json describer).
-template <class S>
-void describe_torcs_env(JsonWriter& json, const TorcsEnv<S>& env) {
-  const auto& c = env.config();
-  const auto& track = env.simulation().track();
-  json.field("track", track.name()).field("track_length_m", track.length()).field("track_width_m", track.width());
-  json.field("control_period_s", c.rules.control_period).field("substep_s", c.simulation.substep);
-  json.field("max_episode_steps", c.rules.max_episode_steps).field("start_phase_s", c.rules.start_phase);
-  json.field("stuck_speed_kmh", c.rules.stuck_speed).field("end_off_track", c.rules.end_off_track);
-  json.field("end_backwards", c.rules.end_backwards).field("reward_scale", c.rules.reward_scale);
-  json.field("random_start", c.random_start).field("brake_action_low", c.brake_action_low);
-  json.field("sensor_range_m", c.simulation.sensor_range).field("off_track_friction", c.simulation.off_track_friction);
-  json.key("track_angles_deg").begin_array();
-  for (const double a : c.simulation.track_angles) json.value(a);
-  json.end_array();
-}
+/// The racing env as the programs run it: the track and the env's settings, described as one level
+/// (`track`, `max_episode_steps`, `car.mass`, ...; the flags `--env.track`, `--env.car.mass`). The defaults are
+/// the learning runs': the training track and `training_config()`. `TorcsSettings{.track = "oval"}.make()`.
+struct TorcsSettings {
+  std::string track = "ridge";  ///< a shipped track's name (oval, ridge, canyon) or the path of a .trk file
+  TorcsEnvConfig config = training_config();
+
+  template <class Self, class Visit>
+  static void describe(Self& self, Visit&& visit) {
+    visit(Setting("track", self.track, "a shipped track (oval, ridge, canyon) or the path of a .trk file").not_empty());
+    visit(merged(self.config));
+  }
+
+  void validate(std::string_view name = "torcs.TorcsSettings") const {
+    check_settings(*this, name);
+    config.validate(name);
+  }
+
+  /// The settings of `env` on a track named `track` (the env knows its track, not the spec it was loaded by).
+  template <class S>
+  [[nodiscard]] static TorcsSettings of(const TorcsEnv<S>& env, std::string track) {
+    return {std::move(track), env.config()};
+  }
+
+  /// The env, its track looked up in `track_dir` unless `track` is a file's path (see load_track).
+  template <Scalar S = float>
+  [[nodiscard]] TorcsEnv<S> make(const std::filesystem::path& track_dir) const {
+    validate();
+    return TorcsEnv<S>(load_track(track, track_dir), config);
+  }
+
+#ifdef MAPG_TORCS_TRACK_DIR
+  /// The env on a shipped track (or a track file).
+  template <Scalar S = float>
+  [[nodiscard]] TorcsEnv<S> make() const {
+    return make<S>(shipped_track_dir());
+  }
+#endif
+};
+
+#ifdef MAPG_TORCS_TRACK_DIR
+/// The factory `train --env torcs` uses: the env `settings` describe (by default the training track "ridge"
+/// with `training_config()`).
+inline TorcsEnv<float> make_torcs_env(const TorcsSettings& settings = {}) { return settings.make(); }
+#endif
 
 }  // namespace mapg::torcs

@@ -1,31 +1,30 @@
 // torcs_server: the built-in simulator behind TORCS's SCR protocol, so an SCR client (snakeoil, gym_torcs,
 // `drive --scr`, or an agent on ScrClientEnv) races it over UDP as it would race TORCS's scr_server robot.
+// Every setting of the server, its simulation and its car is a flag (`--server.car.mass 1200`), made from the
+// settings' descriptions, as is the table `--list-settings` prints.
 //
 //   torcs_server --track ridge                 # port 3001, 0.02 s ticks, 100 ms reply time-out
 //   torcs_server --track oval -p 3101 -t 10000 --tick 0.04 --laps 3
 
+#include "common/parse_flags.hpp"
+#include "common/settings_cli.hpp"
+#include "common/settings_table.hpp"
 #include "torcs/scr_server.hpp"
 #include "torcs/torcs_env.hpp"
+
+#include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
+#include <optional>
 #include <string>
+#include <utility>
 
 namespace {
 
 std::atomic<bool> stop{false};
 extern "C" void on_signal(int) { stop.store(true); }
-
-[[noreturn]] void usage(const std::string& problem) {
-  std::fprintf(stderr,
-               "torcs_server: %s\n"
-               "usage: torcs_server [--track NAME|FILE] [--address A] [-p PORT] [-t TIMEOUT_US] [--tick S]\n"
-               "                    [--laps N] [--max-ticks N] [--races N]\n",
-               problem.c_str());
-  std::exit(2);
-}
 
 }  // namespace
 
@@ -33,28 +32,35 @@ int main(int argc, char** argv) {
   using namespace mapg::torcs;
   std::string track = "ridge";
   ScrServerConfig config;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto next = [&]() -> std::string {
-      if (i + 1 >= argc) usage("option " + a + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (a == "--track") track = next();
-      else if (a == "--address") config.address = next();
-      else if (a == "-p" || a == "--port") config.port = static_cast<std::uint16_t>(std::stoi(next()));
-      else if (a == "-t" || a == "--timeout") config.timeout_us = std::stoll(next());
-      else if (a == "--tick") config.tick = std::stod(next());
-      else if (a == "--laps") config.laps = std::stoi(next());
-      else if (a == "--max-ticks") config.max_ticks = std::stoll(next());
-      else if (a == "--races") config.races = std::stoi(next());
-      else usage("unknown option " + a);
-    } catch (const std::logic_error&) {
-      usage("bad value for " + a);
-    }
+  bool list = false;
+  CLI::App app("torcs_server: the TORCS-style simulator as an SCR server (UDP)", "torcs_server");
+  app.get_formatter()->column_width(40);
+  app.add_option("--track", track, "a shipped track (oval, ridge, canyon) or the path of a .trk file")
+      ->capture_default_str();
+  app.add_flag("--list-settings", list, "print the settings as a Markdown table and exit");
+  mapg::examples::add_setting_flags(app, config, "server.", "Server settings",
+                                    {{"server.address", "--address"},
+                                     {"server.port", "-p,--port"},
+                                     {"server.timeout_us", "-t,--timeout"},
+                                     {"server.tick", "--tick"},
+                                     {"server.laps", "--laps"},
+                                     {"server.max_ticks", "--max-ticks"},
+                                     {"server.races", "--races"}});
+  if (const auto status = mapg::examples::parse_flags(app, argc, argv, "torcs_server")) return *status;
+  if (list) {
+    std::printf("%s", mapg::examples::settings_table(config, "server.").c_str());
+    return 0;
+  }
+  std::optional<Track> loaded;
+  try {  // what the flags' own bounds cannot see: relations between settings, and the track named
+    config.validate("server");
+    loaded = load_track(track, shipped_track_dir());
+  } catch (const mapg::Error& e) {
+    std::fprintf(stderr, "torcs_server: %s\nRun with --help for the flags.\n", e.what());
+    return 2;
   }
   try {
-    ScrServer server(load_track(track, shipped_track_dir()), config);
+    ScrServer server(std::move(*loaded), config);
     std::printf("torcs_server: %s (%.1f m) on %s:%u, tick %.3f s, reply time-out %lld us; waiting for a client\n",
                 server.simulation().track().name().c_str(), server.simulation().track().length(),
                 config.address.c_str(), static_cast<unsigned>(server.port()), config.tick,

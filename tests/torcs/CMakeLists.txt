@@ -1,10 +1,14 @@
 # Tests of the TORCS-style simulator and its SCR protocol (examples/torcs): one Catch2 binary. The SCR
 # tests talk over loopback (127.0.0.1, ports picked by the system) with bounded loops and time-outs.
 add_executable(mapg_torcs_tests ${PROJECT_SOURCE_DIR}/tests/main.cpp
-  test_track.cpp test_car.cpp test_env.cpp test_scr.cpp test_picture.cpp)
+  test_track.cpp test_car.cpp test_env.cpp test_scr.cpp test_picture.cpp test_settings.cpp)
 target_include_directories(mapg_torcs_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(mapg_torcs_tests PRIVATE MAPG_TORCS_TRACK_DIR="${PROJECT_SOURCE_DIR}/examples/torcs/tracks")
-target_link_libraries(mapg_torcs_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
+# test_settings.cpp walks the settings through the programs' flags and config.json (header-only libraries).
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+target_link_libraries(mapg_torcs_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options
+  CLI11::CLI11 nlohmann_json::nlohmann_json)
 catch_discover_tests(mapg_torcs_tests EXTRA_ARGS -w NoTests)
 
 # The drive program end to end: the scripted driver on the oval, with its CSV and pictures.
@@ -13,4 +17,19 @@ if(MAPG_BUILD_EXAMPLES)
     COMMAND drive --track oval --episode-steps 300 --out ${CMAKE_CURRENT_BINARY_DIR}/drive-smoke)
   set_tests_properties(example.torcs_drive PROPERTIES
     LABELS "examples" PASS_REGULAR_EXPRESSION "scripted driver: [0-9.]+ m raced in 300 steps")
+
+  # The command lines of drive and torcs_server: help, flags made from the settings, bad input refused with
+  # status 2 naming the flag and the value; and the docs' settings tables against the descriptions.
+  include(${PROJECT_SOURCE_DIR}/tests/cmake/command_line_tests.cmake)
+  mapg_command_line_test(example.drive_help drive "--help" 0 "--env\\.random_start.*--env\\.car\\.mass")
+  mapg_command_line_test(example.drive_bad_value drive "--env.car.mass=-5" 2 "--env\\.car\\.mass.*-5")
+  mapg_command_line_test(example.drive_bad_alias drive "--episode-steps 0" 2 "--env\\.max_episode_steps.*0")
+  mapg_command_line_test(example.drive_bad_text drive "--env.random_start maybe" 2 "random_start.*maybe")
+  mapg_command_line_test(example.drive_unknown_flag drive "--no-such-flag 3" 2 "no-such-flag")
+  mapg_command_line_test(example.drive_relation drive "--env.car.rpm_tickover 9500" 2 "env\\.car\\.rpm_tickover")
+  mapg_command_line_test(example.drive_bad_track drive "--track nowhere" 2 "no shipped track named 'nowhere'")
+  mapg_command_line_test(example.torcs_server_help torcs_server "--help" 0 "--server\\.tick.*--server\\.car\\.mass")
+  mapg_command_line_test(example.torcs_server_bad_value torcs_server "--tick=5" 2 "--server\\.tick.*5")
+  mapg_settings_table_test(example.drive_settings_table drive "--list-settings" docs/torcs.md)
+  mapg_settings_table_test(example.torcs_server_settings_table torcs_server "--list-settings" docs/torcs.md)
 endif()
