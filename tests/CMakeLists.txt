@@ -50,3 +50,8 @@ add_subdirectory(tsan)
 
 # The TORCS-style simulator and SCR protocol tests (examples/torcs), their own binary.
 add_subdirectory(torcs)
+
+# The programs' settings, flags and records (examples/common, examples/train), their own binary.
+if(MAPG_BUILD_EXAMPLES)
+  add_subdirectory(programs)
+endif()

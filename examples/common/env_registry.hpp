@@ -28,7 +28,7 @@ using EnvRegistry = Registry<PendulumEnv
 #endif
 #ifdef MAPG_WITH_TORCS
                              ,
-                             TorcsEnv
+                             RacingEnv
 #endif
                              >;
 

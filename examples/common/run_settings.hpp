@@ -79,31 +79,26 @@ struct NoiseSettings {
   }
 };
 
-/// An env's settings with the env's registry name in front (`env.name`, then the env's own).
-template <class Config>
-struct EnvSettings {
+/// A registry entry's settings with its name in front (`env.name` or `agent.name`, then the entry's own).
+template <class Config, const char* NameDoc>
+struct Named {
   std::string name;
   Config config;
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {
-    visit(Setting("name", self.name, "the environment (train --list-envs)").not_empty());
+    visit(Setting("name", self.name, NameDoc).not_empty());
     visit(merged(self.config));
   }
 };
 
-/// An agent's settings with the agent's registry name in front (`agent.name`, then the agent's own).
+inline constexpr char env_name_doc[] = "the environment (train --list-envs)";
+inline constexpr char agent_name_doc[] = "the algorithm (train --list-agents)";
+
 template <class Config>
-struct AgentSettings {
-  std::string name;
-  Config config;
-
-  template <class Self, class Visit>
-  static void describe(Self& self, Visit&& visit) {
-    visit(Setting("name", self.name, "the algorithm (train --list-agents)").not_empty());
-    visit(merged(self.config));
-  }
-};
+using EnvSettings = Named<Config, env_name_doc>;
+template <class Config>
+using AgentSettings = Named<Config, agent_name_doc>;
 
 /// Every setting of a run of agent `AgentKind` on env `EnvKind` (the registries' entries), with their defaults.
 template <class EnvKind, class AgentKind>

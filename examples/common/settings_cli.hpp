@@ -17,6 +17,11 @@ namespace mapg::examples {
 /// The paths of the settings a command line gave (the others keep their defaults or a record's values).
 using GivenSettings = std::set<std::string>;
 
+/// add_setting_flags with every flag in the one `--help` section `group`.
+template <Described C>
+void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const std::string& group,
+                       const std::map<std::string, std::string>& aliases = {}, GivenSettings* given = nullptr);
+
 /// The placeholder `--help` shows for a value of type T.
 template <class T>
 std::string type_name_of() {
@@ -36,33 +41,44 @@ using GroupOf = std::function<std::string(const std::string& path)>;
 /// one stops the parse with a message naming the flag and the value (`--agent.tau: must be in (0, 1] (got 1.5)`).
 /// `aliases` maps a full path to further names of its flag (`{"agent.tau", "--tau"}`). `given`, when not null,
 /// collects the full paths the command line set.
+/// Registers the flag `--FULL` of one setting (see add_setting_flags). A function of the setting's type alone, so
+/// that every config shares its instantiations.
+template <class T>
+void add_setting_flag(CLI::App& app, const std::string& full, const Setting<T>& setting, const std::string& group,
+                      const std::map<std::string, std::string>& aliases, GivenSettings* given) {
+  using Value = typename Setting<T>::Value;
+  const std::string flag = "--" + full;
+  std::string names = flag;
+  if (const auto alias = aliases.find(full); alias != aliases.end()) names += "," + alias->second;
+  std::string help(setting.doc());
+  if (const std::string requirement = setting.requirement(); !requirement.empty()) help += "; " + requirement;
+  const auto store = [flag, full, setting, given](const std::string& text) {
+    Value parsed{};
+    if (!from_text(text, parsed)) {
+      throw CLI::ValidationError(flag, "expects " + text_kind<Value>() + ", got '" + text + "'");
+    }
+    if (const auto problem = setting.problem(parsed)) throw CLI::ValidationError(flag, *problem + " (got " + text + ")");
+    setting.value() = std::move(parsed);
+    if (given != nullptr) given->insert(full);
+  };
+  app.add_option_function<std::string>(names, store, help)
+      ->group(group)
+      ->type_name(type_name_of<Value>())
+      ->default_str(to_text(setting.value()));
+}
+
 template <Described C>
 void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const GroupOf& group_of,
                        const std::map<std::string, std::string>& aliases = {}, GivenSettings* given = nullptr) {
   for_each_setting(config, [&](const std::string& path, const auto& setting) {
-    using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
-    const std::string full = prefix + path;
-    const std::string flag = "--" + full;
-    std::string names = flag;
-    if (const auto alias = aliases.find(full); alias != aliases.end()) names += "," + alias->second;
-    std::string help(setting.doc());
-    if (const std::string requirement = setting.requirement(); !requirement.empty()) help += "; " + requirement;
-    const auto store = [flag, full, setting, given](const std::string& text) {
-      Value parsed{};
-      if (!from_text(text, parsed)) {
-        throw CLI::ValidationError(flag, "expects " + text_kind<Value>() + ", got '" + text + "'");
-      }
-      if (const auto problem = setting.problem(parsed)) {
-        throw CLI::ValidationError(flag, *problem + " (got " + text + ")");
-      }
-      setting.value() = std::move(parsed);
-      if (given != nullptr) given->insert(full);
-    };
-    app.add_option_function<std::string>(names, store, help)
-        ->group(group_of(full))
-        ->type_name(type_name_of<Value>())
-        ->default_str(to_text(setting.value()));
+    add_setting_flag(app, prefix + path, setting, group_of(prefix + path), aliases, given);
   });
+}
+
+template <Described C>
+void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const std::string& group,
+                       const std::map<std::string, std::string>& aliases, GivenSettings* given) {
+  add_setting_flags(app, config, prefix, GroupOf([group](const std::string&) { return group; }), aliases, given);
 }
 
 /// Sets the setting at `path` of `config` from `text`, checked as a flag's value is; mapg::Error naming `where` if the

@@ -109,16 +109,18 @@ bool from_json_value(const Json& json, T& out) {
     for (std::size_t i = 0; i < json.size(); ++i) {
       if (!detail::scalar_from_json(json[i], items[i])) return false;
     }
-    if constexpr (requires { std::tuple_size<T>::value; }) {
-      if (items.size() != std::tuple_size<T>::value) return false;
-      std::move(items.begin(), items.end(), out.begin());
-    } else {
-      out = std::move(items);
-    }
-    return true;
+    return mapg::detail::assign_list(std::move(items), out);
   } else {
     return detail::scalar_from_json(json, out);
   }
+}
+
+/// Stores `value` at the dotted `path` below `object`, making the objects on the way.
+inline void put_path(Json& object, const std::string& path, Json value) {
+  Json* at = &object;
+  const auto parts = detail::split_path(path);
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) at = &(*at)[parts[i]];
+  (*at)[parts.back()] = std::move(value);
 }
 
 /// `config` as a JSON object: every setting, nested by its dotted path.
@@ -126,10 +128,7 @@ template <Described C>
 Json settings_to_json(const C& config) {
   Json object = Json::object();
   for_each_setting(config, [&](const std::string& path, const auto& setting) {
-    Json* at = &object;
-    const auto parts = detail::split_path(path);
-    for (std::size_t i = 0; i + 1 < parts.size(); ++i) at = &(*at)[parts[i]];
-    (*at)[parts.back()] = to_json_value(setting.value());
+    put_path(object, path, to_json_value(setting.value()));
   });
   return object;
 }
@@ -142,6 +141,34 @@ std::vector<std::string> setting_paths(const C& config) {
   return paths;
 }
 
+/// Reads one setting from `object`'s member at `path`, if there is one (see settings_from_json); true if it was
+/// there. A function of the setting's type alone, so that every config shares its instantiations.
+template <class T>
+bool read_setting(const Json& object, const std::string& path, const Setting<T>& setting, const std::string& where,
+                  const std::string& prefix) {
+  const Json* value = detail::find_path(object, path);
+  if (value == nullptr) return false;
+  using Value = typename Setting<T>::Value;
+  Value parsed{};
+  if (!from_json_value(*value, parsed)) fail(where, prefix + path, ": expects ", text_kind<Value>(), ", got ", value->dump());
+  if (const auto problem = setting.problem(parsed)) fail(where, prefix + path, ": ", *problem, " (got ", value->dump(), ")");
+  setting.value() = std::move(parsed);
+  return true;
+}
+
+/// Throws mapg::Error naming `where` and the key path for a member of `object` that is no setting in `known`.
+inline void refuse_unknown(const Json& object, const std::vector<std::string>& known, const std::string& where,
+                           const std::string& prefix) {
+  std::vector<std::string> present;
+  detail::collect_leaves(object, "", present);
+  for (const auto& path : present) {
+    if (std::find(known.begin(), known.end(), path) != known.end()) continue;
+    std::string list;
+    for (const auto& name : known) list += (list.empty() ? "" : ", ") + prefix + name;
+    fail(where, prefix + path, ": no such setting; the settings here are: ", list);
+  }
+}
+
 /// Reads the settings `object` holds into `config`, all or nothing: a member that names no setting, a value of the
 /// wrong type or one outside its bounds throws mapg::Error naming `where` and the key path
 /// (`run/config.json: agent.tau: must be in (0, 1] (got 1.5)`), and leaves `config` as it was. Settings the
@@ -150,29 +177,11 @@ template <Described C>
 void settings_from_json(const Json& object, C& config, const std::string& where, const std::string& prefix = {},
                         std::set<std::string>* given = nullptr) {
   if (!object.is_object()) fail(where, prefix.empty() ? "settings" : prefix, " must be an object, got ", object.dump());
-  const std::vector<std::string> known = setting_paths(config);
-  std::vector<std::string> present;
-  detail::collect_leaves(object, "", present);
-  for (const auto& path : present) {
-    if (std::find(known.begin(), known.end(), path) == known.end()) {
-      std::string list;
-      for (const auto& name : known) list += (list.empty() ? "" : ", ") + prefix + name;
-      fail(where, prefix + path, ": no such setting; the settings here are: ", list);
-    }
-  }
+  refuse_unknown(object, setting_paths(config), where, prefix);
   C result = config;
   std::vector<std::string> read;
   for_each_setting(result, [&](const std::string& path, const auto& setting) {
-    const Json* value = detail::find_path(object, path);
-    if (value == nullptr) return;
-    using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
-    Value parsed{};
-    if (!from_json_value(*value, parsed)) {
-      fail(where, prefix + path, ": expects ", text_kind<Value>(), ", got ", value->dump());
-    }
-    if (const auto problem = setting.problem(parsed)) fail(where, prefix + path, ": ", *problem, " (got ", value->dump(), ")");
-    setting.value() = std::move(parsed);
-    read.push_back(prefix + path);
+    if (read_setting(object, path, setting, where, prefix)) read.push_back(prefix + path);
   });
   config = std::move(result);
   if (given != nullptr) given->insert(read.begin(), read.end());

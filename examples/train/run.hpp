@@ -60,18 +60,29 @@ Evaluation evaluate_with(const SamplerChoice& choice, int episodes, Env& env, Ag
 
 }  // namespace detail
 
-/// Trains `agent` (built by the registry from `settings`) with `training`, then evaluates and records it.
-template <class EnvKind, class Settings, class Agent, class Training>
-int run_training(const Settings& settings, const TrainOptions& o, const RunIdentity& identity, const Json& config,
-                 typename EnvKind::Env& env, Agent& agent, const Training& training, Rng& train_rng, Rng& eval_rng) {
+/// The parts of a run's settings the run itself reads (the agent's are in the agent it was given).
+template <class EnvConfig>
+struct RunPlan {
+  const EnvConfig& env;
+  const TrainConfig& train;
+  const EvaluationSettings& evaluation;
+  std::vector<SamplerChoice> samplers;
+};
+
+/// Trains `agent` (built by the registry from the run's settings) with `training`, then evaluates and records it.
+/// It depends on the env and the agent's type only, so that agents of one type (MAPG and DDPG) share it.
+template <class EnvKind, class Agent, class Training>
+int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptions& o, const RunIdentity& identity,
+                 const Json& config, typename EnvKind::Env& env, Agent& agent, const Training& training,
+                 Rng& train_rng, Rng& eval_rng) {
   using Env = typename EnvKind::Env;
   using S = typename Env::Scalar;
   const std::filesystem::path dir = o.out;
   constexpr bool has_replay = Training::has_replay;
-  const bool measure_spread = settings.evaluation.head_spread && HeadSpreadMeasurable<Agent, Vector<S>>;
-  Env eval_env = EnvKind::make(settings.env.config);
+  const bool measure_spread = plan.evaluation.head_spread && HeadSpreadMeasurable<Agent, Vector<S>>;
+  Env eval_env = EnvKind::make(plan.env);
 
-  TrainConfig schedule = settings.train;
+  TrainConfig schedule = plan.train;
   schedule.progress.quiet = o.quiet;
   schedule.progress.stream = stderr;
 
@@ -115,11 +126,11 @@ int run_training(const Settings& settings, const TrainOptions& o, const RunIdent
 
   std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", identity.algo.c_str(), identity.heads,
               identity.env.c_str(), static_cast<long long>(schedule.steps),
-              static_cast<unsigned long long>(settings.seed));
+              static_cast<unsigned long long>(identity.seed));
   std::fflush(stdout);
   std::signal(SIGINT, detail::on_interrupt);
   std::signal(SIGTERM, detail::on_interrupt);
-  const auto make_env = [&settings] { return EnvKind::make(settings.env.config); };
+  const auto make_env = [&plan] { return EnvKind::make(plan.env); };
   const TrainSummary summary =
       training(make_env, env, agent, schedule, train_rng,
                {.on_episode =
@@ -156,9 +167,9 @@ int run_training(const Settings& settings, const TrainOptions& o, const RunIdent
   // Every sampler sees the same episodes (a copy of one engine): a paired comparison, thesis §5.5.
   std::vector<EvaluationRecord> evaluations;
   const EvaluateOptions evaluate_options{.measure_head_spread = measure_spread};
-  const int eval_episodes = settings.evaluation.episodes;
-  const int trace_episodes = settings.evaluation.trace_episodes;
-  for (const SamplerChoice& sampler : settings.samplers()) {
+  const int eval_episodes = plan.evaluation.episodes;
+  const int trace_episodes = plan.evaluation.trace_episodes;
+  for (const SamplerChoice& sampler : plan.samplers) {
     const bool primary = evaluations.empty();
     Rng rng = eval_rng;
     Trace<S> trace(primary ? trace_episodes : 0, env.observation_size(), env.action_size());

@@ -12,23 +12,12 @@
 
 namespace mapg::examples {
 
-struct Svg0Agent {
+struct Svg0Agent : ExtendedActorCritic<Svg0Config> {
   static constexpr std::string_view name = "svg0";
   static constexpr std::string_view description = "SVG(0): reparameterised stochastic actor, replay";
   static constexpr std::array<std::string_view, 1> noise_types{"none"};
-  using Config = Svg0Config;
 
-  static Config defaults() {
-    Config config;
-    config.actor_critic.heads = 1;
-    return config;
-  }
   static TrainConfig train_defaults() { return {.measure_head_spread = true}; }
-  static int heads(const Config& config) { return config.actor_critic.heads; }
-  static void validate(const Config& config, std::string_view name) {
-    config.validate(name);
-    require(config.actor_critic.heads >= 1, std::string(name) + ".heads", "must be >= 1", config.actor_critic.heads);
-  }
 
   template <class Env, class Use>
   static int build(const Env& env, const Config& config, const NoiseSettings&, Rng& rng, Use&& use) {

@@ -13,23 +13,12 @@
 
 namespace mapg::examples {
 
-struct Td3Agent {
+struct Td3Agent : ExtendedActorCritic<Td3Config> {
   static constexpr std::string_view name = "td3";
   static constexpr std::string_view description = "TD3: twin critics, target smoothing, delayed actor";
   static constexpr std::array<std::string_view, 1> noise_types{"gaussian"};
-  using Config = Td3Config;
 
-  static Config defaults() {
-    Config config;
-    config.actor_critic.heads = 1;
-    return config;
-  }
   static TrainConfig train_defaults() { return {.uniform_warmup = true, .measure_head_spread = true}; }
-  static int heads(const Config& config) { return config.actor_critic.heads; }
-  static void validate(const Config& config, std::string_view name) {
-    config.validate(name);
-    require(config.actor_critic.heads >= 1, std::string(name) + ".heads", "must be >= 1", config.actor_critic.heads);
-  }
 
   template <class Env, class Use>
   static int build(const Env& env, const Config& config, const NoiseSettings& noise, Rng& rng, Use&& use) {

@@ -94,6 +94,18 @@ std::string choice_list() {
   return list;
 }
 
+/// Moves `items` into the list `out`: any length for a vector, exactly N for an array (else false, `out` unchanged).
+template <class T>
+bool assign_list(std::vector<typename SettingList<T>::Element>&& items, T& out) {
+  if constexpr (requires { std::tuple_size<T>::value; }) {
+    if (items.size() != std::tuple_size<T>::value) return false;
+    std::move(items.begin(), items.end(), out.begin());
+  } else {
+    out = std::move(items);
+  }
+  return true;
+}
+
 }  // namespace detail
 
 /// `value` as text: `true`, `64`, `0.001` (the shortest text that reads back to the same number), `inf`,
@@ -159,13 +171,7 @@ template <SettingType T>
         begin = end + 1;
       }
     }
-    if constexpr (requires { std::tuple_size<T>::value; }) {
-      if (items.size() != std::tuple_size<T>::value) return false;
-      std::move(items.begin(), items.end(), out.begin());
-    } else {
-      out = std::move(items);
-    }
-    return true;
+    return detail::assign_list(std::move(items), out);
   } else if constexpr (std::same_as<T, bool>) {
     if (text != "true" && text != "false") return false;
     out = text == "true";

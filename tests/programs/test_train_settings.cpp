@@ -1,0 +1,161 @@
+// train's settings for every (env, agent) pair of the registries: every setting is reachable as a flag of train's
+// own command line, and a run's config.json gives back every setting, defaults and changed values alike. With
+// this, a setting cannot exist in one place and be missing in another.
+#include "common/agent_registry.hpp"
+#include "common/env_registry.hpp"
+#include "common/run_records.hpp"
+#include "train/command_line.hpp"
+
+#include "settings_walk.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace mapg::examples;
+using mapg::test::changed;
+using mapg::test::texts_of;
+
+// The flags of train's command line for `settings`, parsed from `args`.
+template <class Settings>
+void parse_train_flags(Settings& settings, std::vector<std::string> args) {
+  CLI::App app;
+  TrainOptions options;
+  GivenSettings given;
+  add_train_flags(app, settings, options, given, "", "");
+  std::reverse(args.begin(), args.end());  // CLI11 takes a vector's last argument first
+  app.parse(args);
+}
+
+// `settings` with every setting but the names changed to another value within its bounds.
+template <class Settings>
+Settings changed_settings(Settings settings) {
+  settings.seed += 1;
+  settings.env.config = changed(settings.env.config);
+  settings.agent.config = changed(settings.agent.config);
+  if (settings.noise.type == "ornstein_uhlenbeck") settings.noise.ornstein_uhlenbeck = changed(settings.noise.ornstein_uhlenbeck);
+  if (settings.noise.type == "gaussian") settings.noise.gaussian = changed(settings.noise.gaussian);
+  settings.train = changed(settings.train);
+  settings.evaluation = changed(settings.evaluation);
+  return settings;
+}
+
+template <class Settings>
+void check_pair(const Settings& defaults) {
+  // Every setting is a flag of train, and the flags carry every value.
+  {
+    Settings probe = defaults;
+    CLI::App app;
+    TrainOptions options;
+    GivenSettings given;
+    add_train_flags(app, probe, options, given, "", "");
+    mapg::for_each_setting(defaults, [&](const std::string& path, const auto&) {
+      INFO(path);
+      CHECK(app.get_option_no_throw("--" + path) != nullptr);
+    });
+  }
+  const Settings other = changed_settings(defaults);
+  std::vector<std::string> args;
+  for (const auto& [path, text] : texts_of(other)) args.push_back("--" + path + "=" + text);
+  Settings from_flags = defaults;
+  parse_train_flags(from_flags, args);
+  CHECK(texts_of(from_flags) == texts_of(other));
+
+  // config.json: written, printed, parsed, and read back into the defaults.
+  for (const Settings* original : {&defaults, &other}) {
+    const Json record = Json::parse(config_json(*original, Json::object(), "").dump(2));
+    Settings from_record = defaults;
+    settings_from_json(config_settings(record, "config.json"), from_record, "config.json");
+    CHECK(texts_of(from_record) == texts_of(*original));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("every setting of every env and agent is a flag of train and round-trips through config.json",
+          "[programs]") {
+  int pairs = 0;
+  EnvRegistry::for_each([&](auto env_kind) {
+    AgentRegistry::for_each([&](auto agent_kind) {
+      using Settings = RunSettings<decltype(env_kind), decltype(agent_kind)>;
+      for (const auto type : decltype(agent_kind)::noise_types) {
+        INFO(std::string(decltype(env_kind)::name) + " / " + std::string(decltype(agent_kind)::name) + " / " +
+             std::string(type));
+        Settings defaults;
+        defaults.noise.type = std::string(type);
+        CHECK_NOTHROW(defaults.validate());
+        check_pair(defaults);
+        ++pairs;
+      }
+    });
+  });
+  CHECK(pairs >= 6);  // at least the pendulum with every agent and both of MAPG's noises
+}
+
+TEST_CASE("a config.json refuses what is not a setting, a wrong type and a value out of bounds, and keeps the "
+          "settings unchanged", "[programs]") {
+  using Settings = RunSettings<PendulumEnv, MapgAgent>;
+  Settings settings;
+  const std::string before = Json(texts_of(settings)).dump();
+  const auto refuses = [&](const char* text, const char* message) {
+    CHECK_THROWS_WITH(settings_from_json(Json::parse(text), settings, "run/config.json"), Catch::Contains(message));
+    CHECK(Json(texts_of(settings)).dump() == before);
+  };
+  refuses(R"({"agent": {"tau": 0.01, "taux": 1}})", "run/config.json: agent.taux: no such setting");
+  refuses(R"({"agent": {"tau": 0.01, "batch_size": "64"}})", "agent.batch_size: expects an integer, got \"64\"");
+  refuses(R"({"agent": {"tau": 2}})", "agent.tau: must be in (0, 1] (got 2)");
+  refuses(R"({"agent": {"actor_hidden": [64, -1]}})", "agent.actor_hidden: must not be empty; each entry must be > 0");
+  refuses(R"({"env": {"max_episode_steps": 1e9}})", "env.max_episode_steps: expects an integer");
+  refuses(R"({"train": {"steps": 9223372036854775808}})", "train.steps: expects an integer");
+}
+
+TEST_CASE("config.json of another format or version is refused", "[programs]") {
+  CHECK_THROWS_WITH(config_settings(Json::parse(R"({"format": "mapg.train.config", "version": 1})"), "old.json"),
+                    Catch::Contains("old.json: is a config.json of version 1"));
+  CHECK_THROWS_WITH(config_settings(Json::parse(R"({"format": "other"})"), "x.json"),
+                    Catch::Contains("is not a train config.json"));
+}
+
+TEST_CASE("the short flags of earlier versions are aliases of the settings", "[programs]") {
+  RunSettings<PendulumEnv, MapgAgent> settings;
+  parse_train_flags(settings, {"--tau", "0.01", "--batch=128", "--heads", "3", "--steps", "5000", "--warmup", "10",
+                               "--sampler", "uniform,greedy", "--actor-lr", "0.002", "--no-head-spread",
+                               "--warmup-actions", "uniform"});
+  CHECK(settings.agent.config.tau == 0.01);
+  CHECK(settings.agent.config.batch_size == 128);
+  CHECK(settings.agent.config.heads == 3);
+  CHECK(settings.train.steps == 5000);
+  CHECK(settings.train.warmup_steps == 10);
+  CHECK(settings.evaluation.samplers == std::vector<std::string>{"uniform", "greedy"});
+  CHECK(settings.agent.config.actor_lr == 0.002);
+  CHECK_FALSE(settings.evaluation.head_spread);
+  CHECK_FALSE(settings.train.measure_head_spread);
+  CHECK(settings.train.uniform_warmup);
+}
+
+TEST_CASE("a flag's bad value names the flag and the value", "[programs]") {
+  RunSettings<PendulumEnv, MapgAgent> settings;
+  CHECK_THROWS_WITH(parse_train_flags(settings, {"--agent.tau=1.5"}), "--agent.tau: must be in (0, 1] (got 1.5)");
+  CHECK_THROWS_WITH(parse_train_flags(settings, {"--agent.actor_hidden", "64,x"}),
+                    Catch::StartsWith("--agent.actor_hidden: expects a comma list"));
+  CHECK_THROWS_WITH(parse_train_flags(settings, {"--env.gravity", "-1"}), "--env.gravity: must be >= 0 (got -1)");
+  CHECK(settings.agent.config.tau == RunSettings<PendulumEnv, MapgAgent>{}.agent.config.tau);
+}
+
+TEST_CASE("the relations between settings are refused naming the setting", "[programs]") {
+  RunSettings<PendulumEnv, MapgAgent> settings;
+  settings.evaluation.samplers = {"fixed:10"};
+  CHECK_THROWS_WITH(settings.validate(), Catch::Contains("evaluation.samplers: fixed:10 names no head"));
+  settings = {};
+  settings.train.warmup_steps = settings.train.steps;
+  CHECK_THROWS_WITH(settings.validate(), Catch::Contains("train.warmup_steps: must be < steps"));
+  settings = {};
+  settings.noise.type = "gaussian";
+  CHECK_THROWS_WITH(settings.validate(), Catch::Contains("noise.type: agent mapg explores with ornstein_uhlenbeck, none"));
+  RunSettings<PendulumEnv, DdpgAgent> ddpg;
+  ddpg.agent.config.heads = 2;
+  CHECK_THROWS_WITH(ddpg.validate(), Catch::Contains("agent.heads: must be 1 for ddpg"));
+}
