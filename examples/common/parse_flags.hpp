@@ -1,12 +1,15 @@
 #pragma once
 // The end of a CLI11 parse as the example programs report it: `--help` prints the help and ends with status 0;
 // a bad command line (an unknown flag, a bad value, a value out of bounds) prints "PROGRAM: message" naming the flag
-// and the value, and ends with status 2.
+// and the value, and ends with status 2. Plus the check of a count flag in the settings' words.
+
+#include <mapg/core/settings.hpp>
 
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <optional>
+#include <string>
 
 namespace mapg::examples {
 
@@ -23,6 +26,17 @@ inline std::optional<int> parse_flags(CLI::App& app, int argc, char** argv, cons
     std::fprintf(stderr, "%s: %s\nRun with --help for the flags.\n", program, e.what());
     return 2;
   }
+}
+
+/// A CLI11 check that a flag is an integer of at least `low`, refused as the settings are: "must be >= 1 (got 0)".
+inline CLI::Validator at_least(long long low) {
+  return CLI::Validator(
+      [low](std::string& text) {
+        long long value = 0;
+        if (!from_text(text, value)) return "expects an integer, got '" + text + "'";
+        return value < low ? "must be >= " + std::to_string(low) + " (got " + text + ")" : std::string();
+      },
+      "");
 }
 
 }  // namespace mapg::examples

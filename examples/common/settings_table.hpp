@@ -4,17 +4,35 @@
 
 #include <mapg/core/settings.hpp>
 
+#include <concepts>
+#include <limits>
 #include <string>
 
 namespace mapg::examples {
 
-/// One row per setting of `config`, named `PREFIX.PATH`; its value as default, its requirement as bounds.
+/// The bounds of a setting as a table shows them: its requirement, and for a number whether it may be infinite.
+template <class S>
+std::string bounds_of(const S& setting) {
+  using Value = typename S::Value;
+  std::string text = setting.requirement();
+  if constexpr (std::floating_point<Value>) {
+    constexpr Value inf = std::numeric_limits<Value>::infinity();
+    if (!setting.problem(inf) || !setting.problem(-inf)) {
+      text += text.empty() ? "inf allowed" : "; inf allowed";
+    } else if (text.empty()) {
+      text = "finite";
+    }
+  }
+  return text;
+}
+
+/// One row per setting of `config`, named `PREFIX.PATH`; its value as default, `bounds_of` it as bounds.
 template <Described C>
 std::string settings_table(const C& config, const std::string& prefix) {
   std::string table = "| setting | default | bounds | doc |\n| --- | --- | --- | --- |\n";
   for_each_setting(config, [&](const std::string& path, const auto& setting) {
     const std::string value = to_text(setting.value());
-    table += "| `" + prefix + path + "` | " + (value.empty() ? "" : "`" + value + "`") + " | " + setting.requirement() +
+    table += "| `" + prefix + path + "` | " + (value.empty() ? "" : "`" + value + "`") + " | " + bounds_of(setting) +
              " | " + std::string(setting.doc()) + " |\n";
   });
   return table;

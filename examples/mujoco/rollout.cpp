@@ -10,10 +10,20 @@
 //   rollout --env hopper --policy random --episodes 3 --seed 1 --out hopper.csv
 //   rollout --env walker2d --policy trained --algo mapg --heads 10 --train-steps 50000 --out walker.csv
 
-#include "../command_line.hpp"
+// Every setting of the task is a flag (`--env.ctrl_cost_weight 0.01`, `--env.terminate_when_unhealthy false`), made
+// from the settings' descriptions of the task chosen by --env, as is the table `--list-settings` prints.
+//
+//   rollout --env hopper --policy random --episodes 3 --seed 1 --out hopper.csv
+//   rollout --env walker2d --policy trained --algo mapg --heads 10 --train-steps 50000 --out walker.csv
+//   rollout --env hopper --env.terminate_when_unhealthy false --env.max_episode_steps 200
+
+#include "../common/parse_flags.hpp"
+#include "../common/settings_cli.hpp"
+#include "../common/settings_table.hpp"
 #include "half_cheetah.hpp"
 #include "hopper.hpp"
 #include "humanoid.hpp"
+#include "mujoco_settings.hpp"
 #include "swimmer.hpp"
 #include "walker2d.hpp"
 
@@ -22,16 +32,20 @@
 #include <mapg/train/atomic_file.hpp>
 #include <mapg/train/loop.hpp>
 
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
-#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 namespace {
+
+namespace mj = mapg::mujoco;
 
 struct Options {
   std::string env = "hopper";
@@ -42,70 +56,50 @@ struct Options {
   int episodes = 1;
   std::uint64_t seed = 1;
   std::string out = "rollout.csv";
-  bool help = false;
 };
 
-void print_usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: rollout [options]\n"
-               "\n"
-               "Runs a policy on a MuJoCo task (Gymnasium v4 semantics) and writes one CSV row per step:\n"
-               "episode, step, reward, forward, ctrl_cost, healthy, x_velocity, terminated, truncated,\n"
-               "obs_0.., act_0..\n"
-               "\n"
-               "  --env NAME          hopper, walker2d, halfcheetah, swimmer or humanoid (default hopper)\n"
-               "  --policy NAME       random (uniform in the bounds), zero, or trained (default random)\n"
-               "  --algo NAME         for --policy trained: mapg or ddpg (default mapg)\n"
-               "  --heads M           for --policy trained with mapg: action heads (default 10)\n"
-               "  --train-steps N     for --policy trained: training steps first (default 50000)\n"
-               "  --episodes N        episodes to roll out (default 1)\n"
-               "  --seed S            seed of every random draw (default 1)\n"
-               "  --out FILE          the CSV file (default rollout.csv)\n"
-               "  --help              this text\n");
+const std::vector<std::string> task_names{"hopper", "walker2d", "halfcheetah", "swimmer", "humanoid"};
+
+// The flags of rollout but the task's settings.
+void add_flags(CLI::App& app, Options& o, bool& list_settings) {
+  app.add_option("--env", o.env, "the task: hopper, walker2d, halfcheetah, swimmer or humanoid")
+      ->check(CLI::IsMember(task_names))
+      ->capture_default_str();
+  app.add_option("--policy", o.policy, "random (uniform in the bounds), zero, or trained")
+      ->check(CLI::IsMember({"random", "zero", "trained"}))
+      ->capture_default_str();
+  app.add_option("--algo", o.algo, "for --policy trained: mapg or ddpg")
+      ->check(CLI::IsMember({"mapg", "ddpg"}))
+      ->capture_default_str();
+  app.add_option("--heads", o.heads, "for --policy trained with mapg: action heads")
+      ->check(mapg::examples::at_least(1))
+      ->capture_default_str();
+  app.add_option("--train-steps", o.train_steps, "for --policy trained: training steps first")
+      ->check(mapg::examples::at_least(0))
+      ->capture_default_str();
+  app.add_option("--episodes", o.episodes, "episodes to roll out")
+      ->check(mapg::examples::at_least(1))
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
+  app.add_option("--out", o.out, "the CSV file")
+      ->check([](const std::string& out) { return out.empty() ? std::string("needs a file name") : std::string(); })
+      ->capture_default_str();
+  app.add_flag("--list-settings", list_settings, "print the task's settings as a Markdown table and exit");
 }
 
-using mapg::examples::parse_integer;
-using mapg::examples::UsageError;
-
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    const auto value = [&]() -> std::string_view {
-      if (i + 1 >= argc) throw UsageError{std::string(arg) + " needs a value"};
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      o.help = true;
-      return o;
-    } else if (arg == "--env") {
-      o.env = value();
-    } else if (arg == "--policy") {
-      o.policy = value();
-    } else if (arg == "--algo") {
-      o.algo = value();
-    } else if (arg == "--heads") {
-      o.heads = parse_integer<int>(arg, value());
-    } else if (arg == "--train-steps") {
-      o.train_steps = parse_integer<std::int64_t>(arg, value());
-    } else if (arg == "--episodes") {
-      o.episodes = parse_integer<int>(arg, value());
-    } else if (arg == "--seed") {
-      o.seed = parse_integer<std::uint64_t>(arg, value());
-    } else if (arg == "--out") {
-      o.out = value();
-    } else {
-      throw UsageError{"unknown argument '" + std::string(arg) + "'"};
-    }
+// The task --env names, read before the full parse: which task's settings are flags depends on it. A bad or
+// missing name is left to the full parse to report.
+std::string task_named_by(int argc, char** argv) {
+  CLI::App app;
+  app.set_help_flag();
+  app.allow_extras();
+  std::string env = "hopper";
+  app.add_option("--env", env);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError&) {
   }
-  if (o.policy != "random" && o.policy != "zero" && o.policy != "trained") {
-    throw UsageError{"--policy must be random, zero or trained, got '" + o.policy + "'"};
-  }
-  if (o.algo != "mapg" && o.algo != "ddpg") throw UsageError{"--algo must be mapg or ddpg, got '" + o.algo + "'"};
-  if (o.heads < 1) throw UsageError{"--heads must be at least 1, got " + std::to_string(o.heads)};
-  if (o.episodes < 1) throw UsageError{"--episodes must be at least 1, got " + std::to_string(o.episodes)};
-  if (o.out.empty()) throw UsageError{"--out needs a file name"};
-  return o;
+  return env;
 }
 
 void append_number(std::string& out, double value) {
@@ -170,8 +164,8 @@ std::string roll_out_trained(const Options& o, Env& env, Agent& agent, mapg::Rng
 }
 
 template <class Env>
-int run(const Options& o) {
-  Env env;
+int run(const Options& o, const mj::MujocoSettings<typename Env::TaskType>& settings) {
+  Env env = settings.make();
   mapg::Rng seed_rng(o.seed);
   mapg::Rng init_rng = seed_rng.split();
   mapg::Rng rng = seed_rng.split();
@@ -207,30 +201,47 @@ int run(const Options& o) {
   return 0;
 }
 
-int dispatch(const Options& o) {
-  namespace mj = mapg::mujoco;
-  if (o.env == "hopper") return run<mj::HopperEnv<>>(o);
-  if (o.env == "walker2d") return run<mj::Walker2dEnv<>>(o);
-  if (o.env == "halfcheetah") return run<mj::HalfCheetahEnv<>>(o);
-  if (o.env == "swimmer") return run<mj::SwimmerEnv<>>(o);
-  if (o.env == "humanoid") return run<mj::HumanoidEnv<>>(o);
-  throw UsageError{"--env must be hopper, walker2d, halfcheetah, swimmer or humanoid, got '" + o.env + "'"};
+// Parses the command line with the settings of task T as `--env.*` flags, then runs.
+template <mj::Task T>
+int parse_and_run(int argc, char** argv) {
+  Options o;
+  mj::MujocoSettings<T> settings;
+  bool list = false;
+  CLI::App app("rollout: a policy on a MuJoCo task (Gymnasium v4 semantics), one CSV row per step: episode, step,\n"
+               "reward, forward, ctrl_cost, healthy, x_velocity, terminated, truncated, obs_0.., act_0..",
+               "rollout");
+  app.get_formatter()->column_width(40);
+  app.footer("The env settings are those of the task --env names: rollout --env humanoid --help lists Humanoid's.");
+  add_flags(app, o, list);
+  mapg::examples::add_setting_flags(app, settings, "env.", std::string("Env settings (") + std::string(T::name) + ")");
+  if (const auto status = mapg::examples::parse_flags(app, argc, argv, "rollout")) return *status;
+  if (list) {
+    std::printf("%s", mapg::examples::settings_table(settings, "env.").c_str());
+    return 0;
+  }
+  try {  // the relations between settings, which the flags' own bounds cannot see
+    settings.validate();
+  } catch (const mapg::Error& e) {
+    std::fprintf(stderr, "rollout: %s\nRun with --help for the flags.\n", e.what());
+    return 2;
+  }
+  return run<mj::TaskEnv<T>>(o, settings);
+}
+
+int dispatch(int argc, char** argv) {
+  const std::string task = task_named_by(argc, argv);
+  if (task == "walker2d") return parse_and_run<mj::Walker2d>(argc, argv);
+  if (task == "halfcheetah") return parse_and_run<mj::HalfCheetah>(argc, argv);
+  if (task == "swimmer") return parse_and_run<mj::Swimmer>(argc, argv);
+  if (task == "humanoid") return parse_and_run<mj::Humanoid>(argc, argv);
+  return parse_and_run<mj::Hopper>(argc, argv);  // hopper, or a bad name the parse reports
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
-    const Options options = parse(argc, argv);
-    if (options.help) {
-      print_usage(stdout);
-      return 0;
-    }
-    return dispatch(options);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "rollout: %s\n\n", e.message.c_str());
-    print_usage(stderr);
-    return 2;
+    return dispatch(argc, argv);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rollout: %s\n", e.what());
     return 1;

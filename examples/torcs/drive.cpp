@@ -23,11 +23,11 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <chrono>
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,13 +60,14 @@ void add_flags(CLI::App& app, Options& o, bool& list_settings) {
       ->capture_default_str();
   app.add_option("--validation", o.validation, "for a trained driver: the validation track (name or .trk file)")
       ->capture_default_str();
-  app.add_option("--steps", o.steps, "for a trained driver: training steps")->check(CLI::PositiveNumber)
+  app.add_option("--steps", o.steps, "for a trained driver: training steps")
+      ->check(mapg::examples::at_least(1))
       ->capture_default_str();
   app.add_option("--warmup", o.warmup, "for a trained driver: steps of random actions first")
-      ->check(CLI::NonNegativeNumber)
+      ->check(mapg::examples::at_least(0))
       ->capture_default_str();
   app.add_option("--eval-episodes", o.eval_episodes, "for a trained driver: evaluation episodes per track")
-      ->check(CLI::PositiveNumber)
+      ->check(mapg::examples::at_least(1))
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
   app.add_option("--out", o.out, "directory of the CSV files and pictures")->capture_default_str();

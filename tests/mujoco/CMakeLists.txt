@@ -13,3 +13,23 @@ target_include_directories(mapg_mujoco_tests PRIVATE ${PROJECT_SOURCE_DIR}/examp
 target_compile_definitions(mapg_mujoco_tests PRIVATE
   MAPG_MUJOCO_MODEL_DIR="${PROJECT_SOURCE_DIR}/examples/mujoco/models")
 catch_discover_tests(mapg_mujoco_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS "mujoco")
+
+# rollout's command line: help with the task's settings as flags, bad input refused with status 2 naming the flag and
+# the value; and docs/mujoco.md's settings tables against the descriptions.
+if(MAPG_BUILD_EXAMPLES)
+  include(${PROJECT_SOURCE_DIR}/tests/cmake/command_line_tests.cmake)
+  mapg_command_line_test(example.rollout_help rollout "--help" 0 "--env\\.terminate_when_unhealthy.*--env\\.max_episode_steps")
+  mapg_command_line_test(example.rollout_task_help rollout "--env=humanoid --help" 0 "Env settings \\(humanoid\\)")
+  mapg_command_line_test(example.rollout_bad_value rollout "--env.ctrl_cost_weight -1" 2 "--env\\.ctrl_cost_weight.*-1")
+  mapg_command_line_test(example.rollout_bad_interval rollout "--env humanoid --env.healthy_z_low=3" 2
+    "HumanoidConfig\\.healthy_z_low.*3")
+  mapg_command_line_test(example.rollout_bad_count rollout "--episodes 0" 2 "--episodes: must be >= 1 \\(got 0\\)")
+  mapg_command_line_test(example.rollout_unknown_task rollout "--env nope" 2 "--env: nope")
+  mapg_command_line_test(example.rollout_settings rollout
+    "--env walker2d --env.terminate_when_unhealthy=false --env.max_episode_steps 5 --out ${CMAKE_CURRENT_BINARY_DIR}/rollout-settings.csv"
+    0 "walker2d, random policy: 1 episode")
+  foreach(task hopper walker2d halfcheetah swimmer humanoid)
+    mapg_settings_table_test(example.rollout_settings_table_${task} rollout "--env ${task} --list-settings"
+      docs/mujoco.md)
+  endforeach()
+endif()
