@@ -103,7 +103,7 @@ void list_settings(const Options& o) {
   std::printf("Scripted driver settings\n\n%s", mapg::examples::settings_table(o.scripted, "scripted.").c_str());
 }
 
-// The env's settings for a run; the scripted driver starts at the line unless --env.random_start says otherwise.
+// The env's settings for a run, with random starts on or off (the pictures' episodes start at the line).
 TorcsEnvConfig env_config(const Options& o, bool random_start) {
   TorcsEnvConfig c = o.env.config;
   c.random_start = random_start;
