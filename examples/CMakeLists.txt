@@ -21,7 +21,8 @@ add_custom_target(mapg_git_commit
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
   COMMENT "mapg: recording the git commit for config.json" VERBATIM)
 
-add_executable(train train.cpp)
+# One translation unit per env family, so that the program's instantiations compile in parallel.
+add_executable(train train.cpp train/train_pendulum.cpp)
 target_link_libraries(train PRIVATE mapg_programs)
 add_dependencies(train mapg_git_commit)
 target_include_directories(train PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -39,12 +40,12 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/mujoco/find_mujoco.cmake)
 if(mujoco_FOUND)
   message(STATUS "mapg: MuJoCo ${mujoco_VERSION} found; building the MuJoCo tasks into train, and rollout")
   target_link_libraries(train PRIVATE mujoco::mujoco)
+  target_sources(train PRIVATE train/train_mujoco.cpp)
   target_compile_definitions(train PRIVATE MAPG_WITH_MUJOCO
     MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
 
   add_executable(rollout mujoco/rollout.cpp)
-  find_package(CLI11 CONFIG REQUIRED)  # rollout's flags (header-only)
-  target_link_libraries(rollout PRIVATE mapg::mapg mujoco::mujoco mapg_project_options CLI11::CLI11)
+  target_link_libraries(rollout PRIVATE mapg_programs mujoco::mujoco)
   target_compile_definitions(rollout PRIVATE MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
 else()
   message(STATUS "mapg: MuJoCo not found (install libmujoco-dev); skipping the MuJoCo tasks and rollout")
@@ -56,6 +57,7 @@ add_subdirectory(torcs)
 # train --env torcs[:track] uses the simulator's headers and shipped tracks.
 target_link_libraries(train PRIVATE mapg_torcs)
 target_compile_definitions(train PRIVATE MAPG_WITH_TORCS)
+target_sources(train PRIVATE train/train_torcs.cpp)
 
 # The experiment runner: runs an experiment file's grid with train and writes the report (docs/experiments.md).
 add_executable(mapg-experiment experiment.cpp)

@@ -23,7 +23,7 @@
 #include "common/env_registry.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
-#include "common/settings_doc.hpp"
+#include "common/settings_table.hpp"
 #include "train/command_line.hpp"
 #include "train/train_on.hpp"
 
@@ -65,7 +65,8 @@ std::string settings_doc() {
       "Every setting of `train`, as its description in the code gives it (this page is `train --settings-doc`; a "
       "test keeps them identical). A setting has one name everywhere: `agent.tau` is the key path in a run's "
       "config.json, the key in an experiment file's `settings` and the flag `--agent.tau`. Lists are written "
-      "`64,64` on the command line and `[64, 64]` in JSON. The defaults are each agent's and env's own.\n";
+      "`64,64` on the command line and `[64, 64]` in JSON. The defaults are each agent's and env's own; the flag of "
+      "setting `agent.tau` is `--agent.tau`.\n";
   doc += "\n## The run\n\n";
   RunSettings<PendulumEnv, MapgAgent> run;
   doc += settings_table(run, "", [](const std::string& path) { return path.find('.') == std::string::npos; });
@@ -146,7 +147,8 @@ int main(int argc, char** argv) {
         return 0;
       }
     }
-    const RunChoice choice = choose(argc, argv);
+    RunChoice choice = choose(argc, argv);
+    choice.env_list = EnvRegistry::name_list();
     try {
       return EnvRegistry::with_entry(choice.env, "env.name", [&](auto env_kind) {
         return train_on<decltype(env_kind)>(argc, argv, choice);

@@ -5,6 +5,7 @@
 #include <mapg/core/settings.hpp>
 
 #include <concepts>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -26,11 +27,14 @@ std::string bounds_of(const S& setting) {
   return text;
 }
 
-/// One row per setting of `config`, named `PREFIX.PATH`; its value as default, `bounds_of` it as bounds.
+/// One row per setting of `config` whose path `keep` accepts (every one, without it), named `PREFIX.PATH`; its value
+/// as default, `bounds_of` it as bounds.
 template <Described C>
-std::string settings_table(const C& config, const std::string& prefix) {
+std::string settings_table(const C& config, const std::string& prefix,
+                           const std::function<bool(const std::string&)>& keep = {}) {
   std::string table = "| setting | default | bounds | doc |\n| --- | --- | --- | --- |\n";
   for_each_setting(config, [&](const std::string& path, const auto& setting) {
+    if (keep && !keep(path)) return;
     const std::string value = to_text(setting.value());
     table += "| `" + prefix + path + "` | " + (value.empty() ? "" : "`" + value + "`") + " | " + bounds_of(setting) +
              " | " + std::string(setting.doc()) + " |\n";

@@ -40,6 +40,7 @@ struct RunChoice {
   std::string agent = "mapg";
   std::optional<std::string> noise;   ///< a noise type, or "default" (the agent's)
   std::string config;                 ///< --config FILE
+  std::string env_list;               ///< the registry's env names, for --help
   Json recorded = Json::object();     ///< that record's settings
 };
 

@@ -5,6 +5,7 @@
 
 #include "common/agent_registry.hpp"
 #include "common/command_line.hpp"
+#include "common/parse_flags.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "train/command_line.hpp"
@@ -29,7 +30,7 @@ namespace mapg::examples {
 namespace detail {
 
 // The noise summary.json names: the agent's process, or "policy" for agents that explore by their own policy.
-std::string noise_label(std::string_view agent, const NoiseSettings& noise) {
+inline std::string noise_label(std::string_view agent, const NoiseSettings& noise) {
   if (noise.type == "none" && (agent == "svg0" || agent == "a3c")) return "policy";
   return noise.type;
 }
@@ -62,13 +63,8 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
                "path; --help with --env and --algo lists that pair's settings.",
                "train");
   app.set_help_flag("-h,--help", "this text (with --env/--algo: that env's and agent's settings)");
-  add_train_flags(app, settings, options, given, EnvRegistry::name_list(), AgentRegistry::name_list());
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    throw UsageError{e.what()};
-  }
+  add_train_flags(app, settings, options, given, choice.env_list, AgentRegistry::name_list());
+  if (const auto status = parse_flags(app, argc, argv, "train")) return *status;
 
   try {
     settings.validate();

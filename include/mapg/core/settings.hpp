@@ -114,7 +114,10 @@ template <SettingType T>
 std::string to_text(const T& value) {
   if constexpr (SettingList<T>) {
     std::string out;
-    for (const auto& item : value) out += (out.empty() ? "" : ",") + to_text(item);
+    for (const auto& item : value) {
+      if (!out.empty()) out += ',';
+      out += to_text(item);
+    }
     return out;
   } else if constexpr (std::same_as<T, bool>) {
     return value ? "true" : "false";
