@@ -95,7 +95,7 @@ Result run_once(int threads, std::int64_t steps, std::uint64_t seed) {
   std::vector<double> returns;
   const std::clock_t cpu_start = std::clock();
   const mapg::TrainSummary summary =
-      mapg::train_a3c([] { return Env(); }, agent, {.steps = steps, .progress = {.quiet = true}}, rng,
+      mapg::train_a3c([] { return Env(); }, agent, {.steps = steps}, rng,
                       {.on_episode = [&](const mapg::EpisodeRecord& r) { returns.push_back(r.episode_return); }});
   Result result;
   result.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;

@@ -91,7 +91,6 @@ int main(int argc, char** argv) {
     mapg::Rng rng(seed);
     mapg::Td3<Env> agent(env, mapg::Td3Config{}, rng);
     mapg::TrainConfig schedule{.steps = o.steps, .warmup_steps = 1000, .uniform_warmup = true};
-    schedule.progress.quiet = true;
     mapg::train(env, agent, schedule, rng);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     Env eval_env;

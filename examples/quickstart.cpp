@@ -11,11 +11,11 @@ int main() {
   // The thesis's settings (§5.2.1): 64-64 ReLU networks, OU noise, actor lr 1e-4, critic lr 1e-3, τ 0.001.
   mapg::Mapg<Env, 10> agent(env, mapg::MapgConfig{}, rng);
 
-  mapg::TrainConfig schedule{.steps = 30000, .warmup_steps = 1000};  // progress is drawn on stderr
+  // The library prints nothing unless asked: here, the progress display on stderr.
+  mapg::TrainConfig schedule{.steps = 30000, .warmup_steps = 1000, .progress = {.stream = stderr}};
   mapg::train(env, agent, schedule, rng);
 
   // Mean return ± 3σ over 100 noise-free episodes, executing a uniformly sampled head (thesis §5.3).
-  mapg::UniformHead sampler;
-  const mapg::Evaluation result = mapg::evaluate(env, agent, sampler, 100, rng);
+  const mapg::Evaluation result = mapg::evaluate(env, agent, mapg::UniformHead{}, 100, rng);
   std::printf("%s\n", mapg::format_evaluation(result, "uniform").c_str());
 }

@@ -347,7 +347,7 @@ TEST_CASE("train_a3c takes exactly the step budget across its workers", "[a3c][t
   mapg::A3c<ScriptEnv<float>> agent(env, config, rng);
   std::vector<mapg::EpisodeRecord> records;
   const mapg::TrainSummary summary = mapg::train_a3c(
-      [&] { return env; }, agent, {.steps = 1000, .progress = {.quiet = true}}, rng,
+      [&] { return env; }, agent, {.steps = 1000}, rng,
       {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
 
   CHECK(summary.steps == 1000);
@@ -381,7 +381,7 @@ TEST_CASE("train_a3c with one thread reproduces a run from its seed", "[a3c]") {
     mapg::Rng rng(seed);
     mapg::A3c<mapg::Pendulum<float>> agent(env, config, rng);
     std::vector<double> returns;
-    mapg::train_a3c([] { return mapg::Pendulum<float>(); }, agent, {.steps = 3000, .progress = {.quiet = true}}, rng,
+    mapg::train_a3c([] { return mapg::Pendulum<float>(); }, agent, {.steps = 3000}, rng,
                     {.on_episode = [&](const mapg::EpisodeRecord& r) { returns.push_back(r.episode_return); }});
     std::vector<float> state(agent.actor().parameters().begin(), agent.actor().parameters().end());
     state.push_back(agent.sigma_parameter()[0]);
@@ -408,7 +408,7 @@ TEST_CASE("train_a3c stops on the stop flag and rethrows a worker's error", "[a3
   SECTION("stop flag") {
     std::atomic<bool> stop{false};
     const mapg::TrainSummary summary =
-        mapg::train_a3c([&] { return env; }, agent, {.steps = 1'000'000, .progress = {.quiet = true}}, rng,
+        mapg::train_a3c([&] { return env; }, agent, {.steps = 1'000'000}, rng,
                         {.on_episode = [&](const mapg::EpisodeRecord&) { stop.store(true); }, .stop = &stop});
     CHECK(summary.stopped);
     CHECK(summary.steps < 1'000'000);
@@ -421,12 +421,12 @@ TEST_CASE("train_a3c stops on the stop flag and rethrows a worker's error", "[a3
       if (made++ == 1) e.throw_at_step = 40;
       return e;
     };
-    CHECK_THROWS_WITH(mapg::train_a3c(make, agent, {.steps = 1'000'000, .progress = {.quiet = true}}, rng),
+    CHECK_THROWS_WITH(mapg::train_a3c(make, agent, {.steps = 1'000'000}, rng),
                       Catch::Contains("scripted failure"));
   }
   SECTION("a throwing hook ends the run with its error") {
     CHECK_THROWS_WITH(
-        mapg::train_a3c([&] { return env; }, agent, {.steps = 1'000'000, .progress = {.quiet = true}}, rng,
+        mapg::train_a3c([&] { return env; }, agent, {.steps = 1'000'000}, rng,
                         {.on_episode = [](const mapg::EpisodeRecord&) { mapg::fail("hook", "refused"); }}),
         Catch::Contains("refused"));
   }
@@ -485,8 +485,8 @@ TEST_CASE("A3cConfig and A3cTrainConfig reject bad values, naming the field", "[
   mapg::A3c<mapg::Pendulum<float>> agent(env, mapg::A3cConfig{.threads = 1}, rng);
   const auto make = [] { return mapg::Pendulum<float>(); };
   CHECK_THROWS_WITH(mapg::train_a3c(make, agent, {.steps = 0}, rng), Catch::Contains("A3cTrainConfig.steps"));
-  CHECK_THROWS_WITH(mapg::train_a3c(make, agent, {.steps = 10, .progress = {.stream = nullptr}}, rng),
-                    Catch::Contains("A3cTrainConfig.progress.stream"));
+  CHECK_THROWS_WITH(mapg::train_a3c(make, agent, {.steps = 10, .progress = {.redraw_seconds = 0.0}}, rng),
+                    Catch::Contains("A3cTrainConfig.progress.redraw_seconds"));
 }
 
 TEST_CASE("A3C learns Pendulum within 1M steps", "[a3c][learning][slow]") {
@@ -499,7 +499,7 @@ TEST_CASE("A3C learns Pendulum within 1M steps", "[a3c][learning][slow]") {
   mapg::Rng rng(seed);
   mapg::A3c<mapg::Pendulum<float>> agent(env, config, rng);
   const mapg::TrainSummary summary = mapg::train_a3c([] { return mapg::Pendulum<float>(); }, agent,
-                                                     {.steps = steps, .progress = {.quiet = true}}, rng);
+                                                     {.steps = steps}, rng);
   mapg::Pendulum<float> eval_env;
   mapg::Rng eval_rng(seed + 1000);
   mapg::UniformHead sampler;

@@ -71,7 +71,7 @@ mapg::A3cConfig small_config(int threads = 1) {
   return config;
 }
 
-mapg::A3cTrainConfig schedule(std::int64_t steps) { return {.steps = steps, .progress = {.quiet = true}}; }
+mapg::A3cTrainConfig schedule(std::int64_t steps) { return {.steps = steps}; }
 
 const auto plain = [] { return StoppingPendulum(); };
 

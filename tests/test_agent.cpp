@@ -1,13 +1,20 @@
 // The MAPG/DDPG agent: one update checked against a hand computation, the Eq. 4.2 target, the head mask,
 // M = 1 ≡ DDPG, configuration errors and determinism.
 
+#include <mapg/agents/a3c.hpp>
 #include <mapg/agents/mapg.hpp>
+#include <mapg/agents/svg0.hpp>
+#include <mapg/agents/td3.hpp>
 #include <mapg/noise/no_noise.hpp>
 #include <mapg/samplers/greedy_head.hpp>
+#include <mapg/samplers/uniform_head.hpp>
+#include <mapg/train/evaluate.hpp>
+#include <mapg/train/loop.hpp>
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
 #include <string_view>
 
 namespace {
@@ -373,6 +380,71 @@ TEST_CASE("bad configurations and inputs are rejected with the field and value",
     CHECK_THROWS_WITH(agent.remember(Vec::Zero(2), Vec::Constant(1, 0.0), 2, 0.0, Vec::Zero(2), false),
                       Catch::Contains("head 2"));
     CHECK(agent.replay_size() == 0);  // nothing was stored
+  }
+}
+
+// An env whose observation size is chosen at run time, to hand an agent observations of another env's size.
+struct SizedEnv {
+  using Scalar = double;
+  std::string label = "sized";
+  mapg::Index observations = 2;
+  Vec low = Vec::Constant(1, -2.0), high = Vec::Constant(1, 2.0);
+  std::string_view name() const { return label; }
+  mapg::Index observation_size() const { return observations; }
+  mapg::Index action_size() const { return 1; }
+  const Vec& action_low() const { return low; }
+  const Vec& action_high() const { return high; }
+  Vec reset(mapg::Rng&) { return Vec::Zero(observations); }
+  mapg::Step<double> step(const Vec&) { return {Vec::Zero(observations), -1.0, false, true}; }
+};
+static_assert(mapg::Env<SizedEnv>);
+
+template <class Agent>
+void rejects_wrong_observations(Agent& agent, std::string_view name, mapg::Rng& rng) {
+  using Catch::Contains;
+  const Vec three = Vec::Zero(3);
+  const Vec two = Vec::Zero(2);
+  const std::string expected = "observation has 3 entries, the agent expects 2 (made for env 'pendulum-ish')";
+  const auto call = [&](const char* method) { return std::string(name) + "." + method + ": "; };
+  mapg::UniformHead uniform;
+  CHECK_THROWS_WITH(agent.act(three, uniform, rng), Contains(call("act") + expected));
+  CHECK_THROWS_WITH(agent.explore(three, rng), Contains(call("explore") + expected));
+  CHECK_THROWS_WITH(agent.proposals(three), Contains(call("proposals") + expected));
+  CHECK_THROWS_WITH(agent.head_values(three), Contains(call("head_values") + expected));
+  CHECK_THROWS_WITH(agent.remember(three, Vec::Zero(1), 0, 0.0, two, false), Contains(call("remember") + expected));
+  CHECK_THROWS_WITH(agent.remember(two, Vec::Zero(1), 0, 0.0, three, false),
+                    Contains(call("remember") + "next_observation has 3 entries"));
+  CHECK(agent.replay_size() == 0);
+  CHECK_NOTHROW(agent.act(two, uniform, rng));  // the right size passes
+}
+
+TEST_CASE("a wrong observation size is named at the agent's door, with the env, not inside a network",
+          "[agent][errors]") {
+  SizedEnv env{.label = "pendulum-ish"};
+  mapg::Rng rng(1);
+  SECTION("every off-policy agent, at every call that takes an observation") {
+    mapg::Mapg<SizedEnv, 3> mapg_agent(env, tiny_config(), rng);
+    rejects_wrong_observations(mapg_agent, "Mapg", rng);
+    mapg::Td3<SizedEnv, 2> td3(env, {.actor_critic = tiny_config()}, rng);
+    rejects_wrong_observations(td3, "Td3", rng);
+    mapg::Svg0<SizedEnv, 2> svg0(env, {.actor_critic = tiny_config()}, rng);
+    rejects_wrong_observations(svg0, "Svg0", rng);
+  }
+  SECTION("A3C's act") {
+    mapg::A3c<SizedEnv> a3c(env, mapg::A3cConfig{.threads = 1}, rng);
+    mapg::UniformHead uniform;
+    CHECK_THROWS_WITH(a3c.act(Vec::Zero(3), uniform, rng),
+                      Catch::Contains("A3c.act: observation has 3 entries, the agent expects 2 (made for env "
+                                      "'pendulum-ish')"));
+  }
+  SECTION("train and evaluate on an env of other sizes name both") {
+    mapg::Mapg<SizedEnv, 3> agent(env, tiny_config(), rng);
+    SizedEnv wide{.label = "wide", .observations = 3};
+    const std::string sizes = "env 'wide' has 3 observations and 1 actions, the agent was made for 2 and 1";
+    CHECK_THROWS_WITH(mapg::evaluate(wide, agent, mapg::UniformHead{}, 1, rng), Catch::Contains("evaluate: " + sizes));
+    CHECK_THROWS_WITH(mapg::train(wide, agent, {.steps = 10, .warmup_steps = 0}, rng),
+                      Catch::Contains("train: " + sizes));
+    CHECK(agent.replay_size() == 0);
   }
 }
 

@@ -75,7 +75,6 @@ TEST_CASE("head spread logged during training changes nothing else and is the me
     mapg::Rng init = rng.split();
     mapg::Mapg<Env, 4> agent(env, spread_config(), init);
     mapg::TrainConfig config{.steps = 600, .warmup_steps = 100, .measure_head_spread = measure};
-    config.progress.quiet = true;
     mapg::train(env, agent, config, rng,
                 {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); },
                  .on_boundary = [&](const mapg::TrainPosition& p) { boundaries.push_back(p); }});
@@ -107,7 +106,6 @@ TEST_CASE("head spread logged during training changes nothing else and is the me
     mapg::Rng init2 = rng2.split();
     mapg::Mapg<Env, 4> agent2(env2, spread_config(), init2);
     mapg::TrainConfig config{.steps = 300, .warmup_steps = 250, .measure_head_spread = true};
-    config.progress.quiet = true;
     mapg::train(env2, agent2, config, rng2, {.on_episode = [&](const mapg::EpisodeRecord& r) { warm.push_back(r); }});
   }
   REQUIRE(!warm.empty());

@@ -208,7 +208,6 @@ TEST_CASE("training stopped at an episode end and resumed from its checkpoint ma
   const auto path = scratch("resume.ckpt");
   mapg::MapgConfig config = small_config();
   mapg::TrainConfig schedule{.steps = 1500, .warmup_steps = 100};
-  schedule.progress.quiet = true;
 
   // The uninterrupted run.
   Env env;

@@ -25,7 +25,6 @@ mapg::Evaluation train_and_evaluate(const char* name, std::uint64_t seed,
   train_config.steps = 30000;
   train_config.warmup_steps = 1000;
   train_config.uniform_warmup = uniform_warmup;
-  train_config.progress.quiet = true;
   const mapg::TrainSummary summary = mapg::train(env, agent, train_config, rng);
   mapg::Pendulum<float> eval_env;
   mapg::Rng eval_rng(seed + 1000);

@@ -6,8 +6,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <numeric>
+#include <string>
 #include <vector>
 
 namespace {
@@ -259,4 +261,30 @@ TEST_CASE("ReplayBuffer accepts Eigen expressions that view contiguous columns",
   CHECK(batch.next_observation.col(0) == observations.col(1));
   CHECK(batch.head[0] == 2);
   CHECK(batch.reward[0] == 1.5);
+}
+
+TEST_CASE("ReplayBuffer states its memory: bytes_for is the ring's layout, a Humanoid 1M replay is 3.09 GB",
+          "[replay]") {
+  // Per transition: s and s' (2 · obs), a (act) and r in the scalar, one byte `terminated`, one int head.
+  STATIC_REQUIRE(mapg::ReplayBuffer<float>::bytes_for(1, 3, 1) == (2 * 3 + 1 + 1) * 4 + 1 + sizeof(int));
+  STATIC_REQUIRE(mapg::ReplayBuffer<double>::bytes_for(10, 3, 1) == 10 * ((2 * 3 + 1 + 1) * 8 + 1 + sizeof(int)));
+  CHECK(mapg::ReplayBuffer<float>::bytes_for(1'000'000, 376, 17) == 3'085'000'000u);
+  const mapg::ReplayBuffer<float> small(100, 3, 1);
+  CHECK(small.bytes() == mapg::ReplayBuffer<float>::bytes_for(100, 3, 1));
+#ifdef __linux__
+  // The arrays are not written at construction, so the resident memory only grows as the ring fills.
+  const auto resident_kib = [] {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+    }
+    return -1L;
+  };
+  const long before = resident_kib();
+  REQUIRE(before > 0);
+  const mapg::ReplayBuffer<float> humanoid(1'000'000, 376, 17);
+  CHECK(humanoid.bytes() == 3'085'000'000u);
+  CHECK(resident_kib() - before < 64 * 1024);  // the per-slot flags and heads (5 MB), not 3 GB
+#endif
 }

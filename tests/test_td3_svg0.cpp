@@ -1,6 +1,7 @@
 // TD3 and SVG(0) on the shared off-policy core: TD3's target (twin minimum, smoothing within its clip) and
 // its delayed actor; SVG(0)'s reparameterised policy gradient against finite differences; both with M heads.
 
+#include <mapg/agents/mapg.hpp>
 #include <mapg/agents/svg0.hpp>
 #include <mapg/agents/td3.hpp>
 #include <mapg/envs/pendulum.hpp>
@@ -11,6 +12,7 @@
 
 #include <cmath>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -127,6 +129,29 @@ TEST_CASE("TD3 and SVG(0) reject bad settings with the field name", "[agent][td3
   CHECK_THROWS_WITH((mapg::Svg0<BoxEnv>(env, svg, rng)), Catch::Contains("Svg0Config.epsilon_scale"));
 }
 
+TEST_CASE("every agent's config() returns its own config type, as it was given", "[agent][td3][svg0]") {
+  BoxEnv env;
+  mapg::Rng rng(1);
+  mapg::Td3Config td3_config{.actor_critic = small(mapg::td3_actor_critic_defaults()), .policy_delay = 3};
+  const mapg::Td3<BoxEnv> td3(env, td3_config, rng);
+  STATIC_REQUIRE(std::is_same_v<decltype(td3.config()), const mapg::Td3Config&>);
+  CHECK(td3.config().policy_delay == 3);
+  CHECK(td3.config().actor_critic.batch_size == 6);
+  CHECK(td3.actor_critic_config().tau == td3_config.actor_critic.tau);
+  CHECK(td3.batch_size() == 6);
+
+  mapg::Svg0Config svg0_config{.actor_critic = small({}), .epsilon_scale = 0.25};
+  const mapg::Svg0<BoxEnv> svg0(env, svg0_config, rng);
+  STATIC_REQUIRE(std::is_same_v<decltype(svg0.config()), const mapg::Svg0Config&>);
+  CHECK(svg0.config().epsilon_scale == 0.25);
+  CHECK(svg0.actor_critic_config().replay_capacity == 50);
+
+  const mapg::Mapg<BoxEnv, 2> mapg_agent(env, small({}), rng);
+  STATIC_REQUIRE(std::is_same_v<decltype(mapg_agent.config()), const mapg::MapgConfig&>);
+  CHECK(mapg_agent.config().batch_size == 6);
+  CHECK(&mapg_agent.config() == &mapg_agent.actor_critic_config());
+}
+
 TEST_CASE("SVG(0)'s policy gradient is the reparameterised gradient of Q(s, pi(s, eps))", "[agent][svg0]") {
   BoxEnv env;
   mapg::Rng rng(6);
@@ -217,7 +242,6 @@ TEST_CASE("TD3's episode records average Q over the updates that measured it", "
   config.actor_critic.replay_capacity = 1000;
   mapg::Td3<mapg::Pendulum<float>> agent(env, config, rng);
   mapg::TrainConfig schedule{.steps = 600, .warmup_steps = 100};
-  schedule.progress.quiet = true;
   std::vector<mapg::EpisodeRecord> records;
   mapg::train(env, agent, schedule, rng, {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
   REQUIRE(records.size() == 3);

@@ -89,10 +89,6 @@ struct ScriptedEnv {
   }
 };
 
-struct FakeConfig {
-  mapg::Index batch_size = 4;
-};
-
 struct FakeStats {
   double critic_loss;
   double mean_q;
@@ -112,9 +108,7 @@ template <class S>
 class FakeAgent {
 public:
   FakeAgent(int heads, mapg::Index batch_size, S action_value = S(0.5))
-      : heads_(heads), action_(mapg::Vector<S>::Constant(1, action_value)) {
-    config_.batch_size = batch_size;
-  }
+      : heads_(heads), batch_size_(batch_size), action_(mapg::Vector<S>::Constant(1, action_value)) {}
 
   [[nodiscard]] int heads() const { return heads_; }
   void begin_episode() { ++begin_episodes; }
@@ -149,7 +143,7 @@ public:
     return {static_cast<double>(updates), -static_cast<double>(updates)};
   }
 
-  [[nodiscard]] const FakeConfig& config() const { return config_; }
+  [[nodiscard]] mapg::Index batch_size() const { return batch_size_; }
 
   long begin_episodes = 0;
   long explores = 0;
@@ -161,7 +155,7 @@ public:
 
 private:
   int heads_;
-  FakeConfig config_;
+  mapg::Index batch_size_;
   int head_ = 0;
   mapg::Vector<S> action_;
   mapg::Vector<S> eval_action_;
@@ -176,9 +170,8 @@ struct NoLastHead {
                 bool) {}
   mapg::Index replay_size() const { return 0; }
   FakeStats update(mapg::Rng&) { return {}; }
-  const FakeConfig& config() const { return c; }
+  mapg::Index batch_size() const { return 4; }
   mapg::Vector<double> a;
-  FakeConfig c;
 };
 
 struct ExploreByValue : NoLastHead {
@@ -189,11 +182,6 @@ struct ExploreByValue : NoLastHead {
 struct Complete : NoLastHead {
   int last_head() const { return 0; }
 };
-
-mapg::TrainConfig quiet(mapg::TrainConfig config) {
-  config.progress.quiet = true;
-  return config;
-}
 
 // The number of updates the documented schedule gives, counted step by step.
 long expected_updates(long steps, long warmup, long every, long per_step, long batch) {
@@ -228,6 +216,30 @@ std::string read_stream(std::FILE* file) {
   return text;
 }
 
+// What `run()` writes to the process's stdout and stderr (file descriptors 1 and 2, so writes that bypass
+// std::cout/std::cerr are caught too).
+template <class Run>
+std::string console_output_of(Run&& run) {
+  std::FILE* capture = std::tmpfile();
+  REQUIRE(capture != nullptr);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const int saved_out = ::dup(1);
+  const int saved_err = ::dup(2);
+  ::dup2(::fileno(capture), 1);
+  ::dup2(::fileno(capture), 2);
+  run();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::dup2(saved_out, 1);
+  ::dup2(saved_err, 2);
+  ::close(saved_out);
+  ::close(saved_err);
+  const std::string text = read_stream(capture);
+  std::fclose(capture);
+  return text;
+}
+
 }  // namespace
 
 TEST_CASE("the agent concepts accept the fake agent and reject broken ones", "[train]") {
@@ -247,7 +259,7 @@ TEST_CASE("updates follow warmup, train_every, updates_per_step and the batch si
     FakeAgent<double> agent(1, 1);
     mapg::Rng rng(3);
     const auto summary =
-        mapg::train(env, agent, quiet({.steps = 20, .warmup_steps = 5, .train_every = 4, .updates_per_step = 3}), rng);
+        mapg::train(env, agent, {.steps = 20, .warmup_steps = 5, .train_every = 4, .updates_per_step = 3}, rng);
     CHECK(agent.updates == 12);
     CHECK(summary.updates == 12);
     CHECK(agent.update_at_step == std::vector<std::size_t>{8, 8, 8, 12, 12, 12, 16, 16, 16, 20, 20, 20});
@@ -263,8 +275,8 @@ TEST_CASE("updates follow warmup, train_every, updates_per_step and the batch si
   FakeAgent<double> agent(3, c.batch);
   mapg::Rng rng(1);
   const auto summary = mapg::train(env, agent,
-                                   quiet({.steps = c.steps, .warmup_steps = c.warmup, .train_every = c.every,
-                                          .updates_per_step = c.per_step}),
+                                   {.steps = c.steps, .warmup_steps = c.warmup, .train_every = c.every,
+                                    .updates_per_step = c.per_step},
                                    rng);
   CHECK(summary.steps == c.steps);
   CHECK(env.steps == c.steps);
@@ -282,7 +294,7 @@ TEST_CASE("remember gets terminated but not truncated, and episodes restart clea
   FakeAgent<double> agent(4, 2);
   mapg::Rng rng(7);
   std::vector<mapg::EpisodeRecord> records;
-  const auto summary = mapg::train(env, agent, quiet({.steps = 30, .warmup_steps = 2}), rng,
+  const auto summary = mapg::train(env, agent, {.steps = 30, .warmup_steps = 2}, rng,
                                    {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
 
   // 30 steps: episodes of 5,3,4,5,3,4,5 (29 steps), then 1 step of an 8th that the budget cuts.
@@ -320,7 +332,7 @@ TEST_CASE("episode records equal a hand run of the env", "[train]") {
   mapg::Rng rng(11);
   std::vector<mapg::EpisodeRecord> records;
   const auto summary =
-      mapg::train(env, agent, quiet({.steps = 50, .warmup_steps = 4, .train_every = 2, .updates_per_step = 1}), rng,
+      mapg::train(env, agent, {.steps = 50, .warmup_steps = 4, .train_every = 2, .updates_per_step = 1}, rng,
                   {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
 
   // The same env stepped by hand with the agent's constant action.
@@ -388,7 +400,7 @@ TEST_CASE("uniform warm-up draws actions in the bounds instead of exploring", "[
   env.high[0] = 2.0;
   FakeAgent<double> agent(5, 1, 0.75);
   mapg::Rng rng(5);
-  mapg::train(env, agent, quiet({.steps = 400, .warmup_steps = 300, .uniform_warmup = true}), rng);
+  mapg::train(env, agent, {.steps = 400, .warmup_steps = 300, .uniform_warmup = true}, rng);
   REQUIRE(env.actions.size() == 400);
   CHECK(agent.explores == 100);
   double low = 1e9, high = -1e9, sum = 0.0;
@@ -415,7 +427,7 @@ TEST_CASE("the stop flag ends the run cleanly", "[train]") {
     mapg::Rng rng(2);
     std::atomic<bool> stop{false};
     long seen = 0;
-    const auto summary = mapg::train(env, agent, quiet({.steps = 1000, .warmup_steps = 0}), rng,
+    const auto summary = mapg::train(env, agent, {.steps = 1000, .warmup_steps = 0}, rng,
                                      {.on_episode =
                                           [&](const mapg::EpisodeRecord&) {
                                             if (++seen == 2) stop = true;
@@ -432,7 +444,7 @@ TEST_CASE("the stop flag ends the run cleanly", "[train]") {
     FakeAgent<double> agent(1, 1);
     mapg::Rng rng(2);
     std::atomic<bool> stop{true};
-    const auto summary = mapg::train(env, agent, quiet({.steps = 1000, .warmup_steps = 0}), rng, {.stop = &stop});
+    const auto summary = mapg::train(env, agent, {.steps = 1000, .warmup_steps = 0}, rng, {.stop = &stop});
     CHECK(summary.stopped);
     CHECK(summary.steps == 0);
     CHECK(env.steps == 0);
@@ -443,7 +455,7 @@ TEST_CASE("an exception from the episode callback propagates out of train", "[tr
   ScriptedEnv<double> env;
   FakeAgent<double> agent(1, 1);
   mapg::Rng rng(2);
-  CHECK_THROWS_WITH(mapg::train(env, agent, quiet({.steps = 100, .warmup_steps = 0}), rng,
+  CHECK_THROWS_WITH(mapg::train(env, agent, {.steps = 100, .warmup_steps = 0}, rng,
                                 {.on_episode = [](const mapg::EpisodeRecord&) { mapg::fail("sink", "disk full"); }}),
                     Contains("disk full"));
   CHECK(env.steps == 5);
@@ -467,12 +479,8 @@ TEST_CASE("TrainConfig validation names the field and the value", "[train]") {
              Contains("TrainConfig.train_every") && Contains("got 0"));
   CHECK_THAT(message({.steps = 100, .warmup_steps = 10, .updates_per_step = -2}),
              Contains("TrainConfig.updates_per_step") && Contains("-2"));
-  TrainConfig null_stream;
-  null_stream.progress.stream = nullptr;
-  CHECK_THAT(message(null_stream), Contains("TrainConfig.progress.stream"));
-  null_stream.progress.quiet = true;  // quiet needs no stream
-  CHECK(message(null_stream).empty());
-  TrainConfig bad_interval;
+  TrainConfig bad_interval;  // the intervals are checked with the display off, too
+  REQUIRE_FALSE(bad_interval.progress.enabled());
   bad_interval.progress.redraw_seconds = 0.0;
   CHECK_THAT(message(bad_interval), Contains("TrainConfig.progress.redraw_seconds") && Contains("got 0"));
   bad_interval.progress.redraw_seconds = 0.2;
@@ -483,7 +491,7 @@ TEST_CASE("TrainConfig validation names the field and the value", "[train]") {
   ScriptedEnv<double> env;
   FakeAgent<double> agent(1, 1);
   mapg::Rng rng(1);
-  CHECK_THROWS_AS(mapg::train(env, agent, quiet({.steps = 10, .warmup_steps = 0, .train_every = 0}), rng),
+  CHECK_THROWS_AS(mapg::train(env, agent, {.steps = 10, .warmup_steps = 0, .train_every = 0}, rng),
                   mapg::Error);
   CHECK(env.episode == -1);
   CHECK(agent.begin_episodes == 0);
@@ -494,7 +502,7 @@ TEST_CASE("the loop runs the real pendulum: 200-step truncated episodes, never t
   FakeAgent<float> agent(2, 16, 1.0f);
   mapg::Rng rng(42);
   std::vector<mapg::EpisodeRecord> records;
-  const auto summary = mapg::train(env, agent, quiet({.steps = 450, .warmup_steps = 100}), rng,
+  const auto summary = mapg::train(env, agent, {.steps = 450, .warmup_steps = 100}, rng,
                                    {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
   CHECK(summary.steps == 450);
   REQUIRE(records.size() == 2);
@@ -799,11 +807,31 @@ TEST_CASE("the progress display: redrawn line on a terminal, plain lines otherwi
       mapg::Progress automatic(10, {.stream = out});
       CHECK(!automatic.terminal());
       mapg::Progress silent(10, {.quiet = true, .stream = out, .style = mapg::ProgressStyle::terminal});
+      CHECK(silent.quiet());
       for (int s = 0; s < 10; ++s) silent.update(s, 0.0, s * 1.0);
       silent.finish(10, 0.0, 10.0);
     }
     CHECK(read_stream(out).empty());
     std::fclose(out);
+  }
+  SECTION("off by default: a default TrainConfig draws nothing, on stderr or stdout") {
+    CHECK_FALSE(mapg::ProgressOptions{}.enabled());
+    CHECK(mapg::ProgressOptions{}.stream == nullptr);
+    CHECK(mapg::ProgressOptions{.stream = stderr}.enabled());
+    CHECK_FALSE(mapg::ProgressOptions{.quiet = true, .stream = stderr}.enabled());
+    CHECK(mapg::Progress(10, {}).quiet());
+    ScriptedEnv<double> env;
+    FakeAgent<double> agent(1, 1);
+    mapg::Rng rng(1);
+    mapg::TrainSummary summary;
+    // Plain lines every 10 s would need a long run; a terminal style draws at once, if anything is drawn.
+    const std::string text = console_output_of([&] {
+      summary = mapg::train(env, agent, {.steps = 40, .warmup_steps = 0}, rng);
+      mapg::train(env, agent, {.steps = 40, .warmup_steps = 0, .progress = {.style = mapg::ProgressStyle::terminal}},
+                  rng);
+    });
+    CHECK(summary.steps == 40);
+    CHECK(text.empty());
   }
   SECTION("train draws through the configured stream") {
     std::FILE* out = std::tmpfile();
@@ -835,7 +863,7 @@ TEST_CASE("the real agents fit the loop and the evaluation, and a seed reproduce
     mapg::Mapg<Env, 5> agent(env, mapg::MapgConfig{.batch_size = 32}, init);
     std::vector<double> returns;
     const auto summary =
-        mapg::train(env, agent, quiet({.steps = 500, .warmup_steps = 100, .uniform_warmup = true}), rng,
+        mapg::train(env, agent, {.steps = 500, .warmup_steps = 100, .uniform_warmup = true}, rng,
                     {.on_episode = [&](const mapg::EpisodeRecord& r) {
                       returns.push_back(r.episode_return);
                       CHECK(r.updates == (r.episode == 0 ? 100 : 200));  // updates after step 100 only
@@ -854,6 +882,32 @@ TEST_CASE("the real agents fit the loop and the evaluation, and a seed reproduce
   REQUIRE(first.size() == 4);  // 2 training episodes, 2 evaluation episodes
   CHECK(run(17) == first);     // bit for bit
   CHECK(run(18) != first);
+}
+
+TEST_CASE("evaluate takes its sampler as a temporary, a const or a mutable lvalue, and they agree", "[train]") {
+  using Env = mapg::Pendulum<float>;
+  Env env;
+  mapg::Rng init(3);
+  mapg::Mapg<Env, 4> agent(env, mapg::MapgConfig{.batch_size = 8, .replay_capacity = 64}, init);
+  const auto returns_with = [&](auto&& sampler) {
+    mapg::Rng rng(11);
+    return mapg::evaluate(env, agent, std::forward<decltype(sampler)>(sampler), 3, rng).returns;
+  };
+  const std::vector<double> temporary = returns_with(mapg::UniformHead{});
+  mapg::UniformHead mutable_sampler;
+  const mapg::UniformHead const_sampler;
+  CHECK(temporary.size() == 3);
+  CHECK(returns_with(mutable_sampler) == temporary);
+  CHECK(returns_with(const_sampler) == temporary);
+  // A sampler that needs Q values works as a temporary too; the head it chose is the greedy one.
+  mapg::Rng rng(12);
+  const auto greedy = mapg::evaluate(env, agent, mapg::GreedyHead{}, 1, rng, {}, [&](const auto& step) {
+    const mapg::Vector<double>& q = agent.head_values(step.observation);
+    Eigen::Index best = 0;
+    q.maxCoeff(&best);
+    CHECK(step.head == static_cast<int>(best));
+  });
+  CHECK(greedy.episodes() == 1);
 }
 
 TEST_CASE("truncate_csv_rows keeps the header and the first rows, quoted line breaks included", "[train]") {

@@ -48,3 +48,4 @@
 #include "mapg/train/evaluate.hpp"
 #include "mapg/train/loop.hpp"
 #include "mapg/train/records.hpp"
+#include "mapg/train/train_position.hpp"

@@ -63,7 +63,6 @@ int main() {
     config.replay_capacity = 1000;
     mapg::Mapg<mapg::Pendulum<>, 3> agent(env, config, a);
     mapg::TrainConfig schedule{.steps = 400, .warmup_steps = 100};
-    schedule.progress.quiet = true;
     const mapg::TrainSummary summary = mapg::train(env, agent, schedule, a);
     check(summary.steps == 400 && summary.updates == 300, "train runs its schedule");
     mapg::UniformHead sampler;

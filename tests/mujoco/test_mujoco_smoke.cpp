@@ -28,7 +28,6 @@ void smoke(std::int64_t steps) {
   mapg::Rng rng(2);
   mapg::Mapg<E, 3> agent(env, mapg::MapgConfig{}, init);
   mapg::TrainConfig config{.steps = steps, .warmup_steps = steps / 2};
-  config.progress.quiet = true;
   std::int64_t episodes = 0;
   const auto summary = mapg::train(env, agent, config, rng, {.on_episode = [&](const mapg::EpisodeRecord& r) {
                                      ++episodes;

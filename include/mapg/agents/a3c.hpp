@@ -4,6 +4,7 @@
 
 #include "mapg/agents/a3c_config.hpp"
 #include "mapg/agents/action_box.hpp"
+#include "mapg/agents/observation_check.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
@@ -86,6 +87,7 @@ public:
 
   A3c(const E& env, A3cConfig config, Rng& rng)
       : config_((config.validate(), std::move(config))),
+        env_name_(env.name()),
         observation_size_(env.observation_size()),
         action_size_(env.action_size()),
         box_(env.action_low(), env.action_high(), env.action_size(), env.name()),
@@ -125,6 +127,7 @@ public:
   const Vector<Scalar>& act(const Eigen::Ref<const Vector<Scalar>>& observation, Smp& sampler, Rng& rng) {
     (void)sampler;
     (void)rng;
+    detail::check_observation_size(observation.size(), observation_size_, env_name_, "A3c", "act");
     std::lock_guard lock(mutex_);
     const Matrix<Scalar>& mean = actor_.predict(observation, act_workspace_);
     action_ = box_.to_env(mean.col(0));
@@ -245,6 +248,7 @@ private:
   }
 
   A3cConfig config_;
+  std::string env_name_;
   Index observation_size_;
   Index action_size_;
   ActionBox<Scalar> box_;

@@ -7,6 +7,7 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 
+#include <string_view>
 #include <utility>
 
 namespace mapg::detail {
@@ -23,8 +24,11 @@ public:
   [[nodiscard]] int heads() const noexcept { return core_.heads(); }
   [[nodiscard]] Index observation_size() const noexcept { return core_.observation_size(); }
   [[nodiscard]] Index action_size() const noexcept { return core_.action_size(); }
-  /// The actor-critic settings (what the train loop reads: batch size, ...).
-  [[nodiscard]] const MapgConfig& config() const noexcept { return core_.config(); }
+  /// The actor-critic settings every off-policy agent has (networks, rates, replay, batch); each agent's
+  /// `config()` returns its own whole config (MapgConfig, Td3Config, Svg0Config).
+  [[nodiscard]] const MapgConfig& actor_critic_config() const noexcept { return core_.config(); }
+  /// Transitions per update batch (what the train loop waits for in the replay).
+  [[nodiscard]] Index batch_size() const noexcept { return core_.config().batch_size; }
 
   /// Starts an exploration episode: the noise process returns to its mean (Algorithm 1, "initialise N").
   void begin_episode() { noise_.reset(core_.action_size()); }
@@ -32,6 +36,7 @@ public:
   /// The training action for `observation`: a head chosen by the training sampler (uniform in MAPG), plus
   /// exploration noise, kept within the bounds. The head is `last_head()`; pass both to `remember`.
   const Vector<S>& explore(const Eigen::Ref<const Vector<S>>& observation, Rng& rng) {
+    core_.check_observation(observation.size(), name_, "explore");
     const Matrix<S>& stacked = core_.propose(observation);
     last_head_ = core_.choose(sampler_, observation, stacked, rng);
     return core_.head_action(stacked, last_head_, noise_.sample(rng).template cast<S>());
@@ -40,6 +45,7 @@ public:
   /// The evaluation action for `observation`: no noise, the head chosen by `sampler` (thesis §5.5).
   template <Sampler Smp>
   const Vector<S>& act(const Eigen::Ref<const Vector<S>>& observation, Smp& sampler, Rng& rng) {
+    core_.check_observation(observation.size(), name_, "act");
     const Matrix<S>& stacked = core_.propose(observation);
     last_head_ = core_.choose(sampler, observation, stacked, rng);
     return core_.head_action(stacked, last_head_, Vector<S>::Zero(core_.action_size()));
@@ -50,11 +56,13 @@ public:
 
   /// All M proposals for `observation`, env-scale, as an `act x M` matrix (column m is head m).
   const Matrix<S>& proposals(const Eigen::Ref<const Vector<S>>& observation) {
+    core_.check_observation(observation.size(), name_, "proposals");
     return core_.env_proposals(core_.propose(observation));
   }
 
   /// Q(s, ρ_m(s)) under the (first) critic for every head m of `observation`.
   const Vector<double>& head_values(const Eigen::Ref<const Vector<S>>& observation) {
+    core_.check_observation(observation.size(), name_, "head_values");
     return core_.head_values(observation, core_.propose(observation));
   }
 
@@ -62,6 +70,8 @@ public:
   /// (`last_head()` after `explore`). Pass `terminated` only: a time-limit end still bootstraps.
   void remember(const Eigen::Ref<const Vector<S>>& observation, const Eigen::Ref<const Vector<S>>& action, int head,
                 S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated) {
+    core_.check_observation(observation.size(), name_, "remember");
+    core_.check_observation(next_observation.size(), name_, "remember", "next_observation");
     core_.remember(observation, action, head, reward, next_observation, terminated, "remember");
   }
 
@@ -87,16 +97,21 @@ public:
   }
 
 protected:
+  /// `name` ("Mapg", "Td3", ...) prefixes the agent's error messages, e.g. "Mapg.act".
   template <class E>
-  ActorCriticAgent(const E& env, const MapgConfig& config, int heads, int critics, Index extra_inputs, Rng& rng,
-                   N noise, TrainSampler sampler)
-      : core_(env, config, heads, critics, extra_inputs, rng), noise_(std::move(noise)), sampler_(std::move(sampler)) {
+  ActorCriticAgent(std::string_view name, const E& env, const MapgConfig& config, int heads, int critics,
+                   Index extra_inputs, Rng& rng, N noise, TrainSampler sampler)
+      : core_(env, config, heads, critics, extra_inputs, rng),
+        noise_(std::move(noise)),
+        sampler_(std::move(sampler)),
+        name_(name) {
     noise_.reset(core_.action_size());
   }
 
   OffPolicyCore<S> core_;
   N noise_;
   TrainSampler sampler_;
+  std::string_view name_;  // a string literal of the derived agent's
   int last_head_ = 0;
 };
 

@@ -38,8 +38,11 @@ public:
   static constexpr std::string_view checkpoint_kind = "mapg";
 
   Mapg(const E& env, MapgConfig config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
-      : Base(env, (config.validate(), config), detail::head_count<M>(config, "MapgConfig"), 1, 0, rng,
+      : Base("Mapg", env, (config.validate(), config), detail::head_count<M>(config, "MapgConfig"), 1, 0, rng,
              std::move(noise), std::move(sampler)) {}
+
+  /// The settings the agent was made with.
+  [[nodiscard]] const MapgConfig& config() const noexcept { return this->actor_critic_config(); }
 
   /// One gradient update on a batch sampled from the replay (Algorithm 1's inner step): the critic towards
   /// y = r + γ c · (1/M) Σ_m Q'(s', ρ'_m(s')) (Eq. 4.2, or one sampled head), then the actor through the

@@ -5,6 +5,7 @@
 
 #include "mapg/agents/action_box.hpp"
 #include "mapg/agents/mapg_config.hpp"
+#include "mapg/agents/observation_check.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
@@ -20,6 +21,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mapg {
@@ -49,6 +51,7 @@ public:
   template <class E>
   OffPolicyCore(const E& env, MapgConfig config, int heads, int critics, Index extra_inputs, Rng& rng)
       : config_(std::move(config)),
+        env_name_(env.name()),
         observation_size_(env.observation_size()),
         action_size_(env.action_size()),
         box_(env.action_low(), env.action_high(), env.action_size(), env.name()),
@@ -75,6 +78,8 @@ public:
   [[nodiscard]] int heads() const noexcept { return heads_.heads(); }
   [[nodiscard]] Index observation_size() const noexcept { return observation_size_; }
   [[nodiscard]] Index action_size() const noexcept { return action_size_; }
+  /// The name of the env the agent was made for (its sizes and bounds are the agent's).
+  [[nodiscard]] const std::string& env_name() const noexcept { return env_name_; }
   [[nodiscard]] const ActionBox<S>& box() const noexcept { return box_; }
   [[nodiscard]] const MultiHead& layout() const noexcept { return heads_; }
   [[nodiscard]] Mlp<S>& actor() noexcept { return actor_; }
@@ -86,6 +91,12 @@ public:
   [[nodiscard]] long long updates() const noexcept { return updates_; }
 
   // --- Acting ------------------------------------------------------------------------------------------
+
+  /// Throws mapg::Error unless an observation handed to `agent`'s `call` ("Mapg", "act") has the env's size.
+  void check_observation(Index size, std::string_view agent, std::string_view call,
+                         std::string_view what = "observation") const {
+    check_observation_size(size, observation_size_, env_name_, agent, call, what);
+  }
 
   /// The actor's stacked normalised outputs (`M·act x 1`) for one actor input.
   template <class Derived>
@@ -296,6 +307,7 @@ private:
   }
 
   MapgConfig config_;
+  std::string env_name_;
   Index observation_size_;
   Index action_size_;
   ActionBox<S> box_;

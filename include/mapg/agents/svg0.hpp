@@ -47,18 +47,20 @@ public:
   static constexpr std::string_view checkpoint_kind = "svg0";
 
   Svg0(const E& env, Svg0Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
-      : Base(env, (config.validate(), config.actor_critic),
+      : Base("Svg0", env, (config.validate(), config.actor_critic),
              detail::head_count<M>(config.actor_critic, "Svg0Config.actor_critic"), 1, env.action_size(), rng,
              std::move(noise), std::move(sampler)),
         config_(std::move(config)) {
     act_input_.resize(this->core_.observation_size() + this->core_.action_size());
   }
 
-  [[nodiscard]] const Svg0Config& svg0_config() const noexcept { return config_; }
+  /// The settings the agent was made with (`config().actor_critic` is `actor_critic_config()`).
+  [[nodiscard]] const Svg0Config& config() const noexcept { return config_; }
 
   /// Training action: π(s, ε) for a fresh ε, the head from the training sampler, plus the external noise.
   const Vector<Scalar>& explore(const Eigen::Ref<const Vector<Scalar>>& observation, Rng& rng) {
     auto& core = this->core_;
+    core.check_observation(observation.size(), this->name_, "explore");
     set_input(act_input_, observation, rng);
     const Matrix<Scalar>& stacked = core.propose(act_input_);
     this->last_head_ = core.choose(this->sampler_, observation, stacked, rng);
@@ -69,6 +71,7 @@ public:
   template <Sampler Smp>
   const Vector<Scalar>& act(const Eigen::Ref<const Vector<Scalar>>& observation, Smp& sampler, Rng& rng) {
     auto& core = this->core_;
+    core.check_observation(observation.size(), this->name_, "act");
     const Matrix<Scalar>& stacked = core.propose(centre_input(observation));
     this->last_head_ = core.choose(sampler, observation, stacked, rng);
     return core.head_action(stacked, this->last_head_, Vector<Scalar>::Zero(core.action_size()));
@@ -76,9 +79,11 @@ public:
 
   /// The M proposals at ε = 0, env-scale (`act x M`).
   const Matrix<Scalar>& proposals(const Eigen::Ref<const Vector<Scalar>>& observation) {
+    this->core_.check_observation(observation.size(), this->name_, "proposals");
     return this->core_.env_proposals(this->core_.propose(centre_input(observation)));
   }
   const Vector<double>& head_values(const Eigen::Ref<const Vector<Scalar>>& observation) {
+    this->core_.check_observation(observation.size(), this->name_, "head_values");
     return this->core_.head_values(observation, this->core_.propose(centre_input(observation)));
   }
 

@@ -65,12 +65,13 @@ public:
   static constexpr std::string_view checkpoint_kind = "td3";
 
   Td3(const E& env, Td3Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
-      : Base(env, (config.validate(), config.actor_critic),
+      : Base("Td3", env, (config.validate(), config.actor_critic),
              detail::head_count<M>(config.actor_critic, "Td3Config.actor_critic"), 2, 0, rng, std::move(noise),
              std::move(sampler)),
         config_(std::move(config)) {}
 
-  [[nodiscard]] const Td3Config& td3_config() const noexcept { return config_; }
+  /// The settings the agent was made with (`config().actor_critic` is `actor_critic_config()`).
+  [[nodiscard]] const Td3Config& config() const noexcept { return config_; }
 
   /// One critic update of both twins towards y = r + γ c · mean_m min_k Q'_k(s', clip(ρ'_m(s') + clip(ε, ±c))),
   /// and every `policy_delay`-th time an actor update (through Q_1, stored heads only) and the soft target

@@ -21,10 +21,27 @@ namespace mapg {
 /// Each field is one array with a column (or entry) per slot, so a batch is a gather of columns.
 /// Transitions are addressed by age: index 0 is the oldest stored, `size() − 1` the newest. The executed
 /// head j is kept with each transition because MAPG's actor update flows only through that head (§4.3).
+///
+/// Memory: the arrays for all `capacity` transitions are allocated at construction, `bytes_for(capacity, obs,
+/// act)` = capacity · ((2·obs + act + 1) · sizeof(S) + 1 + sizeof(int)) bytes (both observations, the action
+/// and the reward in S, a byte for `terminated`, an int for the head): 3085 B a transition for Humanoid (376
+/// observations, 17 actions) in float, so 3.09 GB for the default 1M, 5.4 MB for Pendulum. Nothing is zeroed
+/// but the two small per-slot arrays, so on Linux (and any OS that backs pages when first written) the resident
+/// memory grows as the ring fills, while pushes never allocate or copy the ring; the address space is reserved
+/// at once, so a capacity the machine cannot hold under strict overcommit or a `ulimit -v` fails at
+/// construction, not hours into a run. `bytes()` tells what a buffer reserved.
 template <Scalar S>
 class ReplayBuffer {
 public:
   using Scalar = S;
+
+  /// The bytes a buffer of `capacity` transitions of these sizes allocates (see the class comment).
+  [[nodiscard]] static constexpr std::size_t bytes_for(Index capacity, Index observation_size,
+                                                       Index action_size) noexcept {
+    const auto per_transition = static_cast<std::size_t>(2 * observation_size + action_size + 1) * sizeof(S) +
+                                sizeof(std::uint8_t) + sizeof(int);
+    return static_cast<std::size_t>(capacity) * per_transition;
+  }
 
   /// A batch of transitions, one column (or entry) per sample. `continuation` is 1 − terminated: a
   /// truncated (time-limit) transition keeps 1 and still bootstraps in the critic target (Eq. 4.2).
@@ -78,6 +95,8 @@ public:
   [[nodiscard]] Index action_size() const noexcept { return action_size_; }
   [[nodiscard]] bool empty() const noexcept { return size_ == 0; }
   [[nodiscard]] bool full() const noexcept { return size_ == capacity_; }
+  /// The bytes this buffer allocated for its transitions: `bytes_for(capacity(), observation_size(), action_size())`.
+  [[nodiscard]] std::size_t bytes() const noexcept { return bytes_for(capacity_, observation_size_, action_size_); }
 
   /// Forgets every transition; the storage stays allocated.
   void clear() noexcept {

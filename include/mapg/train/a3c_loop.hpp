@@ -28,7 +28,7 @@ namespace mapg {
 /// A3C updates after every rollout, so there is no warm-up or update schedule (TrainConfig's other fields).
 struct A3cTrainConfig {
   std::int64_t steps = 1'000'000;  ///< env steps summed over all workers (> 0)
-  ProgressOptions progress{};      ///< the progress display (default: stderr)
+  ProgressOptions progress{};      ///< the progress display (default: off; `{.stream = stderr}` turns it on)
 };
 
 /// Throws mapg::Error naming the first bad field of `config` and its value.

@@ -7,7 +7,7 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/train/atomic_file.hpp"
-#include "mapg/train/loop.hpp"
+#include "mapg/train/train_position.hpp"
 
 #include <array>
 #include <cstdint>

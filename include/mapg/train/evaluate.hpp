@@ -15,6 +15,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -106,13 +107,16 @@ inline Evaluation make_evaluation(std::vector<double> returns, std::vector<int> 
 /// env terminates or truncates. The agent is not trained and its exploration state is not touched.
 /// `on_step(const EvaluationStep<S>&)` sees every step; with `options.measure_head_spread` the spread of the
 /// proposals is measured at each state (the agent needs `proposals` and `head_values`).
-/// Typical use: `auto result = mapg::evaluate(eval_env, agent, sampler, 100, eval_rng);`
-template <Env E, class A, Sampler Smp, class OnStep = IgnoreSteps>
-  requires EvaluableAgent<A, E, Smp>
-Evaluation evaluate(E& env, A& agent, Smp& sampler, int episodes, Rng& rng, const EvaluateOptions& options = {},
+/// `sampler` may be a temporary (it is used in place, not copied): the sampler of the evaluation then lives as long
+/// as the call, and one the caller keeps carries its state from one call to the next.
+/// Typical use: `auto result = mapg::evaluate(eval_env, agent, mapg::UniformHead{}, 100, eval_rng);`
+template <Env E, class A, class Smp, class OnStep = IgnoreSteps>
+  requires Sampler<std::remove_cvref_t<Smp>> && EvaluableAgent<A, E, std::remove_reference_t<Smp>>
+Evaluation evaluate(E& env, A& agent, Smp&& sampler, int episodes, Rng& rng, const EvaluateOptions& options = {},
                     OnStep&& on_step = {}) {
   using S = typename E::Scalar;
   require(episodes > 0, "evaluate", "episodes must be > 0", episodes);
+  detail::check_agent_fits(env, agent, "evaluate");
   std::vector<double> returns;
   std::vector<int> lengths;
   std::vector<double> head_std;

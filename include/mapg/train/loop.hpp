@@ -10,6 +10,7 @@
 #include "mapg/train/off_policy_agent.hpp"
 #include "mapg/train/progress.hpp"
 #include "mapg/train/train_config.hpp"
+#include "mapg/train/train_position.hpp"
 
 #include <array>
 #include <atomic>
@@ -40,14 +41,6 @@ struct EpisodeRecord {
   /// mean_action_std, Fig. 5.4) and of Eq. 5.1's relative Q deviation (steps where it is defined); else NaN.
   double mean_head_std = std::numeric_limits<double>::quiet_NaN();
   double mean_q_deviation = std::numeric_limits<double>::quiet_NaN();
-};
-
-/// Where a run stands between two episodes: what a checkpoint stores so that `train` can go on from there
-/// (TrainHooks::resume) exactly as the uninterrupted run would have.
-struct TrainPosition {
-  std::int64_t steps = 0;     ///< env steps done
-  std::int64_t episodes = 0;  ///< episodes finished
-  std::int64_t updates = 0;   ///< gradient updates run
 };
 
 /// What `mapg::train` returns.
@@ -144,12 +137,13 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
   using S = typename E::Scalar;
   using Clock = std::chrono::steady_clock;
   validate(config);
+  detail::check_agent_fits(env, agent, "train");
 
   const auto start = Clock::now();
   const auto seconds_since = [](Clock::time_point from) {
     return std::chrono::duration<double>(Clock::now() - from).count();
   };
-  const Index batch_size = static_cast<Index>(agent.config().batch_size);
+  const Index batch_size = static_cast<Index>(agent.batch_size());
   const int heads = static_cast<int>(agent.heads());
   Vector<S> random_action;
   if (config.uniform_warmup) random_action.resize(env.action_size());

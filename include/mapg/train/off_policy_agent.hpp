@@ -3,10 +3,13 @@
 // off-policy agent (Mapg, Ddpg, Td3, Svg0) that mapg::train and mapg::evaluate call, and nothing more.
 
 #include "mapg/concepts.hpp"
+#include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 
 #include <concepts>
+#include <string>
+#include <string_view>
 
 namespace mapg {
 
@@ -22,8 +25,8 @@ namespace mapg {
 ///   it with the transition, because the MAPG actor update flows through that head only, thesis §5.2.1).
 /// - `agent.remember(obs, action, head, reward, next_obs, terminated)`: adds one transition. `terminated`
 ///   is the env's true end (no bootstrap); a time-limit truncation is *not* passed, the target bootstraps.
-/// - `cagent.replay_size()` and `cagent.config().batch_size`: the loop updates only once the replay holds
-///   at least one batch.
+/// - `cagent.replay_size()` and `cagent.batch_size()`: the loop updates only once the replay holds at least
+///   one batch.
 /// - `agent.update(rng)`: one gradient update; the result has `critic_loss` and `mean_q` (as double).
 template <class A, class E>
 concept OffPolicyAgent = Env<E> && requires(A& agent, const A& cagent, const Vector<typename E::Scalar>& obs,
@@ -34,7 +37,7 @@ concept OffPolicyAgent = Env<E> && requires(A& agent, const A& cagent, const Vec
   { cagent.last_head() } -> std::convertible_to<int>;
   agent.remember(obs, obs, head, reward, obs, terminated);
   { cagent.replay_size() } -> std::convertible_to<Index>;
-  { cagent.config().batch_size } -> std::convertible_to<Index>;
+  { cagent.batch_size() } -> std::convertible_to<Index>;
   { agent.update(rng).critic_loss } -> std::convertible_to<double>;
   { agent.update(rng).mean_q } -> std::convertible_to<double>;
 };
@@ -49,5 +52,25 @@ concept EvaluableAgent =
     Env<E> && Sampler<Smp> && requires(A& agent, const Vector<typename E::Scalar>& obs, Smp& sampler, Rng& rng) {
       { agent.act(obs, sampler, rng) } -> std::convertible_to<const Vector<typename E::Scalar>&>;
     };
+
+namespace detail {
+
+/// Throws mapg::Error naming `call` and the env unless an agent that reports its sizes was made for env's:
+/// e.g. "evaluate: env 'hopper' has 11 observations and 3 actions, the agent was made for 17 and 6".
+template <class E, class A>
+void check_agent_fits(const E& env, const A& agent, std::string_view call) {
+  if constexpr (requires {
+                  { agent.observation_size() } -> std::convertible_to<Index>;
+                  { agent.action_size() } -> std::convertible_to<Index>;
+                }) {
+    if (agent.observation_size() != env.observation_size() || agent.action_size() != env.action_size()) {
+      fail(std::string(call), "env '", env.name(), "' has ", env.observation_size(), " observations and ",
+           env.action_size(), " actions, the agent was made for ", agent.observation_size(), " and ",
+           agent.action_size());
+    }
+  }
+}
+
+}  // namespace detail
 
 }  // namespace mapg

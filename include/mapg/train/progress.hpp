@@ -1,6 +1,6 @@
 #pragma once
-// The training progress display: one line redrawn in place on a terminal, a plain line every few
-// seconds otherwise (a log file, CI), nothing at all when quiet.
+// The training progress display, off unless asked for: one line redrawn in place on a terminal, a plain line
+// every few seconds otherwise (a log file, CI). `{.stream = stderr}` turns it on.
 
 #include "mapg/core/error.hpp"
 
@@ -22,20 +22,23 @@ namespace mapg {
 /// gets plain lines), or forced either way.
 enum class ProgressStyle { automatic, terminal, plain };
 
-/// Options of the progress display, part of `TrainConfig::progress`.
-/// The default writes to stderr (so stdout stays free for results), redrawn at most every 0.2 s on a terminal.
+/// Options of the progress display, part of `TrainConfig::progress`. A library prints nothing unless asked, so
+/// the default draws nothing; `{.stream = stderr}` draws on stderr (stdout stays free for results).
 struct ProgressOptions {
-  bool quiet = false;                             ///< true: draw nothing
-  std::FILE* stream = stderr;                     ///< where to draw (not owned; non-null unless quiet)
+  bool quiet = false;                             ///< true: draw nothing even with a stream (a program's --quiet)
+  std::FILE* stream = nullptr;                    ///< where to draw (not owned); nullptr: nowhere (the default)
   ProgressStyle style = ProgressStyle::automatic;  ///< automatic: `terminal` iff `isatty(fileno(stream))`
   double redraw_seconds = 0.2;                    ///< terminal: least time between redraws (> 0)
   double plain_every_seconds = 10.0;              ///< plain: time between lines (> 0)
+
+  /// True if these options draw anything: a stream is set and `quiet` is not.
+  [[nodiscard]] bool enabled() const noexcept { return stream != nullptr && !quiet; }
 };
 
 /// Throws mapg::Error naming the field (prefixed by `where`, e.g. "TrainConfig.progress") and its value.
+/// The intervals are checked whether or not the display is on, so that turning it on never makes a
+/// valid configuration invalid.
 inline void validate(const ProgressOptions& options, const std::string& where = "ProgressOptions") {
-  if (options.quiet) return;
-  if (options.stream == nullptr) fail(where + ".stream", "must be non-null unless quiet (got nullptr)");
   require(std::isfinite(options.redraw_seconds) && options.redraw_seconds > 0.0, where + ".redraw_seconds",
           "must be finite and > 0", options.redraw_seconds);
   require(std::isfinite(options.plain_every_seconds) && options.plain_every_seconds > 0.0,
@@ -85,7 +88,8 @@ public:
   Progress(std::int64_t total_steps, const ProgressOptions& options)
       : options_(options), total_(std::max<std::int64_t>(total_steps, 1)) {
     validate(options_);
-    if (!options_.quiet) {
+    quiet_ = !options_.enabled();
+    if (!quiet_) {
       terminal_ = options_.style == ProgressStyle::terminal ||
                   (options_.style == ProgressStyle::automatic && detail::is_terminal(options_.stream));
       // A terminal line appears at once; a plain log gets its first line after one interval.
@@ -103,19 +107,20 @@ public:
 
   /// Ends a half-drawn terminal line, so a message printed after an exception starts on its own line.
   ~Progress() {
-    if (!options_.quiet && terminal_ && drawn_ && !finished_) {
+    if (!quiet_ && terminal_ && drawn_ && !finished_) {
       std::fputc('\n', options_.stream);
       std::fflush(options_.stream);
     }
   }
 
-  [[nodiscard]] bool quiet() const noexcept { return options_.quiet; }
+  /// True if this display draws nothing (no stream, or `quiet`).
+  [[nodiscard]] bool quiet() const noexcept { return quiet_; }
   [[nodiscard]] bool terminal() const noexcept { return terminal_; }
 
   /// Reports `steps` done after `elapsed` seconds; `recent_return` is the mean return of the last
   /// episodes (NaN before the first one ends). Draws only when the redraw interval has passed.
   void update(std::int64_t steps, double recent_return, double elapsed) {
-    if (options_.quiet || finished_) return;
+    if (quiet_ || finished_) return;
     if (elapsed < next_draw_) return;
     next_draw_ = elapsed + (terminal_ ? options_.redraw_seconds : options_.plain_every_seconds);
     if (elapsed > last_time_) {
@@ -130,7 +135,7 @@ public:
 
   /// Draws the final state and ends the line (terminal) or prints the closing line (plain). Idempotent.
   void finish(std::int64_t steps, double recent_return, double elapsed) {
-    if (options_.quiet || finished_) return;
+    if (quiet_ || finished_) return;
     draw(line(steps, recent_return, elapsed, true), true);
     finished_ = true;
   }
@@ -187,6 +192,7 @@ private:
   }
 
   ProgressOptions options_;
+  bool quiet_ = true;
   std::int64_t total_;
   int bar_columns_ = bar_width;
   bool terminal_ = false;

@@ -26,7 +26,7 @@ struct TrainConfig {
   /// episode means in EpisodeRecord::mean_head_std and mean_q_deviation. It costs one more actor pass and M
   /// critic evaluations per step, and changes nothing else: the run is the same with or without it.
   bool measure_head_spread = false;
-  ProgressOptions progress{};  ///< the progress display (default: stderr)
+  ProgressOptions progress{};  ///< the progress display (default: off; `{.stream = stderr}` turns it on)
 };
 
 /// Throws mapg::Error naming the first bad field of `config` and its value.
