@@ -19,6 +19,8 @@
 #include <mapg/core/random.hpp>
 #include <mapg/core/step.hpp>
 #include <mapg/core/types.hpp>
+#include <mapg/envs/checked_env.hpp>
+#include <mapg/envs/time_limit.hpp>
 
 #include <mujoco/mujoco.h>
 
@@ -351,26 +353,22 @@ concept Task = requires(const T& task, Data& data, const Data& cdata, Rng& rng, 
   { task.terminated(cdata) } -> std::convertible_to<bool>;
 };
 
-/// A MuJoCo task as a mapg::Env: Gymnasium v4 step semantics over a Task description.
-/// `TaskEnv<Hopper> env;` loads the model from EnvOptions::model_dir; several envs on several threads share
-/// one model through `TaskEnv<Hopper> env(model);`. Then `reset(rng)` and `step(action)` as for any Env.
+/// A MuJoCo task's physics as a raw env, with no checks and no time limit: the inside of `TaskEnv<T, S>`, which
+/// adds both (CheckedEnv, TimeLimit). Use TaskEnv; the core is for code that guarantees what CheckedEnv checks.
 ///
 /// step: ctrl = action (not clipped: MuJoCo clamps its own copy to ctrlrange, and the control cost uses the
 /// action as given, as Gymnasium does), frame_skip × mj_step, mj_rnePostConstraint if the task observes
 /// contact forces, then reward, termination and observation. Physics is double whatever `S` is.
 /// Move-only; `clone()` copies the whole state.
 template <Task T, Scalar S = float>
-class TaskEnv {
+class TaskCore {
 public:
   using Scalar = S;
   using TaskType = T;
 
-  /// Loads options.model_dir / T::model_file.
-  explicit TaskEnv(T task = {}, EnvOptions options = {})
-      : TaskEnv(Model::load(options.model_dir / std::string(T::model_file)), std::move(task), options) {}
-
-  /// Uses an already loaded (shared) model; its sizes are checked against the task's.
-  explicit TaskEnv(std::shared_ptr<const Model> model, T task = {}, EnvOptions options = {})
+  /// Uses an already loaded (shared) model; its sizes are checked against the task's, and the task and the
+  /// options are validated.
+  TaskCore(std::shared_ptr<const Model> model, T task, EnvOptions options)
       : task_(std::move(task)), options_(std::move(options)), data_(check(std::move(model))) {
     task_.validate();
     require(options_.max_episode_steps > 0, std::string(T::name) + ".max_episode_steps", "must be > 0",
@@ -382,13 +380,13 @@ public:
     observation_ = Eigen::VectorXd::Zero(T::observation_size);
   }
 
-  TaskEnv(TaskEnv&&) noexcept = default;
-  TaskEnv& operator=(TaskEnv&&) noexcept = default;
-  TaskEnv(const TaskEnv&) = delete;
-  TaskEnv& operator=(const TaskEnv&) = delete;
+  TaskCore(TaskCore&&) noexcept = default;
+  TaskCore& operator=(TaskCore&&) noexcept = default;
+  TaskCore(const TaskCore&) = delete;
+  TaskCore& operator=(const TaskCore&) = delete;
 
-  /// A deep copy: same model, task, options, state and episode status.
-  [[nodiscard]] TaskEnv clone() const { return TaskEnv(*this, data_.clone()); }
+  /// A deep copy: same model, task, options and state.
+  [[nodiscard]] TaskCore clone() const { return TaskCore(*this, data_.clone()); }
 
   [[nodiscard]] std::string_view name() const noexcept { return T::name; }
   [[nodiscard]] Index observation_size() const noexcept { return T::observation_size; }
@@ -402,58 +400,29 @@ public:
     task_.reset_noise(data_, rng);
     data_.forward();
     steps_ = 0;
-    started_ = true;
-    ended_ = false;
     last_reward_ = {};
-    return observe(0);
+    return observe();
   }
 
-  /// One env step of frame_skip physics steps.
+  /// One env step of frame_skip physics steps. A MuJoCo error or internal reset throws (Data::step).
   Step<S> step(const Eigen::Ref<const Vector<S>>& action) {
-    const int attempted = steps_ + 1;
-    const std::string_view who = T::name;
-    if (!started_) fail(std::string(who), "step ", attempted, ": step() called before reset()");
-    if (ended_) {
-      fail(std::string(who), "step ", attempted, ": step() called after the episode ended at step ", steps_,
-           "; call reset() first");
-    }
-    if (action.size() != action_size()) {
-      fail(std::string(who), "step ", attempted, ": action has size ", action.size(), ", expected ", action_size());
-    }
-    for (Index i = 0; i < action.size(); ++i) {
-      if (!std::isfinite(static_cast<double>(action[i]))) {
-        fail(std::string(who), "step ", attempted, ": action[", i, "] is not finite (", action[i], ")");
-      }
-    }
     action_ = action.template cast<double>();
     data_.ctrl() = action_;
     const double x_before = task_.position(data_);
-    try {
-      data_.step(T::frame_skip, who, attempted);
-      if constexpr (T::needs_contact_forces) data_.rne_post_constraint();
-    } catch (...) {
-      ended_ = true;  // the state is gone; reset() starts over
-      throw;
-    }
+    data_.step(T::frame_skip, T::name, steps_ + 1);
+    if constexpr (T::needs_contact_forces) data_.rne_post_constraint();
     const double x_after = task_.position(data_);
     last_reward_ = task_.reward(data_, x_before, x_after, dt(), action_);
-    steps_ = attempted;
+    ++steps_;
 
     Step<S> result;
     result.reward = static_cast<S>(last_reward_.total());
     result.terminated = task_.terminated(data_);
-    result.truncated = steps_ >= options_.max_episode_steps;
-    ended_ = result.done();
-    result.observation = observe(attempted);
-    if (!std::isfinite(static_cast<double>(result.reward))) {
-      ended_ = true;
-      fail(std::string(who), "step ", attempted, ": the reward is not finite (", last_reward_.total(), ")");
-    }
+    result.observation = observe();
     return result;
   }
 
-  /// Overwrites qpos (nq) and qvel (nv) and recomputes derived quantities (mj_forward); keeps the step
-  /// count and episode status. For tests and analyses that need a given state (call after reset()).
+  /// Overwrites qpos (nq) and qvel (nv) and recomputes derived quantities (mj_forward).
   void set_state(const Eigen::Ref<const Eigen::VectorXd>& qpos, const Eigen::Ref<const Eigen::VectorXd>& qvel) {
     const std::string who = std::string(T::name) + ".set_state";
     require(qpos.size() == data_.model().nq(), who, "qpos must have size nq = " + std::to_string(data_.model().nq()),
@@ -473,24 +442,18 @@ public:
     return out.cast<S>();
   }
 
-  /// The terms of the last step's reward.
   [[nodiscard]] const RewardTerms& last_reward() const noexcept { return last_reward_; }
-  /// The last action as written to ctrl (double, unclipped).
   [[nodiscard]] const Eigen::VectorXd& last_action() const noexcept { return action_; }
-  /// Seconds of simulated time per env step: timestep · frame_skip.
   [[nodiscard]] double dt() const noexcept { return data_.model().timestep() * T::frame_skip; }
-  [[nodiscard]] int episode_step() const noexcept { return steps_; }
   [[nodiscard]] const T& task() const noexcept { return task_; }
   [[nodiscard]] const EnvOptions& options() const noexcept { return options_; }
   [[nodiscard]] const Data& data() const noexcept { return data_; }
-  [[nodiscard]] const Model& model() const noexcept { return data_.model(); }
-  [[nodiscard]] const std::shared_ptr<const Model>& shared_model() const noexcept { return data_.shared_model(); }
 
 private:
-  TaskEnv(const TaskEnv& other, Data data)
+  TaskCore(const TaskCore& other, Data data)
       : task_(other.task_), options_(other.options_), data_(std::move(data)), action_low_(other.action_low_),
         action_high_(other.action_high_), action_(other.action_), observation_(other.observation_),
-        last_reward_(other.last_reward_), steps_(other.steps_), started_(other.started_), ended_(other.ended_) {}
+        last_reward_(other.last_reward_), steps_(other.steps_) {}
 
   static Data check(std::shared_ptr<const Model> model) {
     require(model != nullptr, std::string(T::name), "needs a model", "null");
@@ -498,16 +461,9 @@ private:
     return Data(std::move(model));
   }
 
-  // The observation after env step `step` (0: after reset).
-  Vector<S> observe(int step) {
+  // The observation of the current state, through the preallocated double buffer.
+  Vector<S> observe() {
     task_.observe(data_, observation_);
-    if (!observation_.allFinite()) {
-      ended_ = true;
-      Index bad = 0;
-      while (bad < observation_.size() && std::isfinite(observation_[bad])) ++bad;
-      const std::string when = step == 0 ? std::string("reset") : "step " + std::to_string(step);
-      fail(std::string(T::name), when, ": observation[", bad, "] is not finite (", observation_[bad], ")");
-    }
     return observation_.cast<S>();
   }
 
@@ -519,9 +475,67 @@ private:
   Eigen::VectorXd action_;
   Eigen::VectorXd observation_;
   RewardTerms last_reward_{};
-  int steps_ = 0;
-  bool started_ = false;
-  bool ended_ = false;
+  int steps_ = 0;  // for Data::step's messages
+};
+
+/// A MuJoCo task as a mapg::Env: Gymnasium v4 step semantics over a Task description.
+/// `TaskEnv<Hopper> env;` loads the model from EnvOptions::model_dir; several envs on several threads share
+/// one model through `TaskEnv<Hopper> env(model);`. Then `reset(rng)` and `step(action)` as for any Env.
+///
+/// The physics are TaskCore's; the episode is truncated at `options.max_episode_steps` (TimeLimit), and
+/// CheckedEnv refuses, naming the task and the step, a step before reset or after the end, a wrong action size,
+/// a non-finite action, observation or reward, and any step after an error inside MuJoCo until reset().
+/// Move-only; `clone()` copies the whole state and episode status.
+template <Task T, Scalar S = float>
+class TaskEnv : public CheckedEnv<TimeLimit<TaskCore<T, S>>> {
+  using Base = CheckedEnv<TimeLimit<TaskCore<T, S>>>;
+
+public:
+  using Core = TaskCore<T, S>;
+  using TaskType = T;
+
+  /// Loads options.model_dir / T::model_file.
+  explicit TaskEnv(T task = {}, EnvOptions options = {})
+      : TaskEnv(Model::load(options.model_dir / std::string(T::model_file)), std::move(task), options) {}
+
+  /// Uses an already loaded (shared) model; its sizes are checked against the task's.
+  explicit TaskEnv(std::shared_ptr<const Model> model, T task = {}, EnvOptions options = {})
+      : Base(limited(Core(std::move(model), std::move(task), std::move(options)))) {}
+
+  /// A deep copy: same model, task, options, state and episode status.
+  [[nodiscard]] TaskEnv clone() const { return TaskEnv(Base::clone()); }
+
+  /// Overwrites qpos (nq) and qvel (nv) and recomputes derived quantities (mj_forward); keeps the step
+  /// count and episode status. For tests and analyses that need a given state (call after reset()).
+  void set_state(const Eigen::Ref<const Eigen::VectorXd>& qpos, const Eigen::Ref<const Eigen::VectorXd>& qvel) {
+    core().set_state(qpos, qvel);
+  }
+  /// The current observation (recomputed from the state).
+  [[nodiscard]] Vector<S> observation() const { return core().observation(); }
+  /// The terms of the last step's reward.
+  [[nodiscard]] const RewardTerms& last_reward() const noexcept { return core().last_reward(); }
+  /// The last action as written to ctrl (double, unclipped).
+  [[nodiscard]] const Eigen::VectorXd& last_action() const noexcept { return core().last_action(); }
+  /// Seconds of simulated time per env step: timestep · frame_skip.
+  [[nodiscard]] double dt() const noexcept { return core().dt(); }
+  [[nodiscard]] const T& task() const noexcept { return core().task(); }
+  [[nodiscard]] const EnvOptions& options() const noexcept { return core().options(); }
+  [[nodiscard]] const Data& data() const noexcept { return core().data(); }
+  [[nodiscard]] const Model& model() const noexcept { return core().data().model(); }
+  [[nodiscard]] const std::shared_ptr<const Model>& shared_model() const noexcept {
+    return core().data().shared_model();
+  }
+
+private:
+  explicit TaskEnv(Base base) : Base(std::move(base)) {}
+
+  static TimeLimit<Core> limited(Core core) {
+    const int limit = core.options().max_episode_steps;
+    return TimeLimit<Core>(std::move(core), limit);
+  }
+
+  [[nodiscard]] Core& core() noexcept { return this->inner().inner(); }
+  [[nodiscard]] const Core& core() const noexcept { return this->inner().inner(); }
 };
 
 namespace detail {

@@ -7,6 +7,7 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
+#include "mapg/envs/checked_env.hpp"
 #include "torcs/car.hpp"
 #include "torcs/scr_protocol.hpp"
 #include "torcs/torcs_env.hpp"
@@ -36,16 +37,17 @@ struct ScrClientConfig {
   CarParams car{};                   ///< for the automatic gear rule the client applies from gear and rpm
 };
 
-/// A mapg::Env over the SCR protocol. `reset` restarts the race when one is running (meta = 1, wait for
-/// ***restart***) and identifies again, as gym_torcs does; `step` sends one action per server tick for
-/// `action_repeat` ticks and returns the last sensors, judged by the same EpisodeRules as TorcsEnv.
+/// The SCR client as a raw env, with no checks: the inside of `ScrClientEnv<S>`, which adds them (CheckedEnv).
+/// `reset` restarts the race when one is running (meta = 1, wait for ***restart***) and identifies again, as
+/// gym_torcs does; `step` sends one action per server tick for `action_repeat` ticks and returns the last
+/// sensors, judged by the same EpisodeRules as TorcsEnv (the step limit is one of them, as there).
 /// ***shutdown*** from the server truncates the episode; the next reset then fails (the race is over).
 template <Scalar S = float>
-class ScrClientEnv {
+class ScrClientCore {
 public:
   using Scalar = S;
 
-  explicit ScrClientEnv(ScrClientConfig config = {}) : config_(std::move(config)) {
+  explicit ScrClientCore(ScrClientConfig config) : config_(std::move(config)) {
     require(config_.server_tick > 0.0, "torcs.ScrClientConfig.server_tick", "must be > 0", config_.server_tick);
     require(config_.action_repeat >= 1, "torcs.ScrClientConfig.action_repeat", "must be >= 1", config_.action_repeat);
     require(config_.reply_timeout > 0.0, "torcs.ScrClientConfig.reply_timeout", "must be > 0", config_.reply_timeout);
@@ -93,16 +95,10 @@ public:
     in_race_ = true;
     steps_ = 0;
     laps_ = 0;
-    ended_ = false;
     return observation_of<S>(sensors_);
   }
 
   Step<S> step(const Eigen::Ref<const Vector<S>>& action) {
-    const int attempted = steps_ + 1;
-    if (!in_race_) fail(name_, "step ", attempted, ": step() called before reset()");
-    if (ended_) fail(name_, "step ", attempted, ": step() called after the episode ended; call reset() first");
-    if (action.size() != 3) fail(name_, "step ", attempted, ": action has size ", action.size(), ", expected 3");
-    if (!action.allFinite()) fail(name_, "step ", attempted, ": action is not finite");
     ScrAction a;
     a.steer = std::clamp(static_cast<double>(action[0]), -1.0, 1.0);
     a.accel = std::clamp(static_cast<double>(action[1]), 0.0, 1.0);
@@ -122,17 +118,14 @@ public:
         if (sensors_.cur_lap_time < lap_time) ++laps_;  // the lap clock restarts at the line
       }
     }
-    steps_ = attempted;
+    ++steps_;
     Step<S> result;
     result.observation = observation_of<S>(sensors_);
     result.reward = static_cast<S>(config_.rules.reward_scale * progress_kmh(sensors_) / 3.6);
     const EndReason reason = shutdown ? EndReason::time_limit : judge(config_.rules, sensors_, steps_);
     result.terminated = reason != EndReason::running && reason != EndReason::time_limit;
     result.truncated = reason == EndReason::time_limit;
-    if (result.done()) {
-      ended_ = true;
-      log_.push_back({sensors_.dist_raced, steps_, laps_, reason});
-    }
+    if (result.done()) log_.push_back({sensors_.dist_raced, steps_, laps_, reason});
     return result;
   }
 
@@ -158,7 +151,7 @@ private:
   Vector<S> low_, high_;
   Sensors sensors_{};
   int steps_ = 0, laps_ = 0;
-  bool in_race_ = false, ended_ = false, shut_down_ = false;
+  bool in_race_ = false, shut_down_ = false;
   std::vector<EpisodeSummary> log_;
 
   std::chrono::microseconds reply_timeout() const {
@@ -204,6 +197,26 @@ private:
     fail(name_, "no ***identified*** from ", server_.str(), " after ", config_.identify_attempts, " attempts, ",
          config_.identify_interval, " s apart");
   }
+};
+
+/// A mapg::Env over the SCR protocol, so an agent drives a real TORCS or torcs_server exactly as it drives
+/// TorcsEnv: ScrClientCore's protocol, with CheckedEnv refusing a step before reset or after the end, a wrong
+/// action size and a non-finite action, naming the env ("torcs-scr:host:port") and the step.
+template <Scalar S = float>
+class ScrClientEnv : public CheckedEnv<ScrClientCore<S>> {
+  using Base = CheckedEnv<ScrClientCore<S>>;
+
+public:
+  using Core = ScrClientCore<S>;
+
+  explicit ScrClientEnv(ScrClientConfig config = {}) : Base(std::in_place, std::move(config)) {}
+
+  [[nodiscard]] const ScrClientConfig& config() const noexcept { return this->inner().config(); }
+  /// Ends the connection politely: asks for a restart so the server waits for the next client.
+  void close() { this->inner().close(); }
+  [[nodiscard]] const Sensors& sensors() const noexcept { return this->inner().sensors(); }
+  [[nodiscard]] double distance_raced() const noexcept { return this->inner().distance_raced(); }
+  [[nodiscard]] const std::vector<EpisodeSummary>& episode_log() const noexcept { return this->inner().episode_log(); }
 };
 
 static_assert(Env<ScrClientEnv<float>>, "ScrClientEnv<float> must model mapg::Env");

@@ -7,6 +7,7 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
+#include "mapg/envs/checked_env.hpp"
 #include "mapg/train/json_writer.hpp"
 #include "torcs/simulation.hpp"
 
@@ -15,6 +16,7 @@
 #include <numbers>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mapg::torcs {
@@ -101,17 +103,16 @@ struct TorcsEnvConfig {
   double brake_action_low = 0.0;
 };
 
-/// The driving task on the built-in simulator. Action [steer, accel, brake] (DDPG-Keras-Torcs order):
-/// steer in [−1, 1] (+ left), pedals in [0, 1]; the gearbox is automatic. Create, `reset(rng)`, `step`.
-/// Each finished episode is appended to `episode_log()` (its distance raced is the thesis's metric).
-/// Actions outside the box saturate (the pedals and the steering rack stop there); a non-finite one is an error.
+/// The driving task on the built-in simulator as a raw env, with no checks: the inside of `TorcsEnv<S>`, which
+/// adds them (CheckedEnv). Use TorcsEnv; the core is for code that guarantees what CheckedEnv checks.
+/// Its episodes end by EpisodeRules (`judge`), the step limit included: the limit is one of the end reasons
+/// the episode log records, shared with the SCR client, so it stays a rule here rather than a TimeLimit.
 template <Scalar S = float>
-class TorcsEnv {
+class TorcsCore {
 public:
   using Scalar = S;
 
-  TorcsEnv(Track track, TorcsEnvConfig config = {})
-      : config_(config), sim_(std::move(track), config.simulation, config.car) {
+  TorcsCore(Track track, TorcsEnvConfig config) : config_(config), sim_(std::move(track), config.simulation, config.car) {
     config_.rules.validate("torcs.TorcsEnvConfig.rules");
     require(config_.brake_action_low <= 0.0 && config_.brake_action_low >= -1.0, "torcs.TorcsEnvConfig.brake_action_low",
             "must be in [-1, 0]", config_.brake_action_low);
@@ -133,26 +134,17 @@ public:
     const double start = config_.random_start ? uniform(rng, 0.0, sim_.track().length()) : 0.0;
     sim_.place(start, 0.0);
     steps_ = 0;
-    started_ = true;
-    ended_ = false;
     sensors_ = sim_.sensors();
     return observation_of<S>(sensors_);
   }
 
   Step<S> step(const Eigen::Ref<const Vector<S>>& action) {
-    const int attempted = steps_ + 1;
-    if (!started_) fail(name_, "step ", attempted, ": step() called before reset()");
-    if (ended_) fail(name_, "step ", attempted, ": step() called after the episode ended at step ", steps_, "; call reset() first");
-    if (action.size() != 3) fail(name_, "step ", attempted, ": action has size ", action.size(), ", expected 3");
-    if (!action.allFinite()) {
-      fail(name_, "step ", attempted, ": action is not finite (", action[0], ", ", action[1], ", ", action[2], ")");
-    }
     CarControl control;
     control.steer = static_cast<double>(action[0]);
     control.accel = static_cast<double>(action[1]);
     control.brake = std::max(0.0, static_cast<double>(action[2]));
     sim_.advance(control, config_.rules.control_period, true);
-    steps_ = attempted;
+    ++steps_;
     sensors_ = sim_.sensors();
 
     Step<S> result;
@@ -161,22 +153,13 @@ public:
     const EndReason reason = judge(config_.rules, sensors_, steps_);
     result.terminated = reason != EndReason::running && reason != EndReason::time_limit;
     result.truncated = reason == EndReason::time_limit;
-    if (!result.observation.allFinite() || !std::isfinite(static_cast<double>(result.reward))) {
-      fail(name_, "step ", attempted, ": the observation or reward became non-finite");
-    }
-    if (result.done()) {
-      ended_ = true;
-      log_.push_back({sim_.distance_raced(), steps_, sim_.laps(), reason});
-    }
+    if (result.done()) log_.push_back({sim_.distance_raced(), steps_, sim_.laps(), reason});
     last_reason_ = reason;
     return result;
   }
 
-  /// The sensors after the last reset/step (SCR units).
   [[nodiscard]] const Sensors& sensors() const noexcept { return sensors_; }
   [[nodiscard]] const Simulation& simulation() const noexcept { return sim_; }
-  [[nodiscard]] double distance_raced() const noexcept { return sim_.distance_raced(); }
-  [[nodiscard]] int episode_step() const noexcept { return steps_; }
   [[nodiscard]] EndReason last_reason() const noexcept { return last_reason_; }
   [[nodiscard]] const std::vector<EpisodeSummary>& episode_log() const noexcept { return log_; }
   void clear_episode_log() { log_.clear(); }
@@ -188,10 +171,32 @@ private:
   Vector<S> low_, high_;
   Sensors sensors_{};
   int steps_ = 0;
-  bool started_ = false;
-  bool ended_ = false;
   EndReason last_reason_ = EndReason::running;
   std::vector<EpisodeSummary> log_;
+};
+
+/// The driving task on the built-in simulator. Action [steer, accel, brake] (DDPG-Keras-Torcs order):
+/// steer in [−1, 1] (+ left), pedals in [0, 1]; the gearbox is automatic. Create, `reset(rng)`, `step`.
+/// Each finished episode is appended to `episode_log()` (its distance raced is the thesis's metric).
+/// Actions outside the box saturate (the pedals and the steering rack stop there); a non-finite one is an error
+/// (CheckedEnv, which also refuses a step before reset or after the end, naming the env and the step).
+template <Scalar S = float>
+class TorcsEnv : public CheckedEnv<TorcsCore<S>> {
+  using Base = CheckedEnv<TorcsCore<S>>;
+
+public:
+  using Core = TorcsCore<S>;
+
+  TorcsEnv(Track track, TorcsEnvConfig config = {}) : Base(std::in_place, std::move(track), config) {}
+
+  [[nodiscard]] const TorcsEnvConfig& config() const noexcept { return this->inner().config(); }
+  /// The sensors after the last reset/step (SCR units).
+  [[nodiscard]] const Sensors& sensors() const noexcept { return this->inner().sensors(); }
+  [[nodiscard]] const Simulation& simulation() const noexcept { return this->inner().simulation(); }
+  [[nodiscard]] double distance_raced() const noexcept { return simulation().distance_raced(); }
+  [[nodiscard]] EndReason last_reason() const noexcept { return this->inner().last_reason(); }
+  [[nodiscard]] const std::vector<EpisodeSummary>& episode_log() const noexcept { return this->inner().episode_log(); }
+  void clear_episode_log() { this->inner().clear_episode_log(); }
 };
 
 static_assert(Env<TorcsEnv<float>>, "TorcsEnv<float> must model mapg::Env");

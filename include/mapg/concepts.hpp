@@ -29,7 +29,8 @@ concept Scalar = std::same_as<S, float> || std::same_as<S, double>;
 ///   reward, and the flags `terminated` (true end, no bootstrap) and `truncated` (time limit or outside
 ///   cut; targets still bootstrap). The env owns its time limit. Stepping after the episode ended, a wrong
 ///   action size, or a non-finite action, observation or reward throws `mapg::Error` naming the env and
-///   the step; an env never returns a NaN.
+///   the step; an env never returns a NaN. `CheckedEnv<E>` and `TimeLimit<E>` (envs/) add those checks and a
+///   time limit to an env that only computes.
 template <class E>
 concept Env = requires(E& env, const E& cenv, Rng& rng, const Vector<typename E::Scalar>& action) {
   requires Scalar<typename E::Scalar>;

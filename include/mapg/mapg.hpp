@@ -39,7 +39,9 @@
 #include "mapg/agents/svg0.hpp"
 #include "mapg/agents/td3.hpp"
 
+#include "mapg/envs/checked_env.hpp"
 #include "mapg/envs/pendulum.hpp"
+#include "mapg/envs/time_limit.hpp"
 
 #include "mapg/analysis/head_spread.hpp"
 

@@ -7,6 +7,8 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
+#include "mapg/envs/checked_env.hpp"
+#include "mapg/envs/time_limit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,16 +44,15 @@ inline double angle_normalize(double x) {
 
 }  // namespace detail
 
-/// Pendulum-v1: swing a torque-limited pendulum up and hold it upright. Observation [cos θ, sin θ, θdot],
-/// action a torque in [−2, 2]. Create it, `reset(rng)`, then `step(action)` until `done()` of the result.
+/// Pendulum-v1's dynamics alone, with no checks and no time limit: the raw env inside `Pendulum<S>`, which adds
+/// both (CheckedEnv, TimeLimit). Use Pendulum; use the core only where the caller guarantees what CheckedEnv checks.
 ///
 /// Physics runs in double whatever `S` is, so float and double envs follow the same trajectory up to the
 /// final rounding of the outputs. The action is clipped to ±max_torque, as Gym does: that is the env's
-/// definition (the torque saturates), not a repair of bad input; a non-finite action is an error.
-/// The reward is computed on the state before the update and the clipped torque; the episode never
-/// terminates, it is truncated at `max_episode_steps`.
+/// definition (the torque saturates), not a repair of bad input. The reward is computed on the state before
+/// the update and the clipped torque; the core never ends an episode itself.
 template <Scalar S = float>
-class Pendulum {
+class PendulumCore {
 public:
   using Scalar = S;
 
@@ -61,7 +62,7 @@ public:
   static constexpr double mass = 1.0;        ///< kg
   static constexpr double length = 1.0;      ///< m
 
-  explicit Pendulum(PendulumConfig config = {}) : config_(config) {
+  explicit PendulumCore(PendulumConfig config = {}) : config_(config) {
     require(std::isfinite(config_.gravity) && config_.gravity >= 0.0, "PendulumConfig.gravity",
             "must be finite and >= 0", config_.gravity);
     require(config_.max_episode_steps > 0, "PendulumConfig.max_episode_steps", "must be > 0",
@@ -81,27 +82,12 @@ public:
   Vector<S> reset(Rng& rng) {
     state_.theta = uniform(rng, -std::numbers::pi, std::numbers::pi);
     state_.theta_dot = uniform(rng, -1.0, 1.0);
-    steps_ = 0;
-    started_ = true;
-    ended_ = false;
     return observation();
   }
 
   /// Advances one step of dt with torque clip(action[0], ±max_torque).
   Step<S> step(const Eigen::Ref<const Vector<S>>& action) {
-    const int attempted = steps_ + 1;
-    if (!started_) fail("pendulum", "step ", attempted, ": step() called before reset()");
-    if (ended_) {
-      fail("pendulum", "step ", attempted, ": step() called after the episode ended at step ", steps_,
-           "; call reset() first");
-    }
-    if (action.size() != action_size()) {
-      fail("pendulum", "step ", attempted, ": action has size ", action.size(), ", expected ", action_size());
-    }
-    const double requested = static_cast<double>(action[0]);
-    if (!std::isfinite(requested)) fail("pendulum", "step ", attempted, ": action is not finite (", requested, ")");
-
-    const double u = std::clamp(requested, -max_torque, max_torque);
+    const double u = std::clamp(static_cast<double>(action[0]), -max_torque, max_torque);
     const double theta = state_.theta;
     const double theta_dot = state_.theta_dot;
     const double angle = detail::angle_normalize(theta);
@@ -114,26 +100,18 @@ public:
     new_theta_dot = std::clamp(new_theta_dot, -max_speed, max_speed);
     state_.theta = theta + new_theta_dot * dt;
     state_.theta_dot = new_theta_dot;
-    steps_ = attempted;
 
     Step<S> result;
     result.observation = observation();
     result.reward = static_cast<S>(-cost);
-    result.terminated = false;
-    result.truncated = steps_ >= config_.max_episode_steps;
-    ended_ = result.truncated;
-    if (!result.observation.allFinite() || !std::isfinite(static_cast<double>(result.reward))) {
-      fail("pendulum", "step ", attempted, ": the state became non-finite (theta ", state_.theta, ", theta_dot ",
-           state_.theta_dot, ")");
-    }
     return result;
   }
 
   /// The current physical state (θ is not wrapped; Gym keeps it unwrapped too).
   [[nodiscard]] PendulumState state() const noexcept { return state_; }
 
-  /// Overwrites the physical state, keeping the step count and episode status; for tests and analyses
-  /// that need a given start (call after reset()). θdot is not clipped here: the next step clips it.
+  /// Overwrites the physical state; for tests and analyses that need a given start. θdot is not clipped here:
+  /// the next step clips it.
   void set_state(double theta, double theta_dot) {
     require(std::isfinite(theta), "Pendulum.set_state", "theta must be finite", theta);
     require(std::isfinite(theta_dot), "Pendulum.set_state", "theta_dot must be finite", theta_dot);
@@ -149,17 +127,45 @@ public:
     return obs;
   }
 
-  /// Steps taken in the current episode.
-  [[nodiscard]] int episode_step() const noexcept { return steps_; }
-
 private:
   PendulumConfig config_;
   Vector<S> action_low_;
   Vector<S> action_high_;
   PendulumState state_{};
-  int steps_ = 0;
-  bool started_ = false;
-  bool ended_ = false;
+};
+
+/// Pendulum-v1: swing a torque-limited pendulum up and hold it upright. Observation [cos θ, sin θ, θdot],
+/// action a torque in [−2, 2]. Create it, `reset(rng)`, then `step(action)` until `done()` of the result.
+///
+/// The dynamics are PendulumCore's; the episode never terminates, it is truncated at
+/// `config.max_episode_steps` (TimeLimit), and CheckedEnv refuses a step before reset or after the end, a
+/// wrong action size and a non-finite action, naming "pendulum" and the step, before anything moves.
+template <Scalar S = float>
+class Pendulum : public CheckedEnv<TimeLimit<PendulumCore<S>>> {
+  using Base = CheckedEnv<TimeLimit<PendulumCore<S>>>;
+
+public:
+  using Core = PendulumCore<S>;
+  static constexpr double max_speed = Core::max_speed;    ///< rad/s; θdot is clipped to ±max_speed each step
+  static constexpr double max_torque = Core::max_torque;  ///< N·m; the action bound
+  static constexpr double dt = Core::dt;                  ///< s per step
+  static constexpr double mass = Core::mass;              ///< kg
+  static constexpr double length = Core::length;          ///< m
+
+  explicit Pendulum(PendulumConfig config = {}) : Base(TimeLimit<Core>(Core(config), config.max_episode_steps)) {}
+
+  [[nodiscard]] const PendulumConfig& config() const noexcept { return core().config(); }
+  /// The current physical state (θ is not wrapped; Gym keeps it unwrapped too).
+  [[nodiscard]] PendulumState state() const noexcept { return core().state(); }
+  /// Overwrites the physical state, keeping the step count and episode status; for tests and analyses
+  /// that need a given start (call after reset()). θdot is not clipped here: the next step clips it.
+  void set_state(double theta, double theta_dot) { core().set_state(theta, theta_dot); }
+  /// The observation [cos θ, sin θ, θdot] of the current state.
+  [[nodiscard]] Vector<S> observation() const { return core().observation(); }
+
+private:
+  [[nodiscard]] Core& core() noexcept { return this->inner().inner(); }
+  [[nodiscard]] const Core& core() const noexcept { return this->inner().inner(); }
 };
 
 static_assert(Env<Pendulum<float>>, "Pendulum<float> must model mapg::Env");
