@@ -39,7 +39,9 @@
 #include "mapg/agents/svg0.hpp"
 #include "mapg/agents/td3.hpp"
 
+#include "mapg/envs/checked_env.hpp"
 #include "mapg/envs/pendulum.hpp"
+#include "mapg/envs/time_limit.hpp"
 
 #include "mapg/analysis/head_spread.hpp"
 
@@ -48,3 +50,4 @@
 #include "mapg/train/evaluate.hpp"
 #include "mapg/train/loop.hpp"
 #include "mapg/train/records.hpp"
+#include "mapg/train/train_position.hpp"
