@@ -1,61 +1,46 @@
 #pragma once
-// Experiment files: a grid of training runs (envs × agents × seeds) with their step budget and evaluation, in
-// JSON, read and checked here, and expanded into the command lines of the `train` program.
+// Experiment files: a grid of training runs (envs × agents × seeds) in JSON, read and checked here, and expanded
+// into the command lines of the `train` program.
 //
-// The format is documented in docs/experiments.md; the shipped files are in examples/experiments/. Every error
-// names the file, line, column and field: `table-5.2.json:14:17: agents[1].heads: must be >= 1, got 0`.
+// The per-run settings are partial settings objects with config.json's own key paths (`{"agent": {"heads": 5}}`
+// is `--agent.heads=5` and `agent.heads` in the run's config.json): an agent's settings are deep-merged over the
+// experiment's, a size's over the file's. This reader checks the file's own structure (format, names, seeds,
+// sizes, reports, keys and types) with errors that name the file and the key path,
+// `table-5.2.json: agents[1].settings: must be an object, got 5`; whether a setting exists and its value is
+// valid is train's to say (the runner asks it with `train --dry-run`). The format is in docs/experiments.md.
+
+#include "common/settings_json.hpp"
 
 #include <mapg/core/error.hpp>
-#include <mapg/train/json_reader.hpp>
-#include <mapg/train/json_writer.hpp>
+#include <mapg/core/settings.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <optional>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace mapg::experiment {
 
-/// Settings of the train schedule an experiment may set for all its agents, or an agent for itself
-/// (each one a `train` flag; unset ones keep train's defaults).
-struct TrainSettings {
-  std::optional<std::int64_t> warmup, train_every, updates_per_step, batch, threads;
-  std::optional<double> tau, actor_lr, critic_lr;
-  std::optional<std::string> warmup_actions;  ///< policy | uniform
+using examples::Json;
 
-  /// `other`'s settings over these.
-  void merge(const TrainSettings& other) {
-    const auto over = [](auto& mine, const auto& theirs) {
-      if (theirs) mine = theirs;
-    };
-    over(warmup, other.warmup), over(train_every, other.train_every), over(updates_per_step, other.updates_per_step);
-    over(batch, other.batch), over(threads, other.threads), over(tau, other.tau), over(actor_lr, other.actor_lr);
-    over(critic_lr, other.critic_lr), over(warmup_actions, other.warmup_actions);
-  }
-};
-
-/// One column of the grid: an algorithm with its head count and noise.
+/// One column of the grid: a label and the settings of its runs.
 struct AgentSpec {
   std::string label;  ///< as tables and figures show it ("M = 10"); unique in the experiment
   std::string id;     ///< as run directories name it ("mapg-M10"); unique; derived from the settings unless given
-  std::string algo;   ///< mapg | ddpg | td3 | svg0 | a3c
-  int heads = 1;
-  std::string noise = "default";  ///< default | none
-  TrainSettings train;            ///< this agent's own settings, over the experiment's
-};
-
-struct EvaluationSpec {
-  int episodes = 100;
-  std::vector<std::string> samplers{"uniform"};  ///< the first is the run's evaluation (thesis §5.5 compares them)
-  int trace_episodes = 0;                        ///< evaluation episodes written step by step (Fig. 5.3)
-  bool head_spread = true;                       ///< measure the heads' σ and Eq. 5.1 (§5.4–5.5)
+  std::string name;   ///< agent.name: mapg | ddpg | td3 | svg0 | a3c (train checks it)
+  int heads = 1;      ///< agent.heads, or 10 for mapg and 1 for the others: the M the id and the report show
+  bool noise_off = false;  ///< noise.type is "none"
+  Json settings;           ///< the experiment's settings with this agent's merged over them
 };
 
 /// An experiment file, with one of its sizes applied.
 struct Experiment {
+  std::string file;  ///< the path it was read from, for messages
   std::string name;  ///< [a-z0-9._-]+, the default output directory's name
   std::string size;  ///< "full" (the file's own settings) or a name from its "sizes"
   std::string title;
@@ -63,13 +48,11 @@ struct Experiment {
   std::vector<std::string> envs;
   std::vector<AgentSpec> agents;
   std::vector<std::uint64_t> seeds;
-  std::int64_t steps = 0;
-  EvaluationSpec evaluation;
-  TrainSettings train;
+  Json settings = Json::object();           ///< the settings of every run (the size's merged over the file's)
   std::int64_t checkpoint_every = 100'000;  ///< steps between the periodic checkpoints of a run (0: only on stop)
   bool keep_checkpoints = false;            ///< keep a complete run's checkpoint (it holds the replay: large)
   std::vector<std::string> size_names;      ///< the sizes the file offers, "full" first
-  JsonValue reports;                        ///< the "reports" array, passed on to the report script
+  Json reports = Json::array();             ///< the "reports" array, passed on to the report script
 };
 
 /// One cell of the grid: what to run and where.
@@ -80,6 +63,50 @@ struct Run {
   std::uint64_t seed = 0;
   std::vector<std::string> args;  ///< train's arguments, without --out, --checkpoint and --resume
 };
+
+/// `over` merged into `base`: objects member by member (recursively), any other value of `over` replaces
+/// `base`'s. Members keep `base`'s order, new ones follow in `over`'s.
+inline Json merged(const Json& base, const Json& over) {
+  if (!base.is_object() || !over.is_object()) return over;
+  Json result = base;
+  for (const auto& [key, value] : over.items()) {
+    const auto mine = result.find(key);
+    result[key] = mine == result.end() ? value : merged(*mine, value);
+  }
+  return result;
+}
+
+/// A setting's value as train's command line takes it: true/false, integers as they are, other numbers in the
+/// shortest text that reads back to the same double (a number without a fraction as an integer: 1e6 is
+/// "1000000"), text as it is, lists as comma lists ("64,64").
+inline std::string flag_value(const Json& value) {
+  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
+  if (value.is_number_integer()) return value.dump();
+  if (value.is_number_float()) {
+    const double x = value.get<double>();
+    if (std::trunc(x) == x && std::abs(x) < 1e15) return std::to_string(static_cast<long long>(x));
+    return to_text(x);
+  }
+  if (value.is_string()) return value.get<std::string>();
+  std::string list;
+  for (const auto& item : value) list += (list.empty() ? "" : ",") + flag_value(item);
+  return list;
+}
+
+/// A settings object as train's flags, one `--path=value` per leaf in the object's order
+/// (`{"agent": {"heads": 5}}` -> `--agent.heads=5`).
+inline std::vector<std::string> setting_flags(const Json& settings, const std::string& prefix = "") {
+  std::vector<std::string> flags;
+  for (const auto& [key, value] : settings.items()) {
+    if (value.is_object()) {
+      const auto inner = setting_flags(value, prefix + key + ".");
+      flags.insert(flags.end(), inner.begin(), inner.end());
+    } else {
+      flags.push_back("--" + prefix + key + "=" + flag_value(value));
+    }
+  }
+  return flags;
+}
 
 namespace detail {
 
@@ -100,282 +127,308 @@ inline std::string slug(std::string_view text) {
   return out;
 }
 
-inline std::int64_t integer_at_least(const JsonValue& value, std::int64_t minimum) {
-  const std::int64_t n = value.as_int64();
-  if (n < minimum) value.fail_here("must be >= ", minimum, ", got ", n);
-  return n;
+/// A value for messages: JSON, shortened.
+inline std::string shown(const Json& value) {
+  std::string text = value.dump();
+  return text.size() <= 60 ? text : text.substr(0, 57) + "...";
 }
 
-inline double positive_number(const JsonValue& value) {
-  const double x = value.as_double();
-  if (!(x > 0.0)) value.fail_here("must be > 0, got ", value.describe());
-  return x;
-}
+/// Where a value sits in the file: its key path as messages show it (`agents[1].settings.agent`) and as a JSON
+/// pointer (to tell whether a size gave it).
+struct KeyPath {
+  std::string text{};
+  Json::json_pointer pointer = Json::json_pointer();
 
-inline std::string one_of(const JsonValue& value, std::initializer_list<std::string_view> choices) {
-  const std::string& text = value.as_string();
-  std::string list;
-  for (const auto choice : choices) {
-    if (text == choice) return text;
-    list += (list.empty() ? "" : ", ") + std::string(choice);
+  [[nodiscard]] KeyPath operator/(const std::string& key) const {
+    return {text.empty() ? key : text + "." + key, pointer / key};
   }
-  value.fail_here("must be one of ", list, ", got ", value.describe());
-}
-
-inline std::vector<std::string> string_list(const JsonValue& value) {
-  std::vector<std::string> items;
-  for (const auto& item : value.as_array()) {
-    const std::string& text = item.as_string();
-    if (text.empty()) item.fail_here("must not be empty");
-    if (std::find(items.begin(), items.end(), text) != items.end()) item.fail_here("repeats '", text, "'");
-    items.push_back(text);
+  [[nodiscard]] KeyPath operator[](std::size_t index) const {
+    return {text + "[" + std::to_string(index) + "]", pointer / index};
   }
-  if (items.empty()) value.fail_here("must list at least one entry");
-  return items;
+};
+
+/// The checks of one document (the file, or the file with a size merged in), each error naming the file and the
+/// key path; a value that a size supplied is named with the size's path (`sizes.quick.seeds[1]`).
+class Reader {
+public:
+  Reader(std::string file, const Json* size, std::string size_name)
+      : file_(std::move(file)), size_(size), size_name_(std::move(size_name)) {}
+
+  template <class... Parts>
+  [[noreturn]] void fail_at(const KeyPath& path, const Parts&... parts) const {
+    std::string where = path.text;
+    if (size_ != nullptr && !path.text.empty() && size_->contains(path.pointer)) {
+      where = "sizes." + size_name_ + "." + where;
+    }
+    if (where.empty()) fail(file_, parts...);
+    fail(file_, where, ": ", parts...);
+  }
+
+  void check_keys(const Json& object, const KeyPath& path, const std::vector<std::string_view>& allowed) const {
+    for (const auto& [key, value] : object.items()) {
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      std::string list;
+      for (const auto name : allowed) list += (list.empty() ? "" : ", ") + std::string(name);
+      fail_at(path / key, "unknown key '", key, "' (the keys here are: ", list, ")");
+    }
+  }
+
+  const Json& object(const Json& value, const KeyPath& path) const {
+    if (!value.is_object()) fail_at(path, "must be an object, got ", shown(value));
+    return value;
+  }
+
+  const Json& member(const Json& object, const KeyPath& path, const std::string& key) const {
+    const auto it = object.find(key);
+    if (it == object.end()) fail_at(path, "missing required key '", key, "'");
+    return *it;
+  }
+
+  std::string text(const Json& value, const KeyPath& path) const {
+    if (!value.is_string()) fail_at(path, "must be a text, got ", shown(value));
+    return value.get<std::string>();
+  }
+
+  std::string slug(const Json& value, const KeyPath& path) const {
+    std::string name = text(value, path);
+    if (!is_slug(name)) fail_at(path, "must be lower-case letters, digits, '-', '_' or '.', got ", shown(value));
+    return name;
+  }
+
+  std::int64_t integer_at_least(const Json& value, const KeyPath& path, std::int64_t minimum) const {
+    if (!value.is_number_integer()) fail_at(path, "must be an integer, got ", shown(value));
+    if (value.is_number_unsigned() && value.get<std::uint64_t>() > INT64_MAX) fail_at(path, "is too large");
+    const auto n = value.get<std::int64_t>();
+    if (n < minimum) fail_at(path, "must be >= ", minimum, ", got ", n);
+    return n;
+  }
+
+  bool boolean(const Json& value, const KeyPath& path) const {
+    if (!value.is_boolean()) fail_at(path, "must be true or false, got ", shown(value));
+    return value.get<bool>();
+  }
+
+  /// A non-empty array of distinct, non-empty texts.
+  std::vector<std::string> text_list(const Json& value, const KeyPath& path) const {
+    if (!value.is_array()) fail_at(path, "must be an array, got ", shown(value));
+    if (value.empty()) fail_at(path, "must list at least one entry");
+    std::vector<std::string> items;
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      std::string item = text(value[i], path[i]);
+      if (item.empty()) fail_at(path[i], "must not be empty");
+      if (std::find(items.begin(), items.end(), item) != items.end()) fail_at(path[i], "repeats '", item, "'");
+      items.push_back(std::move(item));
+    }
+    return items;
+  }
+
+  /// A settings object: nested objects whose leaves are what a flag can carry (a number, a text, true/false or
+  /// an array of those), with config.json's key paths. The grid's own settings (`seed`, `env.name`) come from
+  /// "seeds" and "envs". Whether each setting exists is train's to check.
+  void settings(const Json& value, const KeyPath& path) const {
+    object(value, path);
+    if (value.contains("seed")) fail_at(path / "seed", "the seed of a run comes from \"seeds\"");
+    if (const auto env = value.find("env"); env != value.end() && env->is_object() && env->contains("name")) {
+      fail_at(path / "env" / "name", "the env of a run comes from \"envs\"");
+    }
+    leaves(value, path);
+  }
+
+private:
+  void leaves(const Json& object, const KeyPath& path) const {
+    for (const auto& [key, value] : object.items()) {
+      const KeyPath at = path / key;
+      if (value.is_object()) {
+        leaves(value, at);
+      } else if (value.is_array()) {
+        for (std::size_t i = 0; i < value.size(); ++i) {
+          const Json& item = value[i];
+          if (item.is_object() || item.is_array() || item.is_null()) {
+            fail_at(at[i], "a list holds numbers, texts or true/false, got ", shown(item));
+          }
+          if (item.is_string() && item.get<std::string>().find(',') != std::string::npos) {
+            fail_at(at[i], "an entry of a list cannot contain ',' (the flag is a comma list), got ", shown(item));
+          }
+        }
+      } else if (value.is_null()) {
+        fail_at(at, "must be a number, a text, true/false, a list or an object of settings, got null");
+      }
+    }
+  }
+
+  std::string file_;
+  const Json* size_;
+  std::string size_name_;
+};
+
+/// Parses `text`, read from `file`; a syntax error names the file, line and column: `x.json:3:17: syntax error ...`.
+inline Json parse_document(const std::string& text, const std::string& file) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::parse_error& error) {
+    std::size_t line = 1;
+    std::size_t column = 1;
+    const std::size_t end = std::min<std::size_t>(error.byte == 0 ? 0 : error.byte - 1, text.size());
+    for (std::size_t i = 0; i < end; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    // nlohmann's message, without its own "[json.exception.parse_error.101] parse error at line 3, column 17: ".
+    std::string message = error.what();
+    if (const auto column_at = message.find("column "); column_at != std::string::npos) {
+      if (const auto colon = message.find(": ", column_at); colon != std::string::npos) {
+        message = message.substr(colon + 2);
+      }
+    }
+    fail(file + ":" + std::to_string(line) + ":" + std::to_string(column), message);
+  }
 }
 
-inline TrainSettings parse_train(const JsonValue& value) {
-  value.check_keys({"warmup", "train_every", "updates_per_step", "batch", "threads", "tau", "actor_lr", "critic_lr",
-                    "warmup_actions"});
-  TrainSettings t;
-  if (const auto* v = value.find("warmup")) t.warmup = integer_at_least(*v, 0);
-  if (const auto* v = value.find("train_every")) t.train_every = integer_at_least(*v, 1);
-  if (const auto* v = value.find("updates_per_step")) t.updates_per_step = integer_at_least(*v, 1);
-  if (const auto* v = value.find("batch")) t.batch = integer_at_least(*v, 1);
-  if (const auto* v = value.find("threads")) t.threads = integer_at_least(*v, 1);
-  if (const auto* v = value.find("tau")) t.tau = positive_number(*v);
-  if (const auto* v = value.find("actor_lr")) t.actor_lr = positive_number(*v);
-  if (const auto* v = value.find("critic_lr")) t.critic_lr = positive_number(*v);
-  if (const auto* v = value.find("warmup_actions")) t.warmup_actions = one_of(*v, {"policy", "uniform"});
-  return t;
-}
+inline constexpr std::string_view version_1_note =
+    "version 1 is the old format; version 2 writes each run's settings with config.json's key paths under "
+    "\"settings\" (\"steps\" is settings.train.steps, \"evaluation\" is settings.evaluation, an agent's "
+    "\"algo\", \"heads\" and \"noise\" are its settings.agent.name, settings.agent.heads and "
+    "settings.noise.type, \"train\" members are train.* or agent.* settings): see \"Version 1 files\" in "
+    "docs/experiments.md";
 
-inline AgentSpec parse_agent(const JsonValue& value) {
-  value.check_keys({"label", "id", "algo", "heads", "noise", "train"});
+inline AgentSpec parse_agent(const Reader& r, const Json& value, const KeyPath& path, const Json& common) {
+  r.object(value, path);
+  r.check_keys(value, path, {"label", "id", "settings"});
   AgentSpec agent;
-  agent.label = value.at("label").as_string();
-  if (agent.label.empty()) value.at("label").fail_here("must not be empty");
-  agent.algo = one_of(value.at("algo"), {"mapg", "ddpg", "td3", "svg0", "a3c"});
-  agent.heads = agent.algo == "mapg" ? 10 : 1;
-  if (const auto* heads = value.find("heads")) {
-    agent.heads = static_cast<int>(integer_at_least(*heads, 1));
-    if (agent.heads > 1000) heads->fail_here("must be <= 1000, got ", agent.heads);
-    if (agent.algo != "mapg" && agent.heads != 1) {
-      heads->fail_here("must be 1 for algo ", agent.algo, " (only mapg has M heads), got ", agent.heads);
+  agent.label = r.text(r.member(value, path, "label"), path / "label");
+  if (agent.label.empty()) r.fail_at(path / "label", "must not be empty");
+  const Json own = value.contains("settings") ? value.at("settings") : Json::object();
+  if (value.contains("settings")) r.settings(own, path / "settings");
+  agent.settings = merged(common, own);
+
+  // The settings the id and the report name, read where they came from: the agent's own, or the experiment's.
+  const auto setting = [&](const std::string& group, const std::string& key) -> std::pair<const Json*, KeyPath> {
+    const KeyPath common_path{"settings", Json::json_pointer("/settings")};
+    for (const auto& [source, at] : {std::pair{&own, path / "settings"}, std::pair{&common, common_path}}) {
+      if (const Json* found = examples::detail::find_path(*source, group + "." + key)) return {found, at / group / key};
     }
+    return {nullptr, KeyPath()};
+  };
+  const auto [name, name_path] = setting("agent", "name");
+  if (name == nullptr) {
+    r.fail_at(path / "settings", "names no agent: give settings.agent.name (mapg, ddpg, td3, svg0 or a3c) here or in "
+                                 "the experiment's settings");
   }
-  if (const auto* noise = value.find("noise")) {
-    agent.noise = one_of(*noise, {"default", "none"});
-    if (agent.noise == "none" && agent.algo != "mapg" && agent.algo != "ddpg") {
-      noise->fail_here("\"none\" is for mapg and ddpg, not ", agent.algo);
-    }
+  agent.name = r.slug(*name, name_path);
+  agent.heads = agent.name == "mapg" ? 10 : 1;
+  if (const auto [heads, heads_path] = setting("agent", "heads"); heads != nullptr) {
+    agent.heads = static_cast<int>(std::clamp<std::int64_t>(r.integer_at_least(*heads, heads_path, INT64_MIN),
+                                                             INT32_MIN, INT32_MAX));
   }
-  if (const auto* train = value.find("train")) agent.train = parse_train(*train);
-  if (const auto* id = value.find("id")) {
-    agent.id = id->as_string();
-    if (!is_slug(agent.id)) id->fail_here("must be lower-case letters, digits, '-', '_' or '.', got ", id->describe());
+  if (const auto [type, type_path] = setting("noise", "type"); type != nullptr) {
+    agent.noise_off = r.text(*type, type_path) == "none";
+  }
+  if (value.contains("id")) {
+    agent.id = r.slug(value.at("id"), path / "id");
   } else {
-    agent.id = agent.algo + (agent.algo == "mapg" ? "-M" + std::to_string(agent.heads) : "") +
-               (agent.noise == "none" ? "-nonoise" : "");
+    agent.id = agent.name + (agent.name == "mapg" ? "-M" + std::to_string(agent.heads) : "") +
+               (agent.noise_off ? "-nonoise" : "");
   }
   return agent;
 }
 
-/// The sampler names train accepts: uniform, greedy, fixed or fixed:k.
-inline void check_sampler(const JsonValue& item, const std::string& name, const std::vector<AgentSpec>& agents) {
-  if (name == "uniform" || name == "greedy" || name == "fixed") return;
-  if (name.starts_with("fixed:")) {
-    const std::string digits = name.substr(6);
-    if (!digits.empty() && digits.size() < 5 && std::all_of(digits.begin(), digits.end(), [](char c) {
-          return c >= '0' && c <= '9';
-        })) {
-      const int head = std::stoi(digits);
-      for (const auto& agent : agents) {
-        if (head >= agent.heads) {
-          item.fail_here("names head ", head, ", but agent '", agent.label, "' has ", agent.heads,
-                         agent.heads == 1 ? " head" : " heads");
-        }
-      }
-      return;
-    }
-  }
-  item.fail_here("must be uniform, greedy or fixed[:k], got ", item.describe());
-}
+inline const std::vector<std::string_view> sized_keys = {
+    "title", "description", "envs", "agents", "seeds", "settings", "checkpoint_every", "keep_checkpoints", "reports"};
 
-/// The members of `base` with `override`'s over them; objects (evaluation, train) are merged member by member.
-inline void apply_size(JsonWriter& out, const JsonValue& base, const JsonValue& size);
-
-inline void write_value(JsonWriter& out, const JsonValue& value) {
-  switch (value.kind()) {
-    case JsonValue::Kind::null: out.null(); break;
-    case JsonValue::Kind::boolean: out.value(value.as_bool()); break;
-    case JsonValue::Kind::number:
-      if (value.is_integer_literal()) out.value(value.as_int64());
-      else out.value(value.as_double());
-      break;
-    case JsonValue::Kind::string: out.value(value.as_string()); break;
-    case JsonValue::Kind::array:
-      out.begin_array();
-      for (const auto& item : value.as_array()) write_value(out, item);
-      out.end_array();
-      break;
-    case JsonValue::Kind::object:
-      out.begin_object();
-      for (const auto& [key, member] : value.members()) {
-        out.key(key);
-        write_value(out, member);
-      }
-      out.end_object();
-      break;
-  }
-}
-
-inline void apply_size(JsonWriter& out, const JsonValue& base, const JsonValue& size) {
-  out.begin_object();
-  for (const auto& [key, value] : base.members()) {
-    if (key == "sizes") continue;
-    const JsonValue* over = size.find(key);
-    out.key(key);
-    if (over == nullptr) {
-      write_value(out, value);
-    } else if (value.is_object() && over->is_object()) {
-      out.begin_object();
-      for (const auto& [inner, inner_value] : value.members()) {
-        if (over->find(inner) != nullptr) continue;
-        out.key(inner);
-        write_value(out, inner_value);
-      }
-      for (const auto& [inner, inner_value] : over->members()) {
-        out.key(inner);
-        write_value(out, inner_value);
-      }
-      out.end_object();
-    } else {
-      write_value(out, *over);
-    }
-  }
-  for (const auto& [key, value] : size.members()) {
-    if (base.find(key) != nullptr) continue;
-    out.key(key);
-    write_value(out, value);
-  }
-  out.end_object();
-}
-
-inline Experiment parse_resolved(const JsonValue& root, std::string size, std::vector<std::string> size_names) {
-  root.check_keys({"format", "version", "name", "title", "description", "envs", "agents", "seeds", "steps",
-                   "evaluation", "train", "checkpoint_every", "keep_checkpoints", "reports", "sizes"});
-  if (root.at("format").as_string() != "mapg.experiment") {
-    root.at("format").fail_here("must be \"mapg.experiment\", got ", root.at("format").describe());
-  }
-  if (root.at("version").as_int64() != 1) root.at("version").fail_here("must be 1, got ", root.at("version").describe());
-
+inline Experiment parse_experiment(const Reader& r, const Json& root) {
+  const KeyPath top;
+  r.check_keys(root, top, {"format", "version", "name", "title", "description", "envs", "agents", "seeds", "settings",
+                           "checkpoint_every", "keep_checkpoints", "reports", "sizes"});
   Experiment e;
-  e.size = std::move(size);
-  e.size_names = std::move(size_names);
-  e.name = root.at("name").as_string();
-  if (!is_slug(e.name)) {
-    root.at("name").fail_here("must be lower-case letters, digits, '-', '_' or '.', got ", root.at("name").describe());
-  }
-  if (const auto* title = root.find("title")) e.title = title->as_string();
-  if (const auto* description = root.find("description")) e.description = description->as_string();
-  e.envs = string_list(root.at("envs"));
+  e.name = r.slug(r.member(root, top, "name"), top / "name");
+  if (const auto it = root.find("title"); it != root.end()) e.title = r.text(*it, top / "title");
+  if (const auto it = root.find("description"); it != root.end()) e.description = r.text(*it, top / "description");
+  e.envs = r.text_list(r.member(root, top, "envs"), top / "envs");
 
-  const JsonValue& agents = root.at("agents");
-  for (const auto& item : agents.as_array()) {
-    AgentSpec agent = parse_agent(item);
+  if (const auto it = root.find("settings"); it != root.end()) {
+    r.settings(*it, top / "settings");
+    e.settings = *it;
+  }
+
+  const Json& agents = r.member(root, top, "agents");
+  if (!agents.is_array()) r.fail_at(top / "agents", "must be an array, got ", shown(agents));
+  if (agents.empty()) r.fail_at(top / "agents", "must list at least one agent");
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    AgentSpec agent = parse_agent(r, agents[i], (top / "agents")[i], e.settings);
     for (const auto& earlier : e.agents) {
-      if (earlier.label == agent.label) item.fail_here("label '", agent.label, "' is used by an earlier agent");
+      if (earlier.label == agent.label) r.fail_at((top / "agents")[i], "label '", agent.label, "' is used by an earlier agent");
       if (earlier.id == agent.id) {
-        item.fail_here("id '", agent.id, "' is used by agent '", earlier.label, "'; give one of them an \"id\"");
+        r.fail_at((top / "agents")[i], "id '", agent.id, "' is used by agent '", earlier.label,
+                  "'; give one of them an \"id\"");
       }
     }
     e.agents.push_back(std::move(agent));
   }
-  if (e.agents.empty()) agents.fail_here("must list at least one agent");
 
-  const JsonValue& seeds = root.at("seeds");
-  for (const auto& item : seeds.as_array()) {
-    const std::uint64_t seed = item.as_uint64();
-    if (std::find(e.seeds.begin(), e.seeds.end(), seed) != e.seeds.end()) item.fail_here("repeats seed ", seed);
+  const Json& seeds = r.member(root, top, "seeds");
+  if (!seeds.is_array()) r.fail_at(top / "seeds", "must be an array, got ", shown(seeds));
+  if (seeds.empty()) r.fail_at(top / "seeds", "must list at least one seed");
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    if (!seeds[i].is_number_unsigned()) r.fail_at((top / "seeds")[i], "must be an integer >= 0, got ", shown(seeds[i]));
+    const auto seed = seeds[i].get<std::uint64_t>();
+    if (std::find(e.seeds.begin(), e.seeds.end(), seed) != e.seeds.end()) {
+      r.fail_at((top / "seeds")[i], "repeats seed ", seed);
+    }
     e.seeds.push_back(seed);
   }
-  if (e.seeds.empty()) seeds.fail_here("must list at least one seed");
-  e.steps = integer_at_least(root.at("steps"), 1);
 
-  if (const auto* evaluation = root.find("evaluation")) {
-    evaluation->check_keys({"episodes", "samplers", "trace_episodes", "head_spread"});
-    if (const auto* v = evaluation->find("episodes")) e.evaluation.episodes = static_cast<int>(integer_at_least(*v, 1));
-    if (const auto* v = evaluation->find("samplers")) {
-      e.evaluation.samplers = string_list(*v);
-      for (std::size_t i = 0; i < e.evaluation.samplers.size(); ++i) {
-        check_sampler(v->as_array()[i], e.evaluation.samplers[i], e.agents);
-      }
-    }
-    if (const auto* v = evaluation->find("trace_episodes")) {
-      e.evaluation.trace_episodes = static_cast<int>(integer_at_least(*v, 0));
-      if (e.evaluation.trace_episodes > e.evaluation.episodes) {
-        v->fail_here("must be at most evaluation.episodes (", e.evaluation.episodes, "), got ",
-                     e.evaluation.trace_episodes);
-      }
-    }
-    if (const auto* v = evaluation->find("head_spread")) e.evaluation.head_spread = v->as_bool();
+  if (const auto it = root.find("checkpoint_every"); it != root.end()) {
+    e.checkpoint_every = r.integer_at_least(*it, top / "checkpoint_every", 0);
   }
-  if (const auto* train = root.find("train")) e.train = parse_train(*train);
-  const std::int64_t warmup = e.train.warmup.value_or(1000);
-  for (std::size_t i = 0; i < e.agents.size(); ++i) {
-    const std::int64_t agent_warmup = e.agents[i].train.warmup.value_or(warmup);
-    if (e.agents[i].algo != "a3c" && agent_warmup >= e.steps) {
-      root.at("steps").fail_here("must exceed the warm-up of agent '", e.agents[i].label, "' (", agent_warmup,
-                                 " steps), got ", e.steps);
-    }
+  if (const auto it = root.find("keep_checkpoints"); it != root.end()) {
+    e.keep_checkpoints = r.boolean(*it, top / "keep_checkpoints");
   }
-  if (const auto* v = root.find("checkpoint_every")) e.checkpoint_every = integer_at_least(*v, 0);
-  if (const auto* v = root.find("keep_checkpoints")) e.keep_checkpoints = v->as_bool();
-  if (const auto* reports = root.find("reports")) {
-    for (const auto& report : reports->as_array()) {
-      if (!report.is_object()) report.fail_here("must be an object with a \"kind\", got ", report.describe());
-      if (!report.at("kind").is_string()) report.at("kind").fail_here("must be a string, got ", report.at("kind").describe());
+  if (const auto it = root.find("reports"); it != root.end()) {
+    if (!it->is_array()) r.fail_at(top / "reports", "must be an array, got ", shown(*it));
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const KeyPath at = (top / "reports")[i];
+      r.object((*it)[i], at);
+      r.text(r.member((*it)[i], at, "kind"), at / "kind");
     }
-    e.reports = *reports;
-  } else {
-    e.reports = parse_json("[]");
+    e.reports = *it;
   }
   return e;
 }
 
-template <class T>
-void add_flag(std::vector<std::string>& args, const char* flag, const std::optional<T>& value) {
-  if (!value) return;
-  args.emplace_back(flag);
-  if constexpr (std::is_same_v<T, std::string>) {
-    args.push_back(*value);
-  } else if constexpr (std::is_floating_point_v<T>) {
-    JsonWriter number;  // the shortest text that reads back to the same double
-    number.value(*value);
-    std::string text = number.str();
-    text.pop_back();  // the document's final newline
-    args.push_back(text);
-  } else {
-    args.push_back(std::to_string(*value));
-  }
-}
-
 }  // namespace detail
 
-/// Reads the experiment file at `path` with size `size` applied ("full": the file as it is). mapg::Error with the
-/// file, line, column and field of the first problem.
+/// Reads the experiment file at `path` with size `size` applied ("full": the file as it is). mapg::Error naming
+/// the file and the key path of the first problem (a syntax error: the file, line and column).
 inline Experiment load_experiment(const std::filesystem::path& path, const std::string& size = "full") {
-  const JsonValue root = read_json_file(path);
-  if (!root.is_object()) root.fail_here("must be an object (an experiment), got ", root.describe());
+  const std::string file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(file, "cannot open the experiment file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const Json root = detail::parse_document(text.str(), file);
+
+  const detail::Reader file_reader(file, nullptr, "");
+  const detail::KeyPath top;
+  file_reader.object(root, top);
+  const Json& format = file_reader.member(root, top, "format");
+  if (format != "mapg.experiment") file_reader.fail_at(top / "format", "must be \"mapg.experiment\", got ", detail::shown(format));
+  const Json& version = file_reader.member(root, top, "version");
+  if (version == 1) file_reader.fail_at(top / "version", detail::version_1_note);
+  if (version != 2) file_reader.fail_at(top / "version", "must be 2, got ", detail::shown(version));
+
   std::vector<std::string> names{"full"};
-  const JsonValue* sizes = root.find("sizes");
-  const JsonValue* chosen = nullptr;
-  if (sizes != nullptr) {
-    for (const auto& [name, value] : sizes->members()) {
-      if (name == "full") value.fail_here("\"full\" is the file's own settings and cannot be redefined");
-      value.check_keys({"title", "description", "envs", "agents", "seeds", "steps", "evaluation", "train",
-                        "checkpoint_every", "keep_checkpoints", "reports"});
+  const Json* chosen = nullptr;
+  if (const auto sizes = root.find("sizes"); sizes != root.end()) {
+    file_reader.object(*sizes, top / "sizes");
+    for (const auto& [name, value] : sizes->items()) {
+      const detail::KeyPath at = top / "sizes" / name;
+      if (name == "full") file_reader.fail_at(at, "\"full\" is the file's own settings and cannot be redefined");
+      file_reader.object(value, at);
+      file_reader.check_keys(value, at, detail::sized_keys);
       names.push_back(name);
       if (name == size) chosen = &value;
     }
@@ -383,90 +436,36 @@ inline Experiment load_experiment(const std::filesystem::path& path, const std::
   if (size != "full" && chosen == nullptr) {
     std::string list;
     for (const auto& name : names) list += (list.empty() ? "" : ", ") + name;
-    fail(path.string(), "has no size '", size, "' (it has: ", list, ")");
+    fail(file, "has no size '", size, "' (it has: ", list, ")");
   }
-  if (chosen == nullptr) return detail::parse_resolved(root, size, names);
-  JsonWriter merged;
-  detail::apply_size(merged, root, *chosen);
-  // Errors in a merged value point at the size's entry when it came from there: parse it under its own name.
-  return detail::parse_resolved(parse_json(merged.str(), path.string() + " (size " + size + ")"), size, names);
+
+  Json document = root;
+  document.erase("sizes");
+  if (chosen != nullptr) document = merged(document, *chosen);
+  Experiment e = detail::parse_experiment(detail::Reader(file, chosen, size), document);
+  e.file = file;
+  e.size = size;
+  e.size_names = std::move(names);
+  return e;
 }
 
-/// The grid of `experiment`, env by env, then agent by agent, then seed by seed.
+/// The grid of `experiment`, env by env, then agent by agent, then seed by seed. Each run's arguments are
+/// `--env.name=ENV --seed=SEED` and its agent's settings as flags.
 inline std::vector<Run> expand(const Experiment& experiment) {
   std::vector<Run> runs;
   for (const auto& env : experiment.envs) {
     for (std::size_t a = 0; a < experiment.agents.size(); ++a) {
       const AgentSpec& agent = experiment.agents[a];
-      TrainSettings settings = experiment.train;
-      settings.merge(agent.train);
+      const std::vector<std::string> flags = setting_flags(agent.settings);
       for (const auto seed : experiment.seeds) {
-        Run run;
-        run.id = detail::slug(env) + "-" + agent.id + "-s" + std::to_string(seed);
-        run.env = env;
-        run.agent = a;
-        run.seed = seed;
-        auto& args = run.args;
-        args = {"--env", env, "--algo", agent.algo, "--seed", std::to_string(seed), "--steps",
-                std::to_string(experiment.steps), "--eval-episodes", std::to_string(experiment.evaluation.episodes)};
-        if (agent.algo != "a3c") args.insert(args.end(), {"--heads", std::to_string(agent.heads)});
-        if (agent.noise != "default") args.insert(args.end(), {"--noise", agent.noise});
-        std::string samplers;
-        for (const auto& sampler : experiment.evaluation.samplers) samplers += (samplers.empty() ? "" : ",") + sampler;
-        args.insert(args.end(), {"--sampler", samplers, "--trace-episodes",
-                                 std::to_string(experiment.evaluation.trace_episodes)});
-        if (!experiment.evaluation.head_spread) args.emplace_back("--no-head-spread");
-        detail::add_flag(args, "--warmup", settings.warmup);
-        detail::add_flag(args, "--train-every", settings.train_every);
-        detail::add_flag(args, "--updates-per-step", settings.updates_per_step);
-        detail::add_flag(args, "--batch", settings.batch);
-        detail::add_flag(args, "--tau", settings.tau);
-        detail::add_flag(args, "--actor-lr", settings.actor_lr);
-        detail::add_flag(args, "--critic-lr", settings.critic_lr);
-        detail::add_flag(args, "--warmup-actions", settings.warmup_actions);
-        if (agent.algo == "a3c") detail::add_flag(args, "--threads", settings.threads);
+        Run run{.id = detail::slug(env) + "-" + agent.id + "-s" + std::to_string(seed), .env = env, .agent = a,
+                .seed = seed, .args = {"--env.name=" + env, "--seed=" + std::to_string(seed)}};
+        run.args.insert(run.args.end(), flags.begin(), flags.end());
         runs.push_back(std::move(run));
       }
     }
   }
   return runs;
-}
-
-/// experiment.json of an output directory: the experiment as run (size applied) and its runs, for the report script.
-inline void write_resolved(const std::filesystem::path& path, const Experiment& e, const std::vector<Run>& runs) {
-  JsonWriter json;
-  json.begin_object();
-  json.field("format", "mapg.experiment").field("version", 1).field("name", e.name).field("size", e.size);
-  json.field("title", e.title).field("description", e.description);
-  json.key("envs").begin_array();
-  for (const auto& env : e.envs) json.value(env);
-  json.end_array();
-  json.key("agents").begin_array();
-  for (const auto& agent : e.agents) {
-    json.begin_object().field("label", agent.label).field("id", agent.id).field("algo", agent.algo);
-    json.field("heads", agent.heads).field("noise", agent.noise).end_object();
-  }
-  json.end_array();
-  json.key("seeds").begin_array();
-  for (const auto seed : e.seeds) json.value(seed);
-  json.end_array();
-  json.field("steps", e.steps);
-  json.key("evaluation").begin_object().field("episodes", e.evaluation.episodes);
-  json.key("samplers").begin_array();
-  for (const auto& sampler : e.evaluation.samplers) json.value(sampler);
-  json.end_array();
-  json.field("trace_episodes", e.evaluation.trace_episodes).field("head_spread", e.evaluation.head_spread);
-  json.end_object();
-  json.key("reports");
-  detail::write_value(json, e.reports);
-  json.key("runs").begin_array();
-  for (const auto& run : runs) {
-    json.begin_object().field("id", run.id).field("env", run.env).field("agent", e.agents[run.agent].label);
-    json.field("seed", run.seed).field("dir", "runs/" + run.id).end_object();
-  }
-  json.end_array();
-  json.end_object();
-  json.save(path);
 }
 
 }  // namespace mapg::experiment

@@ -1,0 +1,74 @@
+#pragma once
+// mapg-experiment's command line (CLI11): `mapg-experiment FILE [--size NAME] [--jobs N] [--out DIR] ...`, with
+// `--flag value` or `--flag=value`, `--help`, and errors that name the flag and the value.
+
+#include "command_line.hpp"  // examples/command_line.hpp: UsageError
+#include "experiment/runner.hpp"
+
+#include <mapg/core/error.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <thread>
+
+namespace mapg::experiment {
+
+inline constexpr const char* runner_description =
+    "Runs the grid of an experiment file (envs x agents x seeds, docs/experiments.md) with the train program,\n"
+    "--jobs at a time, and writes DIR/report.md with the tables and DIR/figures/. Each run's settings are checked\n"
+    "by train itself (train --dry-run) before any run starts. Run it again after a stop (Ctrl-C, SIGTERM, a kill)\n"
+    "and it resumes: complete runs are skipped, unfinished ones continue from their last checkpoint.\n"
+    "\n"
+    "Shipped experiments (examples/experiments/): table-5.2, table-5.3, torcs, pendulum-analysis, exploration;\n"
+    "each has a quick size that finishes in minutes on 2 cores.";
+
+/// The train program beside this one (both are built into the same directory).
+inline std::string train_beside_this_program() {
+  std::error_code error;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) fail("mapg-experiment", "cannot find its own location (", error.message(), "); give --train PATH");
+  return (self.parent_path() / "train").string();
+}
+
+/// The options of `argv`, or std::nullopt after printing the help (--help). A bad command line throws
+/// examples::UsageError with CLI11's message, which names the flag and the value (`--jobs: ...`).
+inline std::optional<RunnerOptions> parse_command_line(int argc, char** argv) {
+  RunnerOptions o;
+  CLI::App app{runner_description, "mapg-experiment"};
+  app.get_formatter()->column_width(24);
+  app.add_option("FILE", o.file, "the experiment file (JSON, format mapg.experiment version 2)")->required();
+  app.add_option("--size", o.size,
+                 "the file's size to run: full (its own settings) or one of its \"sizes\", e.g. quick")
+      ->default_str("full");
+  app.add_option("--out", o.out, "where the runs and the report go (default runs/<name>-<size>)")
+      ->check([](const std::string& dir) { return dir.empty() ? std::string("needs a non-empty directory") : ""; });
+  const auto* jobs = app.add_option("--jobs", o.jobs,
+                                    "runs at a time (default: the number of cores); an a3c run counts as its threads")
+                         ->check(CLI::Range(1, 4096));
+  app.add_option("--train", o.train, "the train program (default: the one beside this program)");
+  app.add_flag("--dry-run", o.dry_run,
+               "check every setting with train --dry-run, list the runs, their state and command lines; run nothing");
+  app.add_flag("--wait", o.wait,
+               "if DIR is in use by another runner (or the runs of a killed one), wait for it to finish");
+  bool no_report = false;
+  app.add_flag("--no-report", no_report, "do not write the report at the end");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::printf("%s", app.help().c_str());
+    return std::nullopt;
+  } catch (const CLI::ParseError& error) {
+    throw examples::UsageError{error.what()};
+  }
+  o.report = !no_report;
+  if (jobs->count() == 0) o.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.train.empty()) o.train = train_beside_this_program();
+  return o;
+}
+
+}  // namespace mapg::experiment

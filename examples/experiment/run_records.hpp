@@ -1,0 +1,161 @@
+#pragma once
+// The runner's records on disk: each run's directory (run.json, the arguments it was started with; train's
+// summary.json and checkpoint; log.txt) and the output directory's experiment.json, the experiment as run, which
+// scripts/experiment_report.py reads.
+
+#include "experiment/experiment_file.hpp"
+
+#include <mapg/core/error.hpp>
+#include <mapg/train/atomic_file.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace mapg::experiment {
+
+namespace fs = std::filesystem;
+
+/// A JSON file as a value; mapg::Error naming the file when it cannot be read or parsed.
+inline Json read_json_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path.string(), "cannot open");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return detail::parse_document(text.str(), path.string());
+}
+
+/// `value` written to `path` atomically, indented, with a final newline.
+inline void write_json_file(const fs::path& path, const Json& value) {
+  write_file_atomically(path, value.dump(2) + "\n", "mapg-experiment");
+}
+
+/// The member at a dotted `path` of a config.json that train printed, or mapg::Error naming `where`.
+inline const Json& config_value(const Json& config, const std::string& path, const std::string& where) {
+  const Json* value = examples::detail::find_path(config, path);
+  if (value == nullptr) fail(where, "train's config.json has no ", path);
+  return *value;
+}
+
+enum class RunState { fresh, resumable, complete };
+
+/// The files of one run's directory.
+struct RunFiles {
+  fs::path dir, summary, checkpoint, record, log;
+
+  explicit RunFiles(const fs::path& run_dir)
+      : dir(run_dir),
+        summary(run_dir / "summary.json"),
+        checkpoint(run_dir / "checkpoint.bin"),
+        record(run_dir / "run.json"),
+        log(run_dir / "log.txt") {}
+};
+
+/// run.json: what a run directory was started with, so that a later start can tell it holds the same run.
+inline Json run_record(const Run& run, const Experiment& experiment) {
+  return {{"format", "mapg.experiment.run"}, {"version", 2},       {"id", run.id},
+          {"env", run.env},                  {"agent", experiment.agents[run.agent].label},
+          {"seed", run.seed},                {"args", run.args}};
+}
+
+/// Where `run` stands, after checking that its directory belongs to it (the same train arguments): mapg::Error
+/// naming the directory and the first argument that differs when it holds another run.
+inline RunState inspect(const Run& run, const Experiment& experiment, const RunFiles& files) {
+  if (!fs::exists(files.dir)) return RunState::fresh;
+  if (fs::exists(files.record)) {
+    const Json recorded = read_json_file(files.record);
+    const Json expected = run_record(run, experiment);
+    const Json args = recorded.value("args", Json::array());
+    if (recorded.value("version", 0) != expected["version"] || args != expected["args"]) {
+      std::string difference;
+      for (std::size_t i = 0; difference.empty() && i < std::max(args.size(), run.args.size()); ++i) {
+        const std::string was = i < args.size() ? args[i].dump() : "nothing";
+        const std::string now = i < run.args.size() ? Json(run.args[i]).dump() : "nothing";
+        if (was != now) difference = "; it was started with " + was + " where the experiment now has " + now;
+      }
+      fail("mapg-experiment", files.dir.string(), " holds a run with other settings than the experiment's (",
+           files.record.string(), difference, "); use another --out, or delete that directory to run it anew");
+    }
+  }
+  if (fs::exists(files.summary) && read_json_file(files.summary).value("status", "") == "complete") {
+    return RunState::complete;
+  }
+  return fs::exists(files.checkpoint) ? RunState::resumable : RunState::fresh;
+}
+
+/// "-150.2 ± 240.3": a complete run's first evaluation, mean ± 3σ.
+inline std::string evaluation_text(const RunFiles& files) {
+  const Json summary = read_json_file(files.summary);
+  const Json& first = summary.at("evaluations").at(0);
+  char text[96];
+  std::snprintf(text, sizeof text, "%.1f \u00b1 %.1f", first.at("mean").get<double>(),
+                3.0 * first.at("stddev").get<double>());
+  return text;
+}
+
+/// The last `lines` lines of a file, indented, for a failure message.
+inline std::string tail_of(const fs::path& path, std::size_t lines) {
+  std::ifstream in(path);
+  std::vector<std::string> last;
+  for (std::string line; std::getline(in, line);) {
+    last.push_back(line);
+    if (last.size() > lines) last.erase(last.begin());
+  }
+  std::string text;
+  for (const auto& line : last) text += "      " + line + "\n";
+  return text;
+}
+
+/// experiment.json of an output directory: the experiment as run (its size applied) and its runs, for the report
+/// script. `first_config` is train's config.json of the first run (from `train --dry-run`): the step budget and
+/// the evaluation it records are train's resolved values, defaults included.
+inline Json experiment_record(const Experiment& e, const std::vector<Run>& runs, const Json& first_config) {
+  const std::string where = e.file + " (train --dry-run)";
+  Json evaluation = config_value(first_config, "evaluation", where);
+  if (evaluation.contains("samplers") && evaluation["samplers"].is_string()) {  // a comma list, as on the flag
+    Json list = Json::array();
+    std::stringstream items(evaluation["samplers"].get<std::string>());
+    for (std::string item; std::getline(items, item, ',');) list.push_back(item);
+    evaluation["samplers"] = list;
+  }
+  Json agents = Json::array();
+  for (const auto& agent : e.agents) {
+    agents.push_back({{"label", agent.label},
+                      {"id", agent.id},
+                      {"algo", agent.name},
+                      {"heads", agent.heads},
+                      {"noise", agent.noise_off ? "none" : "default"},
+                      {"settings", agent.settings}});
+  }
+  Json run_list = Json::array();
+  for (const auto& run : runs) {
+    run_list.push_back({{"id", run.id},
+                        {"env", run.env},
+                        {"agent", e.agents[run.agent].label},
+                        {"seed", run.seed},
+                        {"dir", "runs/" + run.id},
+                        {"args", run.args}});
+  }
+  return {{"format", "mapg.experiment"},
+          {"version", 2},
+          {"name", e.name},
+          {"size", e.size},
+          {"file", e.file},
+          {"title", e.title},
+          {"description", e.description},
+          {"envs", e.envs},
+          {"agents", agents},
+          {"seeds", e.seeds},
+          {"settings", e.settings},
+          {"steps", config_value(first_config, "train.steps", where)},
+          {"evaluation", evaluation},
+          {"checkpoint_every", e.checkpoint_every},
+          {"keep_checkpoints", e.keep_checkpoints},
+          {"reports", e.reports},
+          {"runs", run_list}};
+}
+
+}  // namespace mapg::experiment

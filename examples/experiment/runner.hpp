@@ -1,0 +1,271 @@
+#pragma once
+// Running an experiment: its settings checked by train itself (`train --dry-run` once per env and agent), then
+// its runs started by train, `jobs` at a time, stopped cleanly on Ctrl-C or SIGTERM and resumed on the next start,
+// and the report written at the end.
+
+#include "common/process.hpp"
+#include "experiment/experiment_file.hpp"
+#include "experiment/lock_file.hpp"
+#include "experiment/run_records.hpp"
+
+#include <mapg/core/error.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <signal.h>
+
+namespace mapg::experiment {
+
+/// What mapg-experiment was asked to do (its command line, experiment/command_line.hpp).
+struct RunnerOptions {
+  std::string file;
+  std::string size = "full";
+  std::string out;  ///< default runs/<name>-<size>
+  int jobs = 1;
+  std::string train;  ///< the train program
+  bool dry_run = false;
+  bool wait = false;
+  bool report = true;
+  std::string python = "/usr/bin/python3";
+  std::string report_script = "scripts/experiment_report.py";
+};
+
+/// What train said about one run's arguments: the message of `train ARGS --dry-run` when it refused them
+/// (its first line, without the "train: " it starts with), empty when it took them; and its config.json.
+struct TrainVerdict {
+  std::string refusal;
+  Json config;
+};
+
+/// Asks `train` whether it takes `args` as a real run would (`train ARGS --dry-run`, which prints the resolved
+/// config.json and exits 0, or exits non-zero with a message naming the flag and value).
+inline TrainVerdict ask_train(const std::string& train, std::vector<std::string> args) {
+  args.insert(args.begin(), train);
+  args.emplace_back("--dry-run");
+  const examples::ProcessResult result = examples::run_captured(args);
+  TrainVerdict verdict;
+  if (!result.ok()) {
+    std::istringstream lines(result.err);
+    for (std::string line; verdict.refusal.empty() && std::getline(lines, line);) verdict.refusal = line;
+    const std::string program = fs::path(train).filename().string() + ": ";
+    if (verdict.refusal.starts_with(program)) verdict.refusal.erase(0, program.size());
+    if (verdict.refusal.empty()) verdict.refusal = "train " + result.describe() + " and said nothing";
+    return verdict;
+  }
+  try {
+    verdict.config = Json::parse(result.out);
+  } catch (const Json::parse_error& error) {
+    fail("mapg-experiment", "'", examples::command_text(args), "' printed no config.json: ", error.what());
+  }
+  return verdict;
+}
+
+/// Train's config.json for each run, after asking train once for each env and agent of the grid (the seed is the
+/// only difference between the runs of a cell). mapg::Error when train refuses one, naming the file, the agent and
+/// the env and giving train's own message:
+/// `tiny.json: agents[1] ('M = 0') on env 'pendulum': --agent.heads: must be in [0, 1000] (got 0)`.
+inline std::vector<Json> check_with_train(const std::string& train, const Experiment& experiment,
+                                          const std::vector<Run>& runs) {
+  std::map<std::pair<std::string, std::size_t>, Json> cells;
+  std::vector<Json> configs;
+  for (const auto& run : runs) {
+    const auto cell = cells.find({run.env, run.agent});
+    if (cell != cells.end()) {
+      configs.push_back(cell->second);
+      continue;
+    }
+    TrainVerdict verdict = ask_train(train, run.args);
+    if (!verdict.refusal.empty()) {
+      fail(experiment.file, "agents[", run.agent, "] ('", experiment.agents[run.agent].label, "') on env '", run.env,
+           "': ", verdict.refusal);
+    }
+    cells.emplace(std::pair{run.env, run.agent}, verdict.config);
+    configs.push_back(std::move(verdict.config));
+  }
+  return configs;
+}
+
+namespace detail {
+
+inline volatile std::sig_atomic_t stop_requests = 0;
+
+extern "C" inline void on_stop_signal(int) { stop_requests = stop_requests + 1; }
+
+// SIGINT and SIGTERM count stop requests. Without SA_RESTART, so that a signal wakes the runner's wait.
+inline void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+}
+
+struct Child {
+  pid_t pid = 0;
+  std::size_t run = 0;
+  int slots = 1;
+  std::chrono::steady_clock::time_point started;
+};
+
+inline const char* state_name(RunState state) {
+  return state == RunState::complete ? "complete" : state == RunState::resumable ? "resume" : "start";
+}
+
+}  // namespace detail
+
+/// Runs the experiment `o.file` as docs/experiments.md describes; returns the program's exit status (0: every
+/// run complete and the report written; 1: some failed; 130: stopped, to be continued by the same command).
+inline int run_experiment(const RunnerOptions& o) {
+  const Experiment experiment = load_experiment(o.file, o.size);
+  const std::vector<Run> runs = expand(experiment);
+  const fs::path dir = o.out.empty() ? fs::path("runs") / (experiment.name + "-" + experiment.size) : fs::path(o.out);
+  const std::vector<Json> configs = check_with_train(o.train, experiment, runs);
+
+  std::vector<RunFiles> files;
+  std::vector<RunState> states;
+  for (const auto& run : runs) {
+    files.emplace_back(dir / "runs" / run.id);
+    states.push_back(inspect(run, experiment, files.back()));
+  }
+  const auto count = [&](RunState s) { return static_cast<long>(std::count(states.begin(), states.end(), s)); };
+  std::printf("experiment %s (size %s): %zu runs, %lld steps each, into %s\n", experiment.name.c_str(),
+              experiment.size.c_str(), runs.size(),
+              static_cast<long long>(config_value(configs.front(), "train.steps", o.file).get<std::int64_t>()),
+              dir.string().c_str());
+  std::printf("  %ld complete, %ld to resume, %ld to start; %d at a time\n", count(RunState::complete),
+              count(RunState::resumable), count(RunState::fresh), o.jobs);
+
+  // Train's own arguments for a run beyond its settings: where it writes, and its checkpoints. A3C saves when
+  // stopped only (its workers' streams are complete only once train_a3c returns).
+  const auto train_args = [&](std::size_t i) {
+    const RunFiles& f = files[i];
+    std::vector<std::string> args{o.train};
+    args.insert(args.end(), runs[i].args.begin(), runs[i].args.end());
+    args.insert(args.end(), {"--out", f.dir.string(), "--no-plot", "--checkpoint", f.checkpoint.string()});
+    if (experiment.checkpoint_every > 0 && experiment.agents[runs[i].agent].name != "a3c") {
+      args.insert(args.end(), {"--checkpoint-every", std::to_string(experiment.checkpoint_every)});
+    }
+    if (states[i] == RunState::resumable) args.insert(args.end(), {"--resume", f.checkpoint.string()});
+    return args;
+  };
+  if (o.dry_run) {
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      std::printf("%-9s %s:\n  %s\n", detail::state_name(states[i]), runs[i].id.c_str(),
+                  examples::command_text(train_args(i)).c_str());
+    }
+    return 0;
+  }
+
+  fs::create_directories(dir / "runs");
+  detail::install_stop_handlers();
+  lock_directory(dir, o.wait, [] { return detail::stop_requests > 0; });
+  write_json_file(dir / "experiment.json", experiment_record(experiment, runs, configs.front()));
+
+  // An A3C run occupies as many of the jobs as it has worker threads.
+  const auto slots_of = [&](std::size_t i) {
+    if (experiment.agents[runs[i].agent].name != "a3c") return 1;
+    const Json* threads = examples::detail::find_path(configs[i], "agent.threads");
+    const int wanted = threads != nullptr && threads->is_number_integer() ? threads->get<int>() : 1;
+    return std::clamp(wanted, 1, o.jobs);
+  };
+
+  std::vector<detail::Child> children;
+  std::vector<std::size_t> failed;
+  int free_slots = o.jobs;
+  std::size_t next = 0;
+  auto finished = static_cast<std::size_t>(count(RunState::complete));
+  bool stopping = false;
+  const auto progress = [&] { return "[" + std::to_string(finished) + "/" + std::to_string(runs.size()) + "]"; };
+
+  for (;;) {
+    if (detail::stop_requests > 0 && !stopping) {
+      stopping = true;
+      std::printf("stopping: each running run saves a checkpoint at the end of its episode\n");
+      for (const auto& child : children) ::kill(child.pid, SIGTERM);
+    }
+    if (detail::stop_requests > 1) {  // a second Ctrl-C: stop at once, the periodic checkpoints stay
+      for (const auto& child : children) ::kill(child.pid, SIGKILL);
+    }
+    while (!stopping && next < runs.size()) {
+      if (states[next] == RunState::complete) {
+        ++next;
+        continue;
+      }
+      const int slots = slots_of(next);
+      if (slots > free_slots) break;
+      const RunFiles& f = files[next];
+      fs::create_directories(f.dir);
+      write_json_file(f.record, run_record(runs[next], experiment));
+      // Its own process group: a terminal's Ctrl-C reaches only the runner, which stops the runs one by one.
+      // SIGTERM when the runner dies: even a killed runner leaves checkpoints behind.
+      const pid_t pid = examples::spawn_process(
+          train_args(next), {.output = f.log, .die_with_parent = true, .own_process_group = true});
+      children.push_back({.pid = pid, .run = next, .slots = slots, .started = std::chrono::steady_clock::now()});
+      free_slots -= slots;
+      std::printf("%s %s %s\n", progress().c_str(), states[next] == RunState::resumable ? "resuming" : "started ",
+                  runs[next].id.c_str());
+      std::fflush(stdout);
+      ++next;
+    }
+    if (children.empty()) break;
+
+    const auto ended = examples::wait_any_process();
+    if (!ended) continue;  // a stop signal: act on it above
+    const auto& [pid, result] = *ended;
+    const auto child = std::find_if(children.begin(), children.end(), [&](const auto& c) { return c.pid == pid; });
+    if (child == children.end()) continue;
+    const std::size_t index = child->run;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - child->started).count();
+    free_slots += child->slots;
+    children.erase(child);
+    const RunFiles& f = files[index];
+    if (result.ok() && fs::exists(f.summary)) {
+      ++finished;
+      if (!experiment.keep_checkpoints) fs::remove(f.checkpoint);
+      std::printf("%s done     %s in %.1f s: %s\n", progress().c_str(), runs[index].id.c_str(), seconds,
+                  evaluation_text(f).c_str());
+    } else if (stopping && (result.ok() || result.signal == SIGKILL)) {
+      std::printf("%s stopped  %s\n", progress().c_str(), runs[index].id.c_str());
+    } else {
+      failed.push_back(index);
+      std::printf("%s FAILED   %s: train %s; the end of %s:\n%s", progress().c_str(), runs[index].id.c_str(),
+                  result.describe().c_str(), f.log.string().c_str(), tail_of(f.log, 5).c_str());
+    }
+    std::fflush(stdout);
+  }
+
+  if (stopping) {
+    std::printf("stopped with %zu of %zu runs complete; run the same command again to continue\n", finished,
+                runs.size());
+    return 130;
+  }
+  examples::ProcessResult report;
+  if (o.report) {
+    const std::vector<std::string> command{o.python, o.report_script, dir.string()};
+    std::printf("report: %s\n", examples::command_text(command).c_str());
+    report = examples::run_process(command);
+  }
+  if (!failed.empty()) {
+    std::printf("%zu of %zu runs failed:", failed.size(), runs.size());
+    for (const auto index : failed) std::printf(" %s", runs[index].id.c_str());
+    std::printf("\n(their logs are in log.txt of each run; run the same command again to retry them)\n");
+    return 1;
+  }
+  std::printf("all %zu runs complete: %s\n", runs.size(), dir.string().c_str());
+  if (!report.ok()) {
+    std::fprintf(stderr, "mapg-experiment: the report script %s; the runs are complete\n", report.describe().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace mapg::experiment
