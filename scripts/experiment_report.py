@@ -160,8 +160,10 @@ def load_experiment(directory):
     data = read_json(path, "the experiment runner writes it; is this an experiment directory?")
     if get(data, "format", "str", path, "format") != "mapg.experiment":
         fail(f"{path}: field \"format\" must be \"mapg.experiment\" (got {describe(data['format'])})")
-    if get(data, "version", "int", path, "version") != 1:
-        fail(f"{path}: field \"version\" is {data['version']}; this script reads version 1")
+    # Version 2 (the runner of version 2 experiment files) adds each agent's settings and the runs' arguments;
+    # what this script reads is the same in both.
+    if get(data, "version", "int", path, "version") not in (1, 2):
+        fail(f"{path}: field \"version\" is {data['version']}; this script reads versions 1 and 2")
     exp = {
         "path": path,
         "name": get(data, "name", "str", path, "name"),

@@ -1,7 +1,9 @@
-// Experiment files (examples/experiment/experiment_file.hpp): the grid they expand to, their sizes, and the errors
-// that name the bad field.
+// Experiment files (examples/experiment/experiment_file.hpp): the merge of settings, their flags, the grid they
+// expand to, the errors that name the file and the key path; and the runner's check of every cell with
+// `train --dry-run` (examples/experiment/runner.hpp), here against a stand-in train.
 
 #include "experiment/experiment_file.hpp"
+#include "experiment/runner.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -11,139 +13,269 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace {
 
 using Catch::Matchers::Contains;
+using Catch::Matchers::EndsWith;
+using mapg::experiment::Json;
+using Strings = std::vector<std::string>;
 
-std::filesystem::path write_experiment(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "mapg_experiment_file_tests";
+std::filesystem::path scratch() {
+  const auto dir = std::filesystem::temp_directory_path() / ("mapg_experiment_file_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const auto path = dir / name;
+  return dir;
+}
+
+std::filesystem::path write_file(const std::string& name, const std::string& text) {
+  const auto path = scratch() / name;
   std::ofstream(path) << text;
   return path;
 }
 
-// A valid experiment with `agents` and extra top-level members spliced in.
-std::string experiment_text(const std::string& agents, const std::string& extra = "") {
+// A valid experiment with `agents`, its `settings` and extra top-level members spliced in.
+std::string experiment_text(const std::string& agents, const std::string& extra = "",
+                            const std::string& settings = R"({"train": {"steps": 5000, "warmup_steps": 500}})") {
   return R"({
-  "format": "mapg.experiment", "version": 1, "name": "grid",
+  "format": "mapg.experiment", "version": 2, "name": "grid",
   "envs": ["pendulum", "torcs:ridge"],
   "agents": )" + agents + R"(,
   "seeds": [1, 2],
-  "steps": 5000,
-  "train": {"warmup": 500})" + extra + "\n}\n";
+  "settings": )" + settings + extra + "\n}\n";
 }
-
-const std::string two_agents = R"([{"label": "DDPG", "algo": "ddpg"}, {"label": "M = 4", "algo": "mapg", "heads": 4}])";
 
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
   text.replace(text.find(from), from.size(), to);
   return text;
 }
 
-std::vector<std::string> value_of(const std::vector<std::string>& args, const std::string& flag) {
-  for (std::size_t i = 0; i + 1 < args.size(); ++i) {
-    if (args[i] == flag) return {args[i + 1]};
+const std::string two_agents = R"([{"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
+                                    {"label": "M = 4", "settings": {"agent": {"name": "mapg", "heads": 4}}}])";
+
+std::string error_of(const std::function<void()>& body) {
+  try {
+    body();
+  } catch (const mapg::Error& e) {
+    return e.what();
   }
-  return {};
+  return "(no error)";
 }
 
 }  // namespace
 
-TEST_CASE("an experiment expands to env x agent x seed runs with train's flags", "[experiment]") {
-  const auto path = write_experiment(
-      "grid.json", experiment_text(two_agents, R"(,
-  "evaluation": {"episodes": 7, "samplers": ["uniform", "fixed:0"], "trace_episodes": 2})"));
+TEST_CASE("merged: objects member by member at every depth, any other value replaced", "[experiment]") {
+  using mapg::experiment::merged;
+  const Json base = Json::parse(R"({"agent": {"name": "mapg", "heads": 10, "adam": {"beta1": 0.9, "beta2": 0.999}},
+                                    "evaluation": {"samplers": ["uniform", "greedy"], "episodes": 100},
+                                    "noise": {"type": "ornstein_uhlenbeck"}})");
+  const Json over = Json::parse(R"({"agent": {"heads": 5, "adam": {"beta2": 0.99}},
+                                    "evaluation": {"samplers": ["fixed:0"]},
+                                    "noise": "none", "train": {"steps": 7}})");
+  const Json result = merged(base, over);
+  CHECK(result.dump() ==
+        R"({"agent":{"name":"mapg","heads":5,"adam":{"beta1":0.9,"beta2":0.99}},)"
+        R"("evaluation":{"samplers":["fixed:0"],"episodes":100},"noise":"none","train":{"steps":7}})");
+  CHECK(merged(Json::parse(R"({"a": 1})"), Json::parse(R"({"a": {"b": 2}})")) == Json::parse(R"({"a": {"b": 2}})"));
+  CHECK(merged(base, Json::object()) == base);
+  CHECK(merged(Json::object(), over) == over);
+}
+
+TEST_CASE("setting_flags: every kind of value as train's flag text", "[experiment]") {
+  const Json settings = Json::parse(R"({
+    "train": {"steps": 2000000, "uniform_warmup": true, "measure_head_spread": false},
+    "agent": {"name": "mapg", "heads": -3, "tau": 0.001, "actor_lr": 1e-05, "gamma": 0.30000000000000004,
+              "replay_capacity": 1e6, "batch_size": 64.0, "output_init_scale": 3e20,
+              "actor_hidden": [256, 256], "adam": {"beta1": 0.9, "epsilon": 1e-8}},
+    "evaluation": {"samplers": ["uniform", "fixed:0"], "episodes": 18446744073709551615},
+    "env": {"healthy_z_range": [0.7, 2.5], "flags": [true, false], "empty": []},
+    "noise": {}})");
+  CHECK(mapg::experiment::setting_flags(settings) ==
+        Strings{"--train.steps=2000000", "--train.uniform_warmup=true", "--train.measure_head_spread=false",
+                "--agent.name=mapg", "--agent.heads=-3", "--agent.tau=0.001", "--agent.actor_lr=1e-05",
+                "--agent.gamma=0.30000000000000004", "--agent.replay_capacity=1000000", "--agent.batch_size=64",
+                "--agent.output_init_scale=3e+20", "--agent.actor_hidden=256,256", "--agent.adam.beta1=0.9",
+                "--agent.adam.epsilon=1e-08", "--evaluation.samplers=uniform,fixed:0",
+                "--evaluation.episodes=18446744073709551615", "--env.healthy_z_range=0.7,2.5",
+                "--env.flags=true,false", "--env.empty="});
+  // Each number's text reads back to the same double.
+  for (const double x : {0.1, 1.0 / 3.0, 6.02214076e23, 5e-324, -2.5e-7}) {
+    const std::string text = mapg::experiment::flag_value(Json(x));
+    CHECK(std::stod(text) == x);
+  }
+}
+
+TEST_CASE("an experiment expands to env x agent x seed runs with train's dotted flags", "[experiment]") {
+  const auto path = write_file("grid.json", experiment_text(two_agents, "",
+                            R"({"train": {"steps": 5000}, "evaluation": {"episodes": 7, "samplers": ["uniform", "fixed:0"]}})"));
   const auto experiment = mapg::experiment::load_experiment(path);
   CHECK(experiment.size == "full");
+  CHECK(experiment.file == path.string());
   const auto runs = mapg::experiment::expand(experiment);
   REQUIRE(runs.size() == 8);
   CHECK(runs[0].id == "pendulum-ddpg-s1");
   CHECK(runs[3].id == "pendulum-mapg-M4-s2");
   CHECK(runs[4].id == "torcs-ridge-ddpg-s1");
-  CHECK(value_of(runs[3].args, "--heads") == std::vector<std::string>{"4"});
-  CHECK(value_of(runs[3].args, "--seed") == std::vector<std::string>{"2"});
-  CHECK(value_of(runs[3].args, "--steps") == std::vector<std::string>{"5000"});
-  CHECK(value_of(runs[3].args, "--warmup") == std::vector<std::string>{"500"});
-  CHECK(value_of(runs[3].args, "--sampler") == std::vector<std::string>{"uniform,fixed:0"});
-  CHECK(value_of(runs[3].args, "--eval-episodes") == std::vector<std::string>{"7"});
-  CHECK(value_of(runs[3].args, "--trace-episodes") == std::vector<std::string>{"2"});
-  CHECK(value_of(runs[4].args, "--env") == std::vector<std::string>{"torcs:ridge"});
+  CHECK(runs[3].args == Strings{"--env.name=pendulum", "--seed=2", "--train.steps=5000",
+                                "--evaluation.episodes=7", "--evaluation.samplers=uniform,fixed:0",
+                                "--agent.name=mapg", "--agent.heads=4"});
+  CHECK(runs[4].args == Strings{"--env.name=torcs:ridge", "--seed=1", "--train.steps=5000", "--evaluation.episodes=7",
+                                "--evaluation.samplers=uniform,fixed:0", "--agent.name=ddpg"});
 }
 
-TEST_CASE("a size replaces members and merges objects, and agents keep their own settings", "[experiment]") {
-  const auto path = write_experiment(
-      "sized.json", experiment_text(R"([{"label": "A", "algo": "mapg", "heads": 2, "noise": "none",
-                                         "train": {"tau": 0.01}},
-                                        {"label": "B", "algo": "a3c", "train": {"threads": 2}}])",
-                                    R"(,
-  "evaluation": {"episodes": 100, "samplers": ["greedy"]},
-  "sizes": {"quick": {"steps": 800, "seeds": [3], "evaluation": {"episodes": 4}}})"));
+TEST_CASE("an agent's settings merge over the experiment's, a size's over the file's", "[experiment]") {
+  const auto path = write_file("sized.json", experiment_text(R"([
+      {"label": "A", "settings": {"agent": {"name": "mapg", "heads": 2, "tau": 0.01}, "noise": {"type": "none"},
+                                  "train": {"steps": 800}}},
+      {"label": "B", "settings": {"agent": {"name": "a3c", "threads": 2}}}])", R"(,
+  "sizes": {"quick": {"seeds": [3], "settings": {"evaluation": {"episodes": 4}, "train": {"steps": 900}}}})",
+      R"({"train": {"steps": 5000, "warmup_steps": 500}, "agent": {"tau": 0.005},
+          "evaluation": {"episodes": 100, "samplers": ["greedy"]}})"));
   const auto full = mapg::experiment::load_experiment(path);
-  CHECK(full.steps == 5000);
-  CHECK(full.size_names == std::vector<std::string>{"full", "quick"});
+  CHECK(full.size_names == Strings{"full", "quick"});
+  CHECK(full.agents[0].settings["agent"] == Json::parse(R"({"tau": 0.01, "name": "mapg", "heads": 2})"));
+  CHECK(full.agents[0].settings["train"] == Json::parse(R"({"steps": 800, "warmup_steps": 500})"));
+  CHECK(full.agents[1].settings["agent"] == Json::parse(R"({"tau": 0.005, "name": "a3c", "threads": 2})"));
+
   const auto quick = mapg::experiment::load_experiment(path, "quick");
   CHECK(quick.size == "quick");
-  CHECK(quick.steps == 800);
-  CHECK(quick.seeds == std::vector<std::uint64_t>{3});
-  CHECK(quick.evaluation.episodes == 4);
-  CHECK(quick.evaluation.samplers == std::vector<std::string>{"greedy"});  // merged, not replaced
-  CHECK(quick.train.warmup == 500);
+  CHECK(quick.seeds == std::vector<std::uint64_t>{3});  // replaced
+  CHECK(quick.settings == Json::parse(R"({"train": {"steps": 900, "warmup_steps": 500}, "agent": {"tau": 0.005},
+                                          "evaluation": {"episodes": 4, "samplers": ["greedy"]}})"));
   const auto runs = mapg::experiment::expand(quick);
   REQUIRE(runs.size() == 4);
   CHECK(runs[0].id == "pendulum-mapg-M2-nonoise-s3");
-  CHECK(value_of(runs[0].args, "--noise") == std::vector<std::string>{"none"});
-  CHECK(value_of(runs[0].args, "--tau") == std::vector<std::string>{"0.01"});
-  CHECK(value_of(runs[1].args, "--threads") == std::vector<std::string>{"2"});
-  CHECK(value_of(runs[1].args, "--heads").empty());
-  CHECK_THROWS_WITH(mapg::experiment::load_experiment(path, "huge"),
-                    Contains("no size 'huge'") && Contains("full, quick"));
+  CHECK(runs[0].args == Strings{"--env.name=pendulum", "--seed=3", "--train.steps=800", "--train.warmup_steps=500",
+                                "--agent.tau=0.01", "--agent.name=mapg", "--agent.heads=2",
+                                "--evaluation.episodes=4", "--evaluation.samplers=greedy", "--noise.type=none"});
+  CHECK(runs[1].id == "pendulum-a3c-s3");
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(path, "huge"); }),
+             Contains("no size 'huge'") && Contains("full, quick"));
 }
 
-TEST_CASE("a malformed experiment file is refused with the file, line and field", "[experiment]") {
-  const auto refuse = [](const std::string& name, const std::string& text, const std::string& field,
-                         const std::string& what) {
-    const auto path = write_experiment(name, text);
-    CHECK_THROWS_WITH(mapg::experiment::load_experiment(path),
-                      Contains(path.string()) && Contains(field) && Contains(what));
+TEST_CASE("an agent's id comes from agent.name, agent.heads and noise.type, wherever they are set", "[experiment]") {
+  const auto ids = [](const std::string& agents, const std::string& settings = "{}") {
+    const auto experiment =
+        mapg::experiment::load_experiment(write_file("ids.json", experiment_text(agents, "", settings)));
+    Strings out;
+    for (const auto& agent : experiment.agents) out.push_back(agent.id + "/" + std::to_string(agent.heads));
+    return out;
   };
-  refuse("heads.json", experiment_text(R"([{"label": "M", "algo": "mapg", "heads": 0}])"), "agents[0].heads",
-         "must be >= 1, got 0");
-  refuse("heads-type.json", experiment_text(R"([{"label": "M", "algo": "mapg", "heads": "ten"}])"),
-         "agents[0].heads", "must be an integer, got \"ten\"");
-  refuse("ddpg-heads.json", experiment_text(R"([{"label": "D", "algo": "ddpg", "heads": 5}])"), "agents[0].heads",
-         "must be 1 for algo ddpg");
-  refuse("algo.json", experiment_text(R"([{"label": "X", "algo": "ppo"}])"), "agents[0].algo",
-         "must be one of mapg, ddpg, td3, svg0, a3c, got \"ppo\"");
-  refuse("typo.json", experiment_text(R"([{"label": "X", "algo": "mapg", "haeds": 3}])"), "agents[0].haeds",
-         "unknown field 'haeds'");
-  refuse("label.json", experiment_text(R"([{"label": "X", "algo": "mapg"}, {"label": "X", "algo": "ddpg"}])"),
+  CHECK(ids(R"([{"label": "a", "settings": {"agent": {"name": "mapg"}}},
+                {"label": "b", "settings": {"agent": {"name": "td3"}}},
+                {"label": "c", "id": "my-own", "settings": {"agent": {"name": "mapg", "heads": 3}}}])") ==
+        Strings{"mapg-M10/10", "td3/1", "my-own/3"});
+  // The name, the head count and the noise set once for every agent.
+  CHECK(ids(R"([{"label": "a"}, {"label": "b", "settings": {"agent": {"heads": 20}}}])",
+            R"({"agent": {"name": "mapg", "heads": 5}, "noise": {"type": "none"}})") ==
+        Strings{"mapg-M5-nonoise/5", "mapg-M20-nonoise/20"});
+}
+
+TEST_CASE("a malformed experiment file is refused with the file and the key path", "[experiment]") {
+  const auto refuse = [](const std::string& name, const std::string& text, const std::string& where,
+                         const std::string& what) {
+    const auto path = write_file(name, text);
+    INFO(name);
+    CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(path); }),
+               Contains(path.string() + (where.empty() ? ": " : ": " + where + ": ")) && Contains(what));
+  };
+  // Unknown keys, with the ones that belong there.
+  refuse("typo.json", experiment_text(R"([{"label": "X", "setings": {}}])"), "agents[0].setings",
+         "unknown key 'setings' (the keys here are: label, id, settings)");
+  refuse("top-typo.json", experiment_text(two_agents, R"(, "steps": 100)"), "steps", "unknown key 'steps'");
+  refuse("size-key.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"step": 10}})"), "sizes.quick.step",
+         "unknown key 'step'");
+  // Types and values of the file's own structure.
+  refuse("label.json", experiment_text(R"([{"label": 5}])"), "agents[0].label", "must be a text, got 5");
+  refuse("same-label.json",
+         experiment_text(R"([{"label": "X", "settings": {"agent": {"name": "mapg"}}},
+                             {"label": "X", "settings": {"agent": {"name": "ddpg"}}}])"),
          "agents[1]", "label 'X' is used by an earlier agent");
-  refuse("noise.json", experiment_text(R"([{"label": "X", "algo": "td3", "noise": "none"}])"), "agents[0].noise",
-         "is for mapg and ddpg");
+  refuse("same-id.json",
+         experiment_text(R"([{"label": "X", "settings": {"agent": {"name": "mapg"}}},
+                             {"label": "Y", "settings": {"agent": {"name": "mapg", "heads": 10}}}])"),
+         "agents[1]", "id 'mapg-M10' is used by agent 'X'");
+  refuse("no-name.json", experiment_text(R"([{"label": "X"}])"), "agents[0].settings", "names no agent");
+  refuse("name-type.json", experiment_text(R"([{"label": "X", "settings": {"agent": {"name": 3}}}])"),
+         "agents[0].settings.agent.name", "must be a text, got 3");
+  refuse("heads-type.json", experiment_text(R"([{"label": "X", "settings": {"agent": {"name": "mapg", "heads": "ten"}}}])"),
+         "agents[0].settings.agent.heads", "must be an integer, got \"ten\"");
+  refuse("common-heads.json", experiment_text(two_agents, "", R"({"agent": {"heads": 2.5}})"),
+         "settings.agent.heads", "must be an integer, got 2.5");
   refuse("agents.json", experiment_text("5"), "agents", "must be an array, got 5");
   refuse("no-agents.json", experiment_text("[]"), "agents", "at least one agent");
-  refuse("sampler.json", experiment_text(two_agents, R"(, "evaluation": {"samplers": ["fixed:3"]})"),
-         "evaluation.samplers[0]", "names head 3, but agent 'DDPG' has 1 head");
-  refuse("steps.json", replaced(experiment_text(two_agents), "\"steps\": 5000", "\"steps\": 400"),
-         "steps", "must exceed the warm-up of agent 'DDPG' (500 steps), got 400");
-  refuse("missing.json", R"({"format": "mapg.experiment", "version": 1, "name": "x"})", "", "missing required field 'envs'");
-  refuse("format.json", replaced(experiment_text(two_agents), "mapg.experiment", "mapg.train"), "format",
-         "must be \"mapg.experiment\"");
-  refuse("syntax.json", experiment_text(two_agents).substr(0, 60), "", "");
-  refuse("size-key.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"step": 10}})"), "sizes.quick.step",
-         "unknown field 'step'");
+  refuse("seeds.json", replaced(experiment_text(two_agents), "[1, 2]", "[1, -2]"), "seeds[1]",
+         "must be an integer >= 0, got -2");
+  refuse("envs.json", replaced(experiment_text(two_agents), "torcs:ridge", "pendulum"), "envs[1]",
+         "repeats 'pendulum'");
+  refuse("missing.json", R"({"format": "mapg.experiment", "version": 2, "name": "x"})", "",
+         "missing required key 'envs'");
+  refuse("name.json", R"({"format": "mapg.experiment", "version": 2, "name": "Table 1"})", "name",
+         "must be lower-case letters");
+  refuse("format.json", R"({"format": "mapg.train.config", "version": 2})", "format", "must be \"mapg.experiment\"");
+  refuse("version.json", R"({"format": "mapg.experiment", "version": 3})", "version", "must be 2, got 3");
+  refuse("reports.json", experiment_text(two_agents, R"(, "reports": [{"title": "x"}])"), "reports[0]",
+         "missing required key 'kind'");
+  refuse("checkpoint.json", experiment_text(two_agents, R"(, "checkpoint_every": -1)"), "checkpoint_every",
+         "must be >= 0, got -1");
+  // Settings: what a flag can carry, and nothing the grid sets itself.
+  refuse("null.json", experiment_text(two_agents, "", R"({"agent": {"tau": null}})"), "settings.agent.tau",
+         "got null");
+  refuse("nested-list.json", experiment_text(two_agents, "", R"({"agent": {"actor_hidden": [[64]]}})"),
+         "settings.agent.actor_hidden[0]", "a list holds numbers, texts or true/false, got [64]");
+  refuse("comma.json", experiment_text(two_agents, "", R"({"evaluation": {"samplers": ["a,b"]}})"),
+         "settings.evaluation.samplers[0]", "cannot contain ','");
+  refuse("settings-seed.json", experiment_text(two_agents, "", R"({"seed": 4})"), "settings.seed",
+         "comes from \"seeds\"");
+  refuse("settings-env.json",
+         experiment_text(R"([{"label": "X", "settings": {"agent": {"name": "ddpg"}, "env": {"name": "hopper"}}}])"),
+         "agents[0].settings.env.name", "comes from \"envs\"");
+  refuse("settings-type.json", experiment_text(R"([{"label": "X", "settings": 5}])"), "agents[0].settings",
+         "must be an object, got 5");
 }
 
-TEST_CASE("a size's own mistakes are reported in the size", "[experiment]") {
-  const auto path = write_experiment("size-error.json",
-                                     experiment_text(two_agents, R"(, "sizes": {"quick": {"seeds": [1, 1]}})"));
-  CHECK_NOTHROW(mapg::experiment::load_experiment(path));
-  CHECK_THROWS_WITH(mapg::experiment::load_experiment(path, "quick"),
-                    Contains("size quick") && Contains("seeds[1]") && Contains("repeats seed 1"));
+TEST_CASE("a version 1 file is refused with what changed", "[experiment]") {
+  const auto path = write_file("v1.json", R"({"format": "mapg.experiment", "version": 1, "name": "old",
+    "envs": ["pendulum"], "agents": [{"label": "DDPG", "algo": "ddpg"}], "seeds": [1], "steps": 1000})");
+  const std::string message = error_of([&] { mapg::experiment::load_experiment(path); });
+  CHECK_THAT(message, Contains(path.string() + ": version: version 1 is the old format") &&
+                          Contains("settings.train.steps") && Contains("settings.agent.name") &&
+                          Contains("docs/experiments.md"));
 }
 
-TEST_CASE("the shipped experiment files load in every size they offer", "[experiment]") {
+TEST_CASE("a syntax error names the line and column; a duplicate key and a missing file are refused", "[experiment]") {
+  const auto path = write_file("syntax.json", "{\n  \"format\": \"mapg.experiment\",\n  \"version\": 2,,\n}\n");
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(path); }),
+             Contains(path.string() + ":3:16: syntax error") && !Contains("json.exception"));
+  const auto cut = write_file("cut.json", experiment_text(two_agents).substr(0, 60));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(cut); }),
+             Contains(cut.string() + ":3:") && Contains("unexpected end of input"));
+  const auto twice = write_file("twice.json", experiment_text(two_agents, R"(, "seeds": [4])"));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(twice); }),
+             Contains(twice.string() + ": the key 'seeds' appears twice"));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(scratch() / "absent.json"); }),
+             Contains("absent.json: cannot open the experiment file: No such file"));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(scratch()); }), Contains("is a directory"));
+}
+
+TEST_CASE("a size's own mistakes are named in the size", "[experiment]") {
+  const auto path =
+      write_file("size-error.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"seeds": [1, 1]},
+                                                                   "slow": {"settings": {"seed": 3}},
+                                                                   "full": {}})"));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(path, "quick"); }),
+             Contains("sizes.full: \"full\" is the file's own settings"));
+  const auto fixed = write_file("size-error2.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"seeds": [1, 1]},
+                                                                   "slow": {"settings": {"seed": 3}}})"));
+  CHECK_NOTHROW(mapg::experiment::load_experiment(fixed));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(fixed, "quick"); }),
+             Contains("size-error2.json: sizes.quick.seeds[1]: repeats seed 1"));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(fixed, "slow"); }),
+             Contains("sizes.slow.settings.seed: the seed of a run comes from \"seeds\""));
+}
+
+TEST_CASE("the shipped experiment files load in every size they offer, with their run ids", "[experiment]") {
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(MAPG_EXPERIMENTS_DIR)) {
     if (entry.path().extension() == ".json") files.push_back(entry.path());
@@ -152,19 +284,72 @@ TEST_CASE("the shipped experiment files load in every size they offer", "[experi
   REQUIRE(files.size() == 5);  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study
   for (const auto& file : files) {
     const auto full = mapg::experiment::load_experiment(file);
-    CHECK(full.steps == 2'000'000);  // the thesis's budget (§5.2.1)
-    CHECK(full.evaluation.episodes == 100);
+    CHECK(full.settings["train"]["steps"] == 2'000'000);  // the thesis's budget (§5.2.1)
+    CHECK(full.settings["evaluation"]["episodes"] == 100);
     CHECK(std::find(full.size_names.begin(), full.size_names.end(), "quick") != full.size_names.end());
     for (const auto& size : full.size_names) {
       INFO(file.filename().string() << " size " << size);
       const auto experiment = mapg::experiment::load_experiment(file, size);
       const auto runs = mapg::experiment::expand(experiment);
       CHECK(runs.size() == experiment.envs.size() * experiment.agents.size() * experiment.seeds.size());
-      std::vector<std::string> ids;
+      Strings ids;
       for (const auto& run : runs) ids.push_back(run.id);
       std::sort(ids.begin(), ids.end());
       CHECK(std::adjacent_find(ids.begin(), ids.end()) == ids.end());
-      CHECK(experiment.reports.as_array().size() >= 1);
+      CHECK(!experiment.reports.empty());
     }
   }
+  // The ids of version 1, which name the run directories of earlier results.
+  const auto table = mapg::experiment::expand(
+      mapg::experiment::load_experiment(std::filesystem::path(MAPG_EXPERIMENTS_DIR) / "table-5.3.json", "quick"));
+  Strings ids;
+  for (const auto& run : table) ids.push_back(run.id);
+  CHECK(Strings(ids.begin(), ids.begin() + 4) ==
+        Strings{"hopper-ddpg-s1", "hopper-a3c-s1", "hopper-svg0-s1", "hopper-mapg-M10-s1"});
+  CHECK(table[1].args == Strings{"--env.name=hopper", "--seed=1", "--train.steps=20000", "--evaluation.episodes=10",
+                                 "--evaluation.samplers=uniform", "--evaluation.trace_episodes=0",
+                                 "--agent.name=a3c", "--agent.threads=4"});
+  const auto exploration = mapg::experiment::expand(
+      mapg::experiment::load_experiment(std::filesystem::path(MAPG_EXPERIMENTS_DIR) / "exploration.json"));
+  CHECK(exploration[3].id == "pendulum-ddpg-nonoise-s1");
+  CHECK(exploration[10].id == "pendulum-mapg-M10-nonoise-s2");
+}
+
+TEST_CASE("train checks each env and agent once; its refusal names the file, agent and env", "[experiment]") {
+  // A stand-in for train: refuses 5000 heads as the real one does, prints a config.json otherwise, and counts its
+  // calls.
+  const auto dir = scratch();
+  const auto calls = dir / "calls.txt";
+  std::filesystem::remove(calls);
+  const auto train = write_file("train", "#!/bin/sh\necho \"$*\" >> '" + calls.string() + "'\n" + R"(
+for arg in "$@"; do
+  case "$arg" in
+    --agent.heads=5000) echo "train: --agent.heads: must be in [0, 1000] (got 5000)" >&2; echo "usage" >&2; exit 2;;
+  esac
+done
+echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": ["uniform"]}}'
+)");
+  ::chmod(train.c_str(), 0755);
+
+  const auto good = write_file("good.json", experiment_text(two_agents));
+  const auto experiment = mapg::experiment::load_experiment(good);
+  const auto runs = mapg::experiment::expand(experiment);
+  const auto configs = mapg::experiment::check_with_train(train.string(), experiment, runs);
+  REQUIRE(configs.size() == runs.size());
+  CHECK(configs[5]["train"]["steps"] == 5000);
+  std::ifstream in(calls);
+  Strings lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  REQUIRE(lines.size() == 4);  // 2 envs x 2 agents, not x 2 seeds
+  CHECK_THAT(lines[3], Contains("--env.name=torcs:ridge --seed=1") && EndsWith("--agent.heads=4 --dry-run"));
+
+  const auto bad = write_file("bad.json", experiment_text(R"([
+      {"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
+      {"label": "M = 5000", "settings": {"agent": {"name": "mapg", "heads": 5000}}}])"));
+  const auto refused = mapg::experiment::load_experiment(bad);
+  CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), refused, expand(refused)); }),
+             EndsWith(bad.string() + ": agents[1] ('M = 5000') on env 'pendulum': --agent.heads: must be in [0, 1000] "
+                                     "(got 5000)"));
+  CHECK_THAT(error_of([&] { mapg::experiment::check_with_train((dir / "no-train").string(), refused, expand(refused)); }),
+             Contains("cannot run '" + (dir / "no-train").string() + "': No such file or directory"));
 }

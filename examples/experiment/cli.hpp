@@ -41,16 +41,21 @@ inline std::optional<RunnerOptions> parse_command_line(int argc, char** argv) {
   RunnerOptions o;
   CLI::App app{runner_description, "mapg-experiment"};
   app.get_formatter()->column_width(24);
-  app.add_option("FILE", o.file, "the experiment file (JSON, format mapg.experiment version 2)")->required();
+  app.add_option("FILE", o.file, "the experiment file (JSON, format mapg.experiment version 2)")
+      ->required()
+      ->type_name("");
   app.add_option("--size", o.size,
                  "the file's size to run: full (its own settings) or one of its \"sizes\", e.g. quick")
+      ->type_name("NAME")
       ->default_str("full");
   app.add_option("--out", o.out, "where the runs and the report go (default runs/<name>-<size>)")
+      ->type_name("DIR")
       ->check([](const std::string& dir) { return dir.empty() ? std::string("needs a non-empty directory") : ""; });
   const auto* jobs = app.add_option("--jobs", o.jobs,
                                     "runs at a time (default: the number of cores); an a3c run counts as its threads")
-                         ->check(CLI::Range(1, 4096));
-  app.add_option("--train", o.train, "the train program (default: the one beside this program)");
+                         ->type_name("N")
+                         ->check(CLI::Range(1, 4096).description(""));
+  app.add_option("--train", o.train, "the train program (default: the one beside this program)")->type_name("PATH");
   app.add_flag("--dry-run", o.dry_run,
                "check every setting with train --dry-run, list the runs, their state and command lines; run nothing");
   app.add_flag("--wait", o.wait,

@@ -15,7 +15,9 @@
 #include <mapg/core/settings.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -262,9 +264,23 @@ private:
 };
 
 /// Parses `text`, read from `file`; a syntax error names the file, line and column: `x.json:3:17: syntax error ...`.
+/// A key given twice in one object is refused too (JSON readers keep one of the two silently).
 inline Json parse_document(const std::string& text, const std::string& file) {
+  std::vector<std::vector<std::string>> keys;  // of each object being read, innermost last
+  const auto no_duplicates = [&](int, Json::parse_event_t event, Json& parsed) {
+    if (event == Json::parse_event_t::object_start) keys.emplace_back();
+    if (event == Json::parse_event_t::object_end) keys.pop_back();
+    if (event == Json::parse_event_t::key) {
+      const auto& key = parsed.get_ref<const std::string&>();
+      if (std::find(keys.back().begin(), keys.back().end(), key) != keys.back().end()) {
+        fail(file, "the key '", key, "' appears twice in one object");
+      }
+      keys.back().push_back(key);
+    }
+    return true;
+  };
   try {
-    return Json::parse(text);
+    return Json::parse(text, no_duplicates);
   } catch (const Json::parse_error& error) {
     std::size_t line = 1;
     std::size_t column = 1;
@@ -405,8 +421,9 @@ inline Experiment parse_experiment(const Reader& r, const Json& root) {
 /// the file and the key path of the first problem (a syntax error: the file, line and column).
 inline Experiment load_experiment(const std::filesystem::path& path, const std::string& size = "full") {
   const std::string file = path.string();
+  if (std::filesystem::is_directory(path)) fail(file, "is a directory, not an experiment file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) fail(file, "cannot open the experiment file");
+  if (!in) fail(file, "cannot open the experiment file: ", std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   const Json root = detail::parse_document(text.str(), file);

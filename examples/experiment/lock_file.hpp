@@ -23,18 +23,18 @@ namespace mapg::experiment {
 inline void lock_directory(const std::filesystem::path& dir, bool wait, const std::function<bool()>& stopped) {
   const std::filesystem::path path = dir / ".lock";
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
-  if (fd < 0) fail("mapg-experiment", "cannot open ", path.string(), ": ", std::strerror(errno));
+  if (fd < 0) fail(path.string(), "cannot open: ", std::strerror(errno));
   if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return;
   if (!wait) {
     ::close(fd);
-    fail("mapg-experiment", dir.string(), " is in use by another mapg-experiment, or by the runs of one that ",
-         "was killed and are still saving their checkpoints; try again, or pass --wait");
+    fail(dir.string(), "is in use by another mapg-experiment, or by the runs of one that was killed and are still ",
+         "saving their checkpoints; try again, or pass --wait");
   }
   std::printf("waiting for the other runner of %s to finish\n", dir.string().c_str());
   std::fflush(stdout);
   while (::flock(fd, LOCK_EX) != 0) {  // a stop signal interrupts it (EINTR)
-    if (errno != EINTR) fail("mapg-experiment", "cannot lock ", path.string(), ": ", std::strerror(errno));
-    if (stopped()) fail("mapg-experiment", "stopped while waiting for ", path.string());
+    if (errno != EINTR) fail(path.string(), "cannot lock: ", std::strerror(errno));
+    if (stopped()) fail(path.string(), "stopped while waiting for the lock");
   }
 }
 

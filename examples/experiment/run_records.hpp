@@ -76,8 +76,8 @@ inline RunState inspect(const Run& run, const Experiment& experiment, const RunF
         const std::string now = i < run.args.size() ? Json(run.args[i]).dump() : "nothing";
         if (was != now) difference = "; it was started with " + was + " where the experiment now has " + now;
       }
-      fail("mapg-experiment", files.dir.string(), " holds a run with other settings than the experiment's (",
-           files.record.string(), difference, "); use another --out, or delete that directory to run it anew");
+      fail(files.dir.string(), "holds a run with other settings than the experiment's (", files.record.string(),
+           difference, "); use another --out, or delete that directory to run it anew");
     }
   }
   if (fs::exists(files.summary) && read_json_file(files.summary).value("status", "") == "complete") {

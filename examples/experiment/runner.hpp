@@ -63,7 +63,7 @@ inline TrainVerdict ask_train(const std::string& train, std::vector<std::string>
   try {
     verdict.config = Json::parse(result.out);
   } catch (const Json::parse_error& error) {
-    fail("mapg-experiment", "'", examples::command_text(args), "' printed no config.json: ", error.what());
+    fail(examples::command_text(args), "printed no config.json: ", error.what());
   }
   return verdict;
 }

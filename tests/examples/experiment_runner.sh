@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The experiment runner on the tiny grid (tests/examples/tiny-experiment.json: 2 seeds x 2 head counts on the
-# pendulum), three ways:
+# pendulum):
+#   0. before anything runs: a bad command line exits 2 naming the flag; a setting train refuses stops the
+#      experiment with the file, the agent's index and label, the env and train's message, and writes nothing;
 #   1. a whole run: every run directory holds its records and the report holds the tables and figures;
 #   2. killed (SIGKILL) once some run has checkpointed, then started again: it resumes and ends with exactly the
-#      records of the whole run (the runs' children checkpoint when the runner dies);
-#   3. a second start of a complete experiment runs nothing.
+#      records of the whole run (the runs' children checkpoint when the runner dies); while the first runner lives,
+#      a second one is refused the directory;
+#   3. a second start of a complete experiment runs nothing, and one with other settings is refused the directory.
 # Usage: experiment_runner.sh MAPG_EXPERIMENT_PROGRAM TRAIN_PROGRAM EXPERIMENT_FILE SCRATCH_DIR
 set -euo pipefail
 runner=$1
@@ -15,8 +18,26 @@ rm -rf "$dir" && mkdir -p "$dir"
 runs=(pendulum-ddpg-s1 pendulum-ddpg-s2 pendulum-mapg-M3-s1 pendulum-mapg-M3-s2)
 fail() { echo "FAIL: $*"; exit 1; }
 
+# 0. Refused before anything runs.
+status=0
+"$runner" "$file" --jobs 0 --train "$train" --out "$dir/none" > "$dir/usage.log" 2>&1 || status=$?
+[ "$status" = 2 ] || { cat "$dir/usage.log"; fail "--jobs 0 exited with $status, not 2"; }
+grep -q -- "--jobs" "$dir/usage.log" || fail "the usage error does not name --jobs"
+# The tiny file with a second agent whose head count train refuses.
+sed 's/{"label": "M = 3", "settings": {"agent": {"name": "mapg", "heads": 3}}}/{"label": "M = 3", "settings": {"agent": {"name": "mapg", "heads": 3}}},\n    {"label": "M = 5000", "settings": {"agent": {"name": "mapg", "heads": 5000}}}/' \
+  "$file" > "$dir/refused.json"
+grep -q "M = 5000" "$dir/refused.json" || fail "could not make the refused experiment file"
+for mode in --dry-run --jobs=2; do
+  status=0
+  "$runner" "$dir/refused.json" $mode --train "$train" --out "$dir/refused" > "$dir/refused.log" 2>&1 || status=$?
+  [ "$status" = 1 ] || { cat "$dir/refused.log"; fail "a refused setting ($mode) exited with $status, not 1"; }
+  grep -q "refused.json: agents\[2\] ('M = 5000') on env 'pendulum': --agent.heads: .*5000" "$dir/refused.log" ||
+    { cat "$dir/refused.log"; fail "the refusal does not name the file, agent, env and train's message"; }
+  [ ! -e "$dir/refused" ] || fail "a refused experiment ($mode) wrote $dir/refused"
+done
+
 # 1. The whole grid.
-"$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/whole" > "$dir/whole.log" 2>&1 ||
+"$runner" "$file" --size=resume --jobs=2 --train "$train" --out "$dir/whole" > "$dir/whole.log" 2>&1 ||
   { cat "$dir/whole.log"; fail "the runner failed"; }
 grep -q "all 4 runs complete" "$dir/whole.log" || fail "no completion line"
 for run in "${runs[@]}"; do
@@ -27,6 +48,8 @@ for run in "${runs[@]}"; do
   grep -q '"status": "complete"' "$dir/whole/runs/$run/summary.json" || fail "$run is not complete"
 done
 [ -s "$dir/whole/experiment.json" ] || fail "no experiment.json"
+grep -q '"version": 2' "$dir/whole/experiment.json" || fail "experiment.json is not version 2"
+grep -q -- '"--agent.heads=3"' "$dir/whole/runs/pendulum-mapg-M3-s1/run.json" || fail "run.json lacks the run's flags"
 report="$dir/whole/report.md"
 [ -s "$report" ] || fail "no report.md"
 grep -q "^| pendulum | .* ± .* | .* ± .* |$" "$report" || fail "no score row in the report"
@@ -41,6 +64,10 @@ for _ in $(seq 1 600); do
   sleep 0.1
 done
 compgen -G "$dir/parts/runs/*/checkpoint.bin" > /dev/null || fail "no run checkpointed within 60 s"
+status=0
+"$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" > "$dir/locked.log" 2>&1 || status=$?
+[ "$status" = 1 ] && grep -q "is in use by another mapg-experiment" "$dir/locked.log" ||
+  { cat "$dir/locked.log"; fail "a second runner was not refused the directory (status $status)"; }
 kill -KILL "$pid"
 wait "$pid" 2> /dev/null || true
 "$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" --wait > "$dir/second.log" 2>&1 ||
@@ -60,4 +87,11 @@ done
 "$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" --no-report > "$dir/third.log" 2>&1
 grep -q "4 complete, 0 to resume, 0 to start" "$dir/third.log" || { cat "$dir/third.log"; fail "it ran again"; }
 grep -q "started\|resuming" "$dir/third.log" && fail "a complete run was started again"
-echo "the runner ran, resumed after SIGKILL to the same records, and skipped complete runs"
+sed 's/"batch_size": 32/"batch_size": 16/' "$file" > "$dir/other.json"
+status=0
+"$runner" "$dir/other.json" --size resume --jobs 2 --train "$train" --out "$dir/parts" > "$dir/other.log" 2>&1 ||
+  status=$?
+[ "$status" = 1 ] && grep -q "holds a run with other settings" "$dir/other.log" &&
+  grep -q -- "--agent.batch_size=16" "$dir/other.log" ||
+  { cat "$dir/other.log"; fail "a directory of other settings was not refused (status $status)"; }
+echo "the runner refused bad settings up front, ran, resumed after SIGKILL to the same records, kept its lock, skipped complete runs and refused a directory of other settings"

@@ -121,7 +121,7 @@ def build(directory):
                 with open(os.path.join(run_dir, "summary.json"), "w", encoding="utf-8") as handle:
                     json.dump(summary, handle)
     experiment = {
-        "format": "mapg.experiment", "version": 1, "name": "table-test", "size": "quick",
+        "format": "mapg.experiment", "version": 2, "name": "table-test", "size": "quick",
         "title": "Synthetic experiment", "description": "Two environments, three agents, two seeds.",
         "envs": ENVS, "agents": AGENTS, "seeds": SEEDS, "steps": 1000,
         "evaluation": {"episodes": EPISODES, "samplers": SAMPLERS, "trace_episodes": 1},
