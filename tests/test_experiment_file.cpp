@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -102,7 +103,7 @@ TEST_CASE("setting_flags: every kind of value as train's flag text", "[experimen
   // Each number's text reads back to the same double.
   for (const double x : {0.1, 1.0 / 3.0, 6.02214076e23, 5e-324, -2.5e-7}) {
     const std::string text = mapg::experiment::flag_value(Json(x));
-    CHECK(std::stod(text) == x);
+    CHECK(std::strtod(text.c_str(), nullptr) == x);
   }
 }
 
@@ -250,7 +251,7 @@ TEST_CASE("a syntax error names the line and column; a duplicate key and a missi
              Contains(path.string() + ":3:16: syntax error") && !Contains("json.exception"));
   const auto cut = write_file("cut.json", experiment_text(two_agents).substr(0, 60));
   CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(cut); }),
-             Contains(cut.string() + ":3:") && Contains("unexpected end of input"));
+             Contains(cut.string() + ":2:59: syntax error") && Contains("missing closing quote"));
   const auto twice = write_file("twice.json", experiment_text(two_agents, R"(, "seeds": [4])"));
   CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(twice); }),
              Contains(twice.string() + ": the key 'seeds' appears twice"));
@@ -321,14 +322,14 @@ TEST_CASE("train checks each env and agent once; its refusal names the file, age
   const auto dir = scratch();
   const auto calls = dir / "calls.txt";
   std::filesystem::remove(calls);
-  const auto train = write_file("train", "#!/bin/sh\necho \"$*\" >> '" + calls.string() + "'\n" + R"(
+  const auto train = write_file("train", "#!/bin/sh\necho \"$*\" >> '" + calls.string() + "'\n" + R"sh(
 for arg in "$@"; do
   case "$arg" in
     --agent.heads=5000) echo "train: --agent.heads: must be in [0, 1000] (got 5000)" >&2; echo "usage" >&2; exit 2;;
   esac
 done
 echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": ["uniform"]}}'
-)");
+)sh");
   ::chmod(train.c_str(), 0755);
 
   const auto good = write_file("good.json", experiment_text(two_agents));

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,7 +40,7 @@ struct RunnerOptions {
 };
 
 /// What train said about one run's arguments: the message of `train ARGS --dry-run` when it refused them
-/// (its first line, without the "train: " it starts with), empty when it took them; and its config.json.
+/// (without the "train: " it starts with), empty when it took them; and its config.json.
 struct TrainVerdict {
   std::string refusal;
   Json config;
@@ -53,10 +54,16 @@ inline TrainVerdict ask_train(const std::string& train, std::vector<std::string>
   const examples::ProcessResult result = examples::run_captured(args);
   TrainVerdict verdict;
   if (!result.ok()) {
-    std::istringstream lines(result.err);
-    for (std::string line; verdict.refusal.empty() && std::getline(lines, line);) verdict.refusal = line;
+    // Its message is the first line that starts with its name (other output may come before it, e.g. a library's
+    // warning), or else its first line.
     const std::string program = fs::path(train).filename().string() + ": ";
-    if (verdict.refusal.starts_with(program)) verdict.refusal.erase(0, program.size());
+    std::istringstream lines(result.err);
+    std::string first;
+    for (std::string line; verdict.refusal.empty() && std::getline(lines, line);) {
+      if (line.starts_with(program)) verdict.refusal = line.substr(program.size());
+      else if (first.empty()) first = line;
+    }
+    if (verdict.refusal.empty()) verdict.refusal = first;
     if (verdict.refusal.empty()) verdict.refusal = "train " + result.describe() + " and said nothing";
     return verdict;
   }
