@@ -5,7 +5,8 @@ include(Catch)
 file(GLOB MAPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(mapg_tests main.cpp ${MAPG_TEST_SOURCES})
 target_link_libraries(mapg_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
-# test_experiment_file.cpp checks the experiment runner's file format (examples/experiment/).
+# test_experiment_file.cpp and test_process.cpp check the experiment runner's file format and the programs' process
+# helper (examples/experiment/, examples/common/).
 target_include_directories(mapg_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(mapg_tests PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/examples/experiments")
 # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.

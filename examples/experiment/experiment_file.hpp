@@ -35,7 +35,7 @@ struct AgentSpec {
   std::string label;  ///< as tables and figures show it ("M = 10"); unique in the experiment
   std::string id;     ///< as run directories name it ("mapg-M10"); unique; derived from the settings unless given
   std::string name;   ///< agent.name: mapg | ddpg | td3 | svg0 | a3c (train checks it)
-  int heads = 1;      ///< agent.heads, or 10 for mapg and 1 for the others: the M the id and the report show
+  std::int64_t heads = 1;  ///< agent.heads, or 10 for mapg and 1 for the others: the M the id and the report show
   bool noise_off = false;  ///< noise.type is "none"
   Json settings;           ///< the experiment's settings with this agent's merged over them
 };
@@ -197,10 +197,14 @@ public:
     return name;
   }
 
-  std::int64_t integer_at_least(const Json& value, const KeyPath& path, std::int64_t minimum) const {
+  std::int64_t integer(const Json& value, const KeyPath& path) const {
     if (!value.is_number_integer()) fail_at(path, "must be an integer, got ", shown(value));
     if (value.is_number_unsigned() && value.get<std::uint64_t>() > INT64_MAX) fail_at(path, "is too large");
-    const auto n = value.get<std::int64_t>();
+    return value.get<std::int64_t>();
+  }
+
+  std::int64_t integer_at_least(const Json& value, const KeyPath& path, std::int64_t minimum) const {
+    const std::int64_t n = integer(value, path);
     if (n < minimum) fail_at(path, "must be >= ", minimum, ", got ", n);
     return n;
   }
@@ -337,8 +341,7 @@ inline AgentSpec parse_agent(const Reader& r, const Json& value, const KeyPath& 
   agent.name = r.slug(*name, name_path);
   agent.heads = agent.name == "mapg" ? 10 : 1;
   if (const auto [heads, heads_path] = setting("agent", "heads"); heads != nullptr) {
-    agent.heads = static_cast<int>(std::clamp<std::int64_t>(r.integer_at_least(*heads, heads_path, INT64_MIN),
-                                                             INT32_MIN, INT32_MAX));
+    agent.heads = r.integer(*heads, heads_path);  // its range is train's to check
   }
   if (const auto [type, type_path] = setting("noise", "type"); type != nullptr) {
     agent.noise_off = r.text(*type, type_path) == "none";
