@@ -136,6 +136,12 @@ inline int run_experiment(const RunnerOptions& o) {
   const std::vector<Run> runs = expand(experiment);
   const fs::path dir = o.out.empty() ? fs::path("runs") / (experiment.name + "-" + experiment.size) : fs::path(o.out);
   const std::vector<Json> configs = check_with_train(o.train, experiment, runs);
+  if (!o.dry_run) {
+    // The runs' states are read under the lock: with --wait, another runner may have moved them on meanwhile.
+    fs::create_directories(dir / "runs");
+    detail::install_stop_handlers();
+    lock_directory(dir, o.wait, [] { return detail::stop_requests > 0; });
+  }
 
   std::vector<RunFiles> files;
   std::vector<RunState> states;
@@ -172,9 +178,6 @@ inline int run_experiment(const RunnerOptions& o) {
     return 0;
   }
 
-  fs::create_directories(dir / "runs");
-  detail::install_stop_handlers();
-  lock_directory(dir, o.wait, [] { return detail::stop_requests > 0; });
   write_json_file(dir / "experiment.json", experiment_record(experiment, runs, configs.front()));
 
   // An A3C run occupies as many of the jobs as it has worker threads.
