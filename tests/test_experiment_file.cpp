@@ -354,3 +354,42 @@ echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": ["uni
   CHECK_THAT(error_of([&] { mapg::experiment::check_with_train((dir / "no-train").string(), refused, expand(refused)); }),
              Contains("cannot run '" + (dir / "no-train").string() + "': No such file or directory"));
 }
+
+TEST_CASE("experiment.json holds what the report reads; run.json keeps a directory to its own run", "[experiment]") {
+  const auto experiment = mapg::experiment::load_experiment(write_file("record.json", experiment_text(two_agents)));
+  const auto runs = mapg::experiment::expand(experiment);
+  // train's config.json of the first run, with the samplers as a comma list.
+  const Json config = Json::parse(R"({"train": {"steps": 5000}, "evaluation": {"episodes": 3,
+                                      "samplers": "uniform,greedy", "trace_episodes": 0, "head_spread": true}})");
+  const Json record = mapg::experiment::experiment_record(experiment, runs, config);
+  CHECK(record["format"] == "mapg.experiment");
+  CHECK(record["version"] == 2);
+  CHECK(record["steps"] == 5000);
+  CHECK(record["evaluation"]["samplers"] == Json::parse(R"(["uniform", "greedy"])"));
+  CHECK(record["agents"][1] == Json::parse(R"({"label": "M = 4", "id": "mapg-M4", "algo": "mapg", "heads": 4,
+      "noise": "default", "settings": {"train": {"steps": 5000, "warmup_steps": 500},
+      "agent": {"name": "mapg", "heads": 4}}})"));
+  CHECK(record["runs"].size() == runs.size());
+  CHECK(record["runs"][3]["dir"] == "runs/pendulum-mapg-M4-s2");
+  CHECK(record["runs"][3]["agent"] == "M = 4");
+  CHECK_THAT(error_of([&] { mapg::experiment::experiment_record(experiment, runs, Json::object()); }),
+             Contains("train's config.json has no evaluation"));
+
+  const auto dir = scratch() / "runs" / runs[3].id;
+  std::filesystem::remove_all(dir);
+  const mapg::experiment::RunFiles files(dir);
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::fresh);
+  std::filesystem::create_directories(dir);
+  mapg::experiment::write_json_file(files.record, mapg::experiment::run_record(runs[3], experiment));
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::fresh);
+  std::ofstream(files.checkpoint) << "x";
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::resumable);
+  std::ofstream(files.summary) << R"({"status": "complete"})";
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::complete);
+
+  auto other = runs[3];
+  other.args.back() = "--agent.heads=5";
+  CHECK_THAT(error_of([&] { mapg::experiment::inspect(other, experiment, files); }),
+             Contains(dir.string() + ": holds a run with other settings") &&
+                 Contains(R"(it was started with "--agent.heads=4" where the experiment now has "--agent.heads=5")"));
+}
