@@ -23,10 +23,12 @@ status=0
 "$runner" "$file" --jobs 0 --train "$train" --out "$dir/none" > "$dir/usage.log" 2>&1 || status=$?
 [ "$status" = 2 ] || { cat "$dir/usage.log"; fail "--jobs 0 exited with $status, not 2"; }
 grep -q -- "--jobs" "$dir/usage.log" || fail "the usage error does not name --jobs"
-# The tiny file with a second agent whose head count train refuses.
-sed 's/{"label": "M = 3", "settings": {"agent": {"name": "mapg", "heads": 3}}}/{"label": "M = 3", "settings": {"agent": {"name": "mapg", "heads": 3}}},\n    {"label": "M = 5000", "settings": {"agent": {"name": "mapg", "heads": 5000}}}/' \
-  "$file" > "$dir/refused.json"
-grep -q "M = 5000" "$dir/refused.json" || fail "could not make the refused experiment file"
+# edit FILE OUT PYTHON: OUT is the experiment file FILE after the Python statement on its JSON object `d`.
+edit() {
+  /usr/bin/python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); exec(sys.argv[3]); json.dump(d, open(sys.argv[2], "w"), indent=2)' "$@"
+}
+# The tiny file with a third agent, whose head count train refuses.
+edit "$file" "$dir/refused.json" 'd["agents"].append({"label": "M = 5000", "settings": {"agent": {"name": "mapg", "heads": 5000}}})'
 for mode in --dry-run --jobs=2; do
   status=0
   "$runner" "$dir/refused.json" $mode --train "$train" --out "$dir/refused" > "$dir/refused.log" 2>&1 || status=$?
@@ -87,7 +89,7 @@ done
 "$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" --no-report > "$dir/third.log" 2>&1
 grep -q "4 complete, 0 to resume, 0 to start" "$dir/third.log" || { cat "$dir/third.log"; fail "it ran again"; }
 grep -q "started\|resuming" "$dir/third.log" && fail "a complete run was started again"
-sed 's/"batch_size": 32/"batch_size": 16/' "$file" > "$dir/other.json"
+edit "$file" "$dir/other.json" 'd["settings"]["agent"]["batch_size"] = 16'
 status=0
 "$runner" "$dir/other.json" --size resume --jobs 2 --train "$train" --out "$dir/parts" > "$dir/other.log" 2>&1 ||
   status=$?
