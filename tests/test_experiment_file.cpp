@@ -393,3 +393,22 @@ TEST_CASE("experiment.json holds what the report reads; run.json keeps a directo
              Contains(dir.string() + ": holds a run with other settings") &&
                  Contains(R"(it was started with "--agent.heads=4" where the experiment now has "--agent.heads=5")"));
 }
+
+TEST_CASE("agents evaluated with different samplers are refused: the report compares them sampler by sampler",
+          "[experiment]") {
+  const auto train = write_file("train-samplers", R"sh(#!/bin/sh
+case "$*" in
+  *--evaluation.samplers=greedy*) echo '{"evaluation": {"samplers": "greedy"}}';;
+  *) echo '{"evaluation": {"samplers": ["uniform"]}}';;
+esac
+)sh");
+  ::chmod(train.c_str(), 0755);
+  const auto path = write_file("samplers.json", experiment_text(R"([
+      {"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
+      {"label": "greedy M = 4", "settings": {"agent": {"name": "mapg", "heads": 4},
+                                             "evaluation": {"samplers": ["greedy"]}}}])"));
+  const auto experiment = mapg::experiment::load_experiment(path);
+  CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), experiment, expand(experiment)); }),
+             Contains(path.string() + ": agents[1] ('greedy M = 4') is evaluated with the samplers [\"greedy\"], "
+                                      "agents[0] with [\"uniform\"]"));
+}

@@ -40,6 +40,17 @@ inline const Json& config_value(const Json& config, const std::string& path, con
   return *value;
 }
 
+/// The evaluation samplers of a config.json that train printed, as a list (also when it holds them as the comma
+/// list of the flag).
+inline Json samplers_of(const Json& config, const std::string& where) {
+  const Json& samplers = config_value(config, "evaluation.samplers", where);
+  if (!samplers.is_string()) return samplers;
+  Json list = Json::array();
+  std::stringstream items(samplers.get<std::string>());
+  for (std::string item; std::getline(items, item, ',');) list.push_back(item);
+  return list;
+}
+
 enum class RunState { fresh, resumable, complete };
 
 /// The files of one run's directory.
@@ -115,12 +126,7 @@ inline std::string tail_of(const fs::path& path, std::size_t lines) {
 inline Json experiment_record(const Experiment& e, const std::vector<Run>& runs, const Json& first_config) {
   const std::string where = e.file + " (train --dry-run)";
   Json evaluation = config_value(first_config, "evaluation", where);
-  if (evaluation.contains("samplers") && evaluation["samplers"].is_string()) {  // a comma list, as on the flag
-    Json list = Json::array();
-    std::stringstream items(evaluation["samplers"].get<std::string>());
-    for (std::string item; std::getline(items, item, ',');) list.push_back(item);
-    evaluation["samplers"] = list;
-  }
+  evaluation["samplers"] = samplers_of(first_config, where);
   Json agents = Json::array();
   for (const auto& agent : e.agents) {
     agents.push_back({{"label", agent.label},

@@ -78,7 +78,8 @@ inline TrainVerdict ask_train(const std::string& train, std::vector<std::string>
 /// Train's config.json for each run, after asking train once for each env and agent of the grid (the seed is the
 /// only difference between the runs of a cell). mapg::Error when train refuses one, naming the file, the agent and
 /// the env and giving train's own message:
-/// `tiny.json: agents[1] ('M = 0') on env 'pendulum': --agent.heads: must be in [0, 1000] (got 0)`.
+/// `tiny.json: agents[1] ('M = 0') on env 'pendulum': --agent.heads: must be in [0, 1000] (got 0)`; and when the
+/// agents are evaluated with different samplers, which the report could not compare.
 inline std::vector<Json> check_with_train(const std::string& train, const Experiment& experiment,
                                           const std::vector<Run>& runs) {
   std::map<std::pair<std::string, std::size_t>, Json> cells;
@@ -96,6 +97,15 @@ inline std::vector<Json> check_with_train(const std::string& train, const Experi
     }
     cells.emplace(std::pair{run.env, run.agent}, verdict.config);
     configs.push_back(std::move(verdict.config));
+  }
+  // The report compares the agents on their first sampler, and each sampler on the same episodes.
+  const Json samplers = samplers_of(configs.front(), experiment.file);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (samplers_of(configs[i], experiment.file) == samplers) continue;
+    fail(experiment.file, "agents[", runs[i].agent, "] ('", experiment.agents[runs[i].agent].label,
+         "') is evaluated with the samplers ", samplers_of(configs[i], experiment.file).dump(), ", agents[",
+         runs.front().agent, "] with ", samplers.dump(), "; the report compares the agents sampler by sampler, so ",
+         "give evaluation.samplers for all of them (in the experiment's settings)");
   }
   return configs;
 }
