@@ -30,7 +30,9 @@
 #endif
 
 int main(int argc, char** argv) {
-  const auto usage = [](std::FILE* out) { std::fprintf(out, "usage: mapg-experiment FILE [options]; --help lists them\n"); };
+  const auto usage = [](std::FILE* out) {
+    std::fprintf(out, "usage: mapg-experiment FILE [options]; --help lists them\n");
+  };
   return mapg::examples::exit_status_of("mapg-experiment", usage, [&] {
     auto options = mapg::experiment::parse_command_line(argc, argv);
     if (!options) return 0;  // --help

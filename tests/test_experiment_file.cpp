@@ -108,8 +108,10 @@ TEST_CASE("setting_flags: every kind of value as train's flag text", "[experimen
 }
 
 TEST_CASE("an experiment expands to env x agent x seed runs with train's dotted flags", "[experiment]") {
-  const auto path = write_file("grid.json", experiment_text(two_agents, "",
-                            R"({"train": {"steps": 5000}, "evaluation": {"episodes": 7, "samplers": ["uniform", "fixed:0"]}})"));
+  const auto path = write_file(
+      "grid.json", experiment_text(two_agents, "",
+                                   R"({"train": {"steps": 5000},
+                                       "evaluation": {"episodes": 7, "samplers": ["uniform", "fixed:0"]}})"));
   const auto experiment = mapg::experiment::load_experiment(path);
   CHECK(experiment.size == "full");
   CHECK(experiment.file == path.string());
@@ -200,7 +202,8 @@ TEST_CASE("a malformed experiment file is refused with the file and the key path
   refuse("no-name.json", experiment_text(R"([{"label": "X"}])"), "agents[0].settings", "names no agent");
   refuse("name-type.json", experiment_text(R"([{"label": "X", "settings": {"agent": {"name": 3}}}])"),
          "agents[0].settings.agent.name", "must be a text, got 3");
-  refuse("heads-type.json", experiment_text(R"([{"label": "X", "settings": {"agent": {"name": "mapg", "heads": "ten"}}}])"),
+  refuse("heads-type.json",
+         experiment_text(R"([{"label": "X", "settings": {"agent": {"name": "mapg", "heads": "ten"}}}])"),
          "agents[0].settings.agent.heads", "must be an integer, got \"ten\"");
   refuse("common-heads.json", experiment_text(two_agents, "", R"({"agent": {"heads": 2.5}})"),
          "settings.agent.heads", "must be an integer, got 2.5");
@@ -245,7 +248,8 @@ TEST_CASE("a version 1 file is refused with what changed", "[experiment]") {
                           Contains("docs/experiments.md"));
 }
 
-TEST_CASE("a syntax error names the line and column; a duplicate key and a missing file are refused", "[experiment]") {
+TEST_CASE("a syntax error names the line and column, and a duplicate key and a missing file are refused",
+          "[experiment]") {
   const auto path = write_file("syntax.json", "{\n  \"format\": \"mapg.experiment\",\n  \"version\": 2,,\n}\n");
   CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(path); }),
              Contains(path.string() + ":3:16: syntax error") && !Contains("json.exception"));
@@ -267,7 +271,8 @@ TEST_CASE("a size's own mistakes are named in the size", "[experiment]") {
                                                                    "full": {}})"));
   CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(path, "quick"); }),
              Contains("sizes.full: \"full\" is the file's own settings"));
-  const auto fixed = write_file("size-error2.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"seeds": [1, 1]},
+  const auto fixed =
+      write_file("size-error2.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"seeds": [1, 1]},
                                                                    "slow": {"settings": {"seed": 3}}})"));
   CHECK_NOTHROW(mapg::experiment::load_experiment(fixed));
   CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(fixed, "quick"); }),
@@ -316,7 +321,7 @@ TEST_CASE("the shipped experiment files load in every size they offer, with thei
   CHECK(exploration[10].id == "pendulum-mapg-M10-nonoise-s2");
 }
 
-TEST_CASE("train checks each env and agent once; its refusal names the file, agent and env", "[experiment]") {
+TEST_CASE("train checks each env and agent once, and its refusal names the file, agent and env", "[experiment]") {
   // A stand-in for train: refuses 5000 heads as the real one does, prints a config.json otherwise, and counts its
   // calls.
   const auto dir = scratch();
@@ -351,11 +356,13 @@ echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": ["uni
   CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), refused, expand(refused)); }),
              EndsWith(bad.string() + ": agents[1] ('M = 5000') on env 'pendulum': --agent.heads: must be in [0, 1000] "
                                      "(got 5000)"));
-  CHECK_THAT(error_of([&] { mapg::experiment::check_with_train((dir / "no-train").string(), refused, expand(refused)); }),
-             Contains("cannot run '" + (dir / "no-train").string() + "': No such file or directory"));
+  const auto no_train = (dir / "no-train").string();
+  CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(no_train, refused, expand(refused)); }),
+             Contains("cannot run '" + no_train + "': No such file or directory"));
 }
 
-TEST_CASE("experiment.json holds what the report reads; run.json keeps a directory to its own run", "[experiment]") {
+TEST_CASE("experiment.json holds what the report reads, and run.json keeps a directory to its own run",
+          "[experiment]") {
   const auto experiment = mapg::experiment::load_experiment(write_file("record.json", experiment_text(two_agents)));
   const auto runs = mapg::experiment::expand(experiment);
   // train's config.json of the first run, with the samplers as a comma list.

@@ -46,13 +46,14 @@ TEST_CASE("process: the exit status, the killing signal and the captured output"
   CHECK(large.err.size() == 20000 * 4);
 }
 
-TEST_CASE("process: output appended to a file; a program that cannot run is the parent's error", "[process]") {
+TEST_CASE("process: output appended to a file, and a program that cannot run is the parent's error", "[process]") {
   const auto dir = std::filesystem::temp_directory_path() / ("mapg_process_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto log = dir / "log.txt";
   std::filesystem::remove(log);
   CHECK(run_process({sh, "-c", "echo one; echo two >&2"}, {.output = log}).ok());
-  CHECK(run_process({sh, "-c", "echo three"}, {.output = log, .die_with_parent = true, .own_process_group = true}).ok());
+  CHECK(run_process({sh, "-c", "echo three"}, {.output = log, .die_with_parent = true, .own_process_group = true})
+            .ok());
   std::ifstream in(log);
   std::stringstream text;
   text << in.rdbuf();

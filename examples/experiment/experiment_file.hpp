@@ -379,7 +379,9 @@ inline Experiment parse_experiment(const Reader& r, const Json& root) {
   for (std::size_t i = 0; i < agents.size(); ++i) {
     AgentSpec agent = parse_agent(r, agents[i], (top / "agents")[i], e.settings);
     for (const auto& earlier : e.agents) {
-      if (earlier.label == agent.label) r.fail_at((top / "agents")[i], "label '", agent.label, "' is used by an earlier agent");
+      if (earlier.label == agent.label) {
+        r.fail_at((top / "agents")[i], "label '", agent.label, "' is used by an earlier agent");
+      }
       if (earlier.id == agent.id) {
         r.fail_at((top / "agents")[i], "id '", agent.id, "' is used by agent '", earlier.label,
                   "'; give one of them an \"id\"");
@@ -435,7 +437,9 @@ inline Experiment load_experiment(const std::filesystem::path& path, const std::
   const detail::KeyPath top;
   file_reader.object(root, top);
   const Json& format = file_reader.member(root, top, "format");
-  if (format != "mapg.experiment") file_reader.fail_at(top / "format", "must be \"mapg.experiment\", got ", detail::shown(format));
+  if (format != "mapg.experiment") {
+    file_reader.fail_at(top / "format", "must be \"mapg.experiment\", got ", detail::shown(format));
+  }
   const Json& version = file_reader.member(root, top, "version");
   if (version == 1) file_reader.fail_at(top / "version", detail::version_1_note);
   if (version != 2) file_reader.fail_at(top / "version", "must be 2, got ", detail::shown(version));
