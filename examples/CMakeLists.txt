@@ -61,8 +61,7 @@ target_sources(train PRIVATE train/train_torcs.cpp)
 
 # The experiment runner: runs an experiment file's grid with train and writes the report (docs/experiments.md).
 add_executable(mapg-experiment experiment.cpp)
-target_link_libraries(mapg-experiment PRIVATE mapg::mapg mapg_project_options)
-target_include_directories(mapg-experiment PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mapg-experiment PRIVATE mapg_programs)
 target_compile_definitions(mapg-experiment PRIVATE
   MAPG_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/experiment_report.py"
   MAPG_PYTHON="${MAPG_PYTHON}")

@@ -16,7 +16,7 @@
 // experiment/runner.hpp (train's checks, the pool of runs, signals), experiment/run_records.hpp (what is on disk),
 // experiment/lock_file.hpp, and common/process.hpp (starting the children).
 
-#include "command_line.hpp"
+#include "common/command_line.hpp"
 #include "experiment/cli.hpp"
 #include "experiment/runner.hpp"
 

@@ -20,6 +20,7 @@
 
 #include "common/agent_registry.hpp"
 #include "common/command_line.hpp"
+#include "common/process.hpp"
 #include "common/env_registry.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
@@ -34,15 +35,7 @@
 #include <filesystem>
 #include <string>
 
-#include <cerrno>
-#include <cstring>
 #include <optional>
-#include <vector>
-
-#include <spawn.h>
-#include <sys/wait.h>
-
-extern char** environ;
 
 #ifndef MAPG_PLOT_SCRIPT
 #define MAPG_PLOT_SCRIPT "scripts/plot_learning_curve.py"
@@ -104,23 +97,15 @@ std::string settings_doc() {
 }  // namespace
 
 std::optional<std::string> run_plot(const std::filesystem::path& dir) {
-  const std::string python = MAPG_PYTHON;
-  const std::string script = MAPG_PLOT_SCRIPT;
-  const std::string target = dir.string();
-  std::vector<char*> args{const_cast<char*>(python.c_str()), const_cast<char*>(script.c_str()),
-                          const_cast<char*>(target.c_str()), nullptr};
-  pid_t pid = 0;
   std::fflush(stdout);
   std::fflush(stderr);
-  const int spawned = ::posix_spawn(&pid, python.c_str(), nullptr, nullptr, args.data(), environ);
-  if (spawned != 0) return "cannot run " + python + ": " + std::strerror(spawned);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return "waiting for " + python + " failed: " + std::strerror(errno);
+  try {
+    const ProcessResult result = run_process({MAPG_PYTHON, MAPG_PLOT_SCRIPT, dir.string()});
+    if (result.ok()) return std::nullopt;
+    return std::string(MAPG_PYTHON) + " " + MAPG_PLOT_SCRIPT + " " + result.describe();
+  } catch (const Error& e) {
+    return e.what();
   }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return std::nullopt;
-  if (WIFEXITED(status)) return python + " " + script + " exited with status " + std::to_string(WEXITSTATUS(status));
-  return python + " " + script + " was killed by signal " + std::to_string(WTERMSIG(status));
 }
 
 }  // namespace mapg::examples

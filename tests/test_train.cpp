@@ -9,7 +9,6 @@
 #include "mapg/train/atomic_file.hpp"
 #include "mapg/train/csv.hpp"
 #include "mapg/train/evaluate.hpp"
-#include "mapg/train/json_writer.hpp"
 #include "mapg/train/loop.hpp"
 #include "mapg/train/off_policy_agent.hpp"
 #include "mapg/train/progress.hpp"
@@ -649,69 +648,6 @@ TEST_CASE("CsvWriter flushes each row and the run records round-trip", "[train]"
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("JSON: strings are escaped and the document is well formed", "[train]") {
-  CHECK(mapg::json_quote("plain") == "\"plain\"");
-  CHECK(mapg::json_quote("a\"b\\c") == "\"a\\\"b\\\\c\"");
-  CHECK(mapg::json_quote("tab\tnl\ncr\r") == "\"tab\\tnl\\ncr\\r\"");
-  CHECK(mapg::json_quote(std::string("\x01\x1f\b\f", 4)) == "\"\\u0001\\u001f\\b\\f\"");
-  CHECK(mapg::json_quote("\u03c3") == "\"\u03c3\"");  // UTF-8 passes through
-
-  mapg::JsonWriter json;
-  json.begin_object()
-      .field("env", "pendulum")
-      .field("heads", 10)
-      .field("tau", 0.001)
-      .field("quiet", false)
-      .key("hidden")
-      .begin_array()
-      .value(64)
-      .value(64)
-      .end_array()
-      .key("agent")
-      .begin_object()
-      .field("gamma", 0.99)
-      .field("note", std::string("say \"hi\""))
-      .end_object()
-      .key("empty")
-      .begin_object()
-      .end_object()
-      .key("none")
-      .null()
-      .end_object();
-  REQUIRE(json.complete());
-  CHECK(json.str() ==
-        "{\n"
-        "  \"env\": \"pendulum\",\n"
-        "  \"heads\": 10,\n"
-        "  \"tau\": 0.001,\n"
-        "  \"quiet\": false,\n"
-        "  \"hidden\": [\n"
-        "    64,\n"
-        "    64\n"
-        "  ],\n"
-        "  \"agent\": {\n"
-        "    \"gamma\": 0.99,\n"
-        "    \"note\": \"say \\\"hi\\\"\"\n"
-        "  },\n"
-        "  \"empty\": {},\n"
-        "  \"none\": null\n"
-        "}\n");
-
-  SECTION("misuse is an error") {
-    mapg::JsonWriter w;
-    CHECK_THROWS_WITH(w.key("x"), Contains("outside an object"));
-    w.begin_object();
-    CHECK_THROWS_WITH(w.value(1), Contains("needs a key"));
-    CHECK_THROWS_WITH(w.str(), Contains("incomplete"));
-    w.key("a");
-    CHECK_THROWS_WITH(w.key("b"), Contains("has no value"));
-    CHECK_THROWS_WITH(w.value(std::nan("")), Contains("\"a\"") && Contains("not finite"));
-    CHECK_THROWS_WITH(w.end_array(), Contains("does not match"));
-    w.value(1).end_object();
-    CHECK_THROWS_WITH(w.value(2), Contains("one top-level value"));
-  }
-}
-
 TEST_CASE("file errors name the path", "[train]") {
   const auto dir = fresh_directory("errors");
   const auto missing = dir / "no-such-dir" / "episodes.csv";
@@ -719,9 +655,6 @@ TEST_CASE("file errors name the path", "[train]") {
   CHECK_THROWS_WITH(mapg::EpisodeLog(missing), Contains(missing.string()));
   CHECK_THROWS_WITH(mapg::save_evaluation_csv(dir / "no-such-dir" / "eval.csv", mapg::make_evaluation({1.0}, {1})),
                     Contains((dir / "no-such-dir" / "eval.csv").string()));
-  mapg::JsonWriter json;
-  json.begin_object().end_object();
-  CHECK_THROWS_WITH(json.save(dir / "no-such-dir" / "config.json"), Contains("config.json") && Contains("no-such-dir"));
   CHECK_THROWS_WITH(mapg::write_file_atomically(dir / "no-such-dir" / "x", "data"),
                     Contains("no-such-dir") && Contains("No such file"));
 

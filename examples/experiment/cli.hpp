@@ -2,7 +2,7 @@
 // mapg-experiment's command line (CLI11): `mapg-experiment FILE [--size NAME] [--jobs N] [--out DIR] ...`, with
 // `--flag value` or `--flag=value`, `--help`, and errors that name the flag and the value.
 
-#include "command_line.hpp"  // examples/command_line.hpp: UsageError
+#include "common/command_line.hpp"  // UsageError
 #include "experiment/runner.hpp"
 
 #include <mapg/core/error.hpp>
