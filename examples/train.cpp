@@ -20,7 +20,6 @@
 
 #include "common/agent_registry.hpp"
 #include "common/command_line.hpp"
-#include "common/process.hpp"
 #include "common/env_registry.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
@@ -37,12 +36,6 @@
 
 #include <optional>
 
-#ifndef MAPG_PLOT_SCRIPT
-#define MAPG_PLOT_SCRIPT "scripts/plot_learning_curve.py"
-#endif
-#ifndef MAPG_PYTHON
-#define MAPG_PYTHON "/usr/bin/python3"
-#endif
 
 namespace mapg::examples {
 
@@ -95,18 +88,6 @@ std::string settings_doc() {
 }
 
 }  // namespace
-
-std::optional<std::string> run_plot(const std::filesystem::path& dir) {
-  std::fflush(stdout);
-  std::fflush(stderr);
-  try {
-    const ProcessResult result = run_process({MAPG_PYTHON, MAPG_PLOT_SCRIPT, dir.string()});
-    if (result.ok()) return std::nullopt;
-    return std::string(MAPG_PYTHON) + " " + MAPG_PLOT_SCRIPT + " " + result.describe();
-  } catch (const Error& e) {
-    return e.what();
-  }
-}
 
 }  // namespace mapg::examples
 

@@ -25,6 +25,13 @@ add_test(NAME docs.guide_env
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/guide.md
     -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/point_mass.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
 set_tests_properties(docs.guide_env PROPERTIES LABELS "checks")
+# docs/guide.md §11 shows the registry entries of examples/guide/ verbatim; tests/programs runs them.
+foreach(entry point_mass_entry gaussian_mapg_entry)
+  add_test(NAME docs.guide_registry_${entry}
+    COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/guide.md
+      -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/${entry}.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
+  set_tests_properties(docs.guide_registry_${entry} PROPERTIES LABELS "checks")
+endforeach()
 # The report script (tables and figures of an experiment directory) on a synthetic experiment.
 add_test(NAME example.experiment_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py
@@ -36,6 +43,21 @@ if(MAPG_BUILD_EXAMPLES)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_resume.sh $<TARGET_FILE:train>
       ${CMAKE_CURRENT_BINARY_DIR}/train_resume)
   set_tests_properties(example.train_resume PROPERTIES LABELS "examples")
+  add_test(NAME example.train_config_rerun
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_config_rerun.sh $<TARGET_FILE:train>
+      ${CMAKE_CURRENT_BINARY_DIR}/train_config_rerun)
+  set_tests_properties(example.train_config_rerun PROPERTIES LABELS "examples")
+  # train's command line: every setting a flag, refusals that name the flag and the value, docs/settings.md.
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/command_line_tests.cmake)
+  mapg_command_line_test(example.train_help train "--env pendulum --algo td3 --help" 0
+    "--agent\\.target_noise.*--noise\\.sigma.*--train\\.uniform_warmup")
+  mapg_command_line_test(example.train_bad_bound train "--agent.tau=1.5" 2 "train: --agent\\.tau: must be in \\(0, 1\\] \\(got 1\\.5\\)")
+  mapg_command_line_test(example.train_bad_type train "--agent.actor_hidden 64,x" 2 "--agent\\.actor_hidden: expects")
+  mapg_command_line_test(example.train_unknown_flag train "--agent.taux 1" 2 "--agent\\.taux")
+  mapg_command_line_test(example.train_bad_relation train "--batch 64 --agent.replay_capacity 10" 2
+    "--agent\\.replay_capacity: must hold at least one batch")
+  mapg_command_line_test(example.train_bad_name train "--algo ppo" 2 "--agent\\.name: must be one of mapg, ddpg")
+  mapg_settings_table_test(docs.train_settings train "--settings-doc" docs/settings.md)
   add_test(NAME example.experiment_runner
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/experiment_runner.sh $<TARGET_FILE:mapg-experiment>
       $<TARGET_FILE:train> ${CMAKE_CURRENT_SOURCE_DIR}/examples/tiny-experiment.json

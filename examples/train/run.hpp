@@ -3,6 +3,7 @@
 // with every sampler on the same episodes, and write the records: config.json, episodes.csv, eval*.csv, trace.csv,
 // summary.json and learning_curve.png.
 
+#include "common/process.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "train/command_line.hpp"
@@ -26,10 +27,27 @@
 #include <string>
 #include <vector>
 
+#ifndef MAPG_PLOT_SCRIPT
+#define MAPG_PLOT_SCRIPT "scripts/plot_learning_curve.py"
+#endif
+#ifndef MAPG_PYTHON
+#define MAPG_PYTHON "/usr/bin/python3"
+#endif
+
 namespace mapg::examples {
 
 /// Runs `python3 script dir` (the learning-curve plot); an explanation of the failure, or nothing on success.
-std::optional<std::string> run_plot(const std::filesystem::path& dir);
+inline std::optional<std::string> run_plot(const std::filesystem::path& dir) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  try {
+    const ProcessResult result = run_process({MAPG_PYTHON, MAPG_PLOT_SCRIPT, dir.string()});
+    if (result.ok()) return std::nullopt;
+    return std::string(MAPG_PYTHON) + " " + MAPG_PLOT_SCRIPT + " " + result.describe();
+  } catch (const Error& e) {
+    return e.what();
+  }
+}
 
 namespace detail {
 

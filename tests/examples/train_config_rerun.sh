@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# A run of `train` is fully described by its config.json: `train --config DIR/config.json` runs it again and writes
+# the same episodes.csv and eval.csv, byte for byte. Settings given as flags are recorded, and a flag after
+# --config overrides one setting. Usage: train_config_rerun.sh TRAIN_PROGRAM SCRATCH_DIR
+set -euo pipefail
+train=$1
+dir=$2
+rm -rf "$dir" && mkdir -p "$dir"
+
+"$train" --env pendulum --algo mapg --heads 3 --seed 7 --steps 3000 --warmup 500 --agent.actor_hidden 32,32 \
+  --noise.dt=0.01 --agent.tau 0.01 --eval-episodes 5 --sampler uniform,greedy --quiet --no-plot \
+  --out "$dir/first" > "$dir/first.log"
+python3 - "$dir/first/config.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+assert c["format"] == "mapg.train.config" and c["version"] == 2, c
+assert c["agent"]["actor_hidden"] == [32, 32] and c["agent"]["tau"] == 0.01 and c["agent"]["heads"] == 3, c["agent"]
+assert c["noise"]["type"] == "ornstein_uhlenbeck" and c["noise"]["dt"] == 0.01, c["noise"]
+assert c["train"]["steps"] == 3000 and c["train"]["warmup_steps"] == 500, c["train"]
+assert c["evaluation"]["samplers"] == ["uniform", "greedy"] and c["seed"] == 7, c
+PY
+
+"$train" --config "$dir/first/config.json" --quiet --no-plot --out "$dir/again" > "$dir/again.log"
+for file in episodes.csv eval.csv eval-greedy.csv trace.csv; do
+  cmp "$dir/first/$file" "$dir/again/$file" || { echo "$file differs in the run from config.json"; exit 1; }
+done
+
+# A flag after --config changes that setting, and the new record says so.
+"$train" --config "$dir/first/config.json" --agent.tau=0.02 --quiet --no-plot --out "$dir/changed" > "$dir/changed.log"
+python3 -c 'import json,sys; c=json.load(open(sys.argv[1])); assert c["agent"]["tau"] == 0.02 and c["agent"]["actor_hidden"] == [32, 32], c["agent"]' \
+  "$dir/changed/config.json"
+if cmp -s "$dir/first/episodes.csv" "$dir/changed/episodes.csv"; then echo "tau 0.02 gave the same episodes"; exit 1; fi
+
+# A record's agent cannot be changed by a flag, and a version 1 record is refused; both before anything is written.
+status=0; "$train" --config "$dir/first/config.json" --algo td3 --out "$dir/refused" 2> "$dir/refused.err" || status=$?
+[ "$status" -eq 2 ] && grep -q "agent.name mapg" "$dir/refused.err" && [ ! -e "$dir/refused" ]
+echo '{"format": "mapg.train.config", "version": 1}' > "$dir/old.json"
+status=0; "$train" --config "$dir/old.json" --out "$dir/refused" 2> "$dir/old.err" || status=$?
+[ "$status" -ne 0 ] && grep -q "version 1" "$dir/old.err" && [ ! -e "$dir/refused" ]
+echo "train --config reproduced episodes.csv and eval.csv byte for byte"
