@@ -51,33 +51,31 @@ std::string settings_doc() {
       "Every setting of `train`, as its description in the code gives it (this page is `train --settings-doc`; a "
       "test keeps them identical). A setting has one name everywhere: `agent.tau` is the key path in a run's "
       "config.json, the key in an experiment file's `settings` and the flag `--agent.tau`. Lists are written "
-      "`64,64` on the command line and `[64, 64]` in JSON. The defaults are each agent's and env's own; the flag of "
-      "setting `agent.tau` is `--agent.tau`.\n";
+      "`64,64` on the command line and `[64, 64]` in JSON. The defaults are each agent's and env's own.\n";
   doc += "\n## The run\n\n";
   RunSettings<PendulumEnv, MapgAgent> run;
   doc += settings_table(run, "", [](const std::string& path) { return path.find('.') == std::string::npos; });
+  // A registry entry's heading: its name and what it is.
+  const auto heading = [](auto entry) {
+    using Entry = decltype(entry);
+    return "\n### " + std::string(Entry::name) + ": " + std::string(Entry::description) + "\n\n";
+  };
   doc += "\n## Agents (`--algo`)\n";
   AgentRegistry::for_each([&](auto agent_kind) {
     using Kind = decltype(agent_kind);
-    RunSettings<PendulumEnv, Kind> settings;
-    doc += "\n### " + std::string(Kind::name) + ": " + std::string(Kind::description) + "\n\n";
-    doc += settings_table(settings.agent, "agent.");
     std::string types;
-    for (const auto type : Kind::noise_types) types += (types.empty() ? "" : ", ") + std::string("`") + std::string(type) + "`";
-    doc += "\nNoise (`--noise.type`): " + types + ", the first by default.\n";
+    for (const auto type : Kind::noise_types) types += (types.empty() ? "`" : ", `") + std::string(type) + "`";
+    doc += heading(agent_kind) + settings_table(RunSettings<PendulumEnv, Kind>{}.agent, "agent.") +
+           "\nNoise (`--noise.type`): " + types + ", the first by default.\n";
   });
   doc += "\n## Exploration noise (`--noise.type`)\n";
   for (const auto type : noise_types) {
     if (type == "none") continue;
-    NoiseSettings noise{.type = std::string(type)};
-    doc += "\n### " + std::string(type) + "\n\n" + settings_table(noise, "noise.");
+    doc += "\n### " + std::string(type) + "\n\n" + settings_table(NoiseSettings{.type = std::string(type)}, "noise.");
   }
   doc += "\n## Environments (`--env`)\n";
   EnvRegistry::for_each([&](auto env_kind) {
-    using Kind = decltype(env_kind);
-    RunSettings<Kind, MapgAgent> settings;
-    doc += "\n### " + std::string(Kind::name) + ": " + std::string(Kind::description) + "\n\n";
-    doc += settings_table(settings.env, "env.");
+    doc += heading(env_kind) + settings_table(RunSettings<decltype(env_kind), MapgAgent>{}.env, "env.");
   });
   doc += "\n## The schedule\n\n";
   doc += settings_table(run.train, "train.");

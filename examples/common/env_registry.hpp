@@ -5,7 +5,7 @@
 //   static Config defaults(); static void validate(const Config&, std::string_view name);
 //   static Env make(const Config&);        a fresh env (the training and the evaluation env are two)
 //   static Json info(const Config&);       facts that are not settings (a model file, a library version)
-// Adding an env is one header under envs/ and one line below (docs/guide.md shows it). The MuJoCo tasks are
+// (EnvEntry<Config> gives an entry the usual defaults, validate and info to inherit.) Adding an env is one header under envs/ and one line below (docs/guide.md shows it). The MuJoCo tasks are
 // compiled in when CMake finds MuJoCo (MAPG_WITH_MUJOCO), the racing simulator with MAPG_WITH_TORCS.
 
 #include "common/envs/pendulum.hpp"

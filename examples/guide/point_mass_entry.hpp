@@ -3,7 +3,7 @@
 // (`--env.max_episode_steps 50`), config.json members and experiment-file keys. tests/programs runs it.
 #pragma once
 
-#include "common/settings_json.hpp"
+#include "common/env_entry.hpp"
 #include "guide/point_mass.hpp"
 
 #include <string_view>
@@ -21,17 +21,14 @@ struct PointMassConfig {
   void validate(std::string_view name = "PointMassConfig") const { mapg::check_settings(*this, name); }
 };
 
-/// The registry entry: a name, a description, the config and the env it makes.
-struct PointMassEntry {
+/// The registry entry: a name, a description and the env it makes; EnvEntry gives the config's defaults, its
+/// validation and the record's env_info (none).
+struct PointMassEntry : mapg::examples::EnvEntry<PointMassConfig> {
   static constexpr std::string_view name = "point_mass";
   static constexpr std::string_view description = "the guide's point mass, pushed to the origin";
-  using Config = PointMassConfig;
   using Env = PointMass<float>;
 
-  static Config defaults() { return {}; }
-  static void validate(const Config& config, std::string_view name) { config.validate(name); }
   static Env make(const Config& config) { return Env(std::in_place, PointMassCore<float>{}, config.max_episode_steps); }
-  static mapg::examples::Json info(const Config&) { return mapg::examples::Json::object(); }
 };
 
 }  // namespace guide

@@ -1,7 +1,7 @@
 #pragma once
 // The registry's pendulum: Pendulum-v1 (include/mapg/envs/pendulum.hpp), built into the library.
 
-#include "common/settings_json.hpp"
+#include "common/env_entry.hpp"
 
 #include <mapg/envs/pendulum.hpp>
 
@@ -9,17 +9,12 @@
 
 namespace mapg::examples {
 
-struct PendulumEnv {
+struct PendulumEnv : EnvEntry<PendulumConfig> {
   static constexpr std::string_view name = "pendulum";
   static constexpr std::string_view description = "Pendulum-v1 swing-up: 3 observations, 1 torque, 200 steps";
-  using Config = PendulumConfig;
   using Env = Pendulum<float>;
 
-  static Config defaults() { return {}; }
-  static void validate(const Config& config, std::string_view name) { config.validate(name); }
   static Env make(const Config& config) { return Env(config); }
-  /// Facts of the env that are not settings, for config.json's "env_info".
-  static Json info(const Config&) { return Json::object(); }
 };
 
 }  // namespace mapg::examples
