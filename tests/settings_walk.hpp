@@ -59,11 +59,15 @@ void change(const S& setting) {
   } else if constexpr (SettingList<Value>) {
     REQUIRE(std::begin(value) != std::end(value));
     auto& first = *std::begin(value);
-    first = another_number(first, [&](auto candidate) {
-      Value probe = value;
-      *std::begin(probe) = candidate;
-      return keeps(probe);
-    });
+    if constexpr (std::same_as<std::remove_cvref_t<decltype(first)>, std::string>) {
+      first += "2";  // a list of names (evaluation.samplers): another name, as a text setting gets
+    } else {
+      first = another_number(first, [&](auto candidate) {
+        Value probe = value;
+        *std::begin(probe) = candidate;
+        return keeps(probe);
+      });
+    }
   } else if constexpr (NamedEnum<Value>) {
     const Value original = value;
     for (const auto& [choice, name] : setting_choices(Value{})) {
