@@ -11,6 +11,9 @@ target_compile_definitions(mapg_tests PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SO
 # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
 catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
 
+# The allocation tests (every heap allocation counted around updates), a binary of their own: tests/allocation/.
+add_subdirectory(allocation)
+
 # Header self-containment, the compile-fail test and the CMake consumer projects.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)
 

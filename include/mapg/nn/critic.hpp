@@ -8,6 +8,7 @@
 #include "mapg/core/types.hpp"
 #include "mapg/nn/activation.hpp"
 #include "mapg/nn/dense.hpp"
+#include "mapg/nn/gemm.hpp"
 
 #include <array>
 #include <string>
@@ -26,6 +27,7 @@ public:
   struct Workspace {
     Matrix<S> features, base, hidden;
     Matrix<S> q;
+    detail::GemmScratch<S> scratch;  ///< packing memory of the products (nn/gemm.hpp)
   };
 
   Critic() = default;
@@ -67,14 +69,14 @@ public:
     observations_ = observations;
     actions_ = actions;
     features_.resize(first_.outputs, observations.cols());
-    detail::dense_forward(first_, p(), observations_, features_);
+    detail::dense_forward(first_, p(), observations_, features_, scratch_);
     hidden_.resize(second_.outputs, observations.cols());
-    hidden_.noalias() = state_weights() * features_;
-    hidden_.noalias() += action_weights() * actions_;
+    detail::multiply(hidden_, state_weights(), features_, scratch_);
+    detail::multiply_add(hidden_, action_weights(), actions_, scratch_);
     hidden_.colwise() += second_.bias(p());
     detail::activate(Activation::relu, hidden_);
     q_.resize(1, observations.cols());
-    detail::dense_forward(output_, p(), hidden_, q_);
+    detail::dense_forward(output_, p(), hidden_, q_, scratch_);
     return q_;
   }
 
@@ -83,16 +85,16 @@ public:
   void backward(const Eigen::MatrixBase<Derived>& dq) {
     hidden_delta(dq);
     const Index batch = q_.cols();
-    output_.weights(g()).noalias() += dq * hidden_.transpose();
+    detail::multiply_add(output_.weights(g()), dq, hidden_.transpose(), scratch_);
     output_.bias(g())(0) += dq.sum();
     auto w2 = second_.weights(g());
-    w2.leftCols(first_.outputs).noalias() += hidden_delta_ * features_.transpose();
-    w2.rightCols(action_size_).noalias() += hidden_delta_ * actions_.transpose();
+    detail::multiply_add(w2.leftCols(first_.outputs), hidden_delta_, features_.transpose(), scratch_);
+    detail::multiply_add(w2.rightCols(action_size_), hidden_delta_, actions_.transpose(), scratch_);
     second_.bias(g()).noalias() += hidden_delta_.rowwise().sum();
     features_delta_.resize(first_.outputs, batch);
-    features_delta_.noalias() = state_weights().transpose() * hidden_delta_;
+    detail::multiply(features_delta_, state_weights().transpose(), hidden_delta_, scratch_);
     detail::multiply_derivative(Activation::relu, features_delta_, features_);
-    first_.weights(g()).noalias() += features_delta_ * observations_.transpose();
+    detail::multiply_add(first_.weights(g()), features_delta_, observations_.transpose(), scratch_);
     first_.bias(g()).noalias() += features_delta_.rowwise().sum();
   }
 
@@ -102,7 +104,7 @@ public:
   const Matrix<S>& action_gradient(const Eigen::MatrixBase<Derived>& dq) {
     hidden_delta(dq);
     action_gradient_.resize(action_size_, q_.cols());
-    action_gradient_.noalias() = action_weights().transpose() * hidden_delta_;
+    detail::multiply(action_gradient_, action_weights().transpose(), hidden_delta_, scratch_);
     return action_gradient_;
   }
 
@@ -124,18 +126,18 @@ public:
     const Index batch = observations.cols();
     check(observations.rows(), actions.rows(), batch * heads, actions.cols(), "Critic::predict_heads");
     workspace.features.resize(first_.outputs, batch);
-    detail::dense_forward(first_, p(), observations, workspace.features);
+    detail::dense_forward(first_, p(), observations, workspace.features, workspace.scratch);
     workspace.base.resize(second_.outputs, batch);
-    workspace.base.noalias() = state_weights() * workspace.features;
+    detail::multiply(workspace.base, state_weights(), workspace.features, workspace.scratch);
     workspace.base.colwise() += second_.bias(p());
     workspace.hidden.resize(second_.outputs, batch * heads);
-    workspace.hidden.noalias() = action_weights() * actions;
+    detail::multiply(workspace.hidden, action_weights(), actions, workspace.scratch);
     for (Index i = 0; i < batch; ++i) {
       workspace.hidden.middleCols(i * heads, heads).colwise() += workspace.base.col(i);
     }
     detail::activate(Activation::relu, workspace.hidden);
     workspace.q.resize(1, batch * heads);
-    detail::dense_forward(output_, p(), workspace.hidden, workspace.q);
+    detail::dense_forward(output_, p(), workspace.hidden, workspace.q, workspace.scratch);
     workspace.q.resize(heads, batch);  // same storage: column-major (1, i·heads + m) is (m, i)
     return workspace.q;
   }
@@ -165,7 +167,7 @@ private:
       fail("Critic::backward", "dq is ", dq.rows(), "x", dq.cols(), ", the last forward gave 1x", q_.cols());
     }
     hidden_delta_.resize(second_.outputs, q_.cols());
-    hidden_delta_.noalias() = output_.weights(p()).transpose() * dq;
+    detail::multiply(hidden_delta_, output_.weights(p()).transpose(), dq, scratch_);
     detail::multiply_derivative(Activation::relu, hidden_delta_, hidden_);
   }
 
@@ -177,6 +179,7 @@ private:
   // Training tape of the last forward.
   Matrix<S> observations_, actions_, features_, hidden_, q_;
   Matrix<S> hidden_delta_, features_delta_, action_gradient_;
+  detail::GemmScratch<S> scratch_;  // packing memory of the training products (nn/gemm.hpp)
 };
 
 }  // namespace mapg

@@ -5,6 +5,7 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/nn/activation.hpp"
+#include "mapg/nn/gemm.hpp"
 
 #include <cmath>
 
@@ -34,11 +35,11 @@ struct DenseLayer {
 
 namespace detail {
 
-/// y = f(W x + b) for every column of x; y must already have the right shape.
+/// y = f(W x + b) for every column of x; y must already have the right shape. The product packs into `scratch`.
 template <class S, class DerivedX, class DerivedY>
 void dense_forward(const DenseLayer& layer, const S* params, const Eigen::MatrixBase<DerivedX>& x,
-                   Eigen::MatrixBase<DerivedY>& y) {
-  y.noalias() = layer.weights(params) * x;
+                   Eigen::MatrixBase<DerivedY>& y, GemmScratch<S>& scratch) {
+  multiply(y, layer.weights(params), x, scratch);
   y.colwise() += layer.bias(params);
   activate(layer.activation, y);
 }

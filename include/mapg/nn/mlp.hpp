@@ -8,6 +8,7 @@
 #include "mapg/core/types.hpp"
 #include "mapg/nn/activation.hpp"
 #include "mapg/nn/dense.hpp"
+#include "mapg/nn/gemm.hpp"
 
 #include <span>
 #include <vector>
@@ -26,6 +27,7 @@ public:
   /// Per-layer outputs of one inference pass; reusable across calls of the same batch size.
   struct Workspace {
     std::vector<Matrix<S>> outputs;
+    detail::GemmScratch<S> scratch;  ///< packing memory of the products (nn/gemm.hpp)
   };
 
   Mlp() = default;
@@ -88,7 +90,7 @@ public:
     const Matrix<S>* previous = &input_copy_;
     for (std::size_t l = 0; l < layers_.size(); ++l) {
       outputs_[l].resize(layers_[l].outputs, x.cols());
-      detail::dense_forward(layers_[l], parameters_.data(), *previous, outputs_[l]);
+      detail::dense_forward(layers_[l], parameters_.data(), *previous, outputs_[l], scratch_);
       previous = &outputs_[l];
     }
     return outputs_.back();
@@ -116,9 +118,9 @@ public:
       auto& y = workspace.outputs[l];
       y.resize(layers_[l].outputs, x.cols());
       if (l == 0) {
-        detail::dense_forward(layers_[l], parameters_.data(), x, y);
+        detail::dense_forward(layers_[l], parameters_.data(), x, y, workspace.scratch);
       } else {
-        detail::dense_forward(layers_[l], parameters_.data(), workspace.outputs[l - 1], y);
+        detail::dense_forward(layers_[l], parameters_.data(), workspace.outputs[l - 1], y, workspace.scratch);
       }
     }
     return workspace.outputs.back();
@@ -143,14 +145,16 @@ private:
       Matrix<S>& delta = deltas_[l];
       detail::multiply_derivative(layer.activation, delta, outputs_[l]);
       const Matrix<S>& layer_input = l == 0 ? input_copy_ : outputs_[l - 1];
-      layer.weights(gradients_.data()).noalias() += delta * layer_input.transpose();
+      detail::multiply_add(layer.weights(gradients_.data()), delta, layer_input.transpose(), scratch_);
       layer.bias(gradients_.data()).noalias() += delta.rowwise().sum();
       if (l > 0) {
         deltas_[l - 1].resize(layers_[l - 1].outputs, batch);
-        deltas_[l - 1].noalias() = layer.weights(static_cast<const S*>(parameters_.data())).transpose() * delta;
+        detail::multiply(deltas_[l - 1], layer.weights(static_cast<const S*>(parameters_.data())).transpose(), delta,
+                         scratch_);
       } else if (want_input_gradient) {
         input_gradient_.resize(input_, batch);
-        input_gradient_.noalias() = layer.weights(static_cast<const S*>(parameters_.data())).transpose() * delta;
+        detail::multiply(input_gradient_, layer.weights(static_cast<const S*>(parameters_.data())).transpose(), delta,
+                         scratch_);
       }
     }
   }
@@ -164,6 +168,7 @@ private:
   std::vector<Matrix<S>> outputs_;
   std::vector<Matrix<S>> deltas_;
   Matrix<S> input_gradient_;
+  detail::GemmScratch<S> scratch_;  // packing memory of the training products (nn/gemm.hpp)
 };
 
 static_assert(Network<Mlp<float>>);

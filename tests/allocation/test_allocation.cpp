@@ -1,45 +1,24 @@
-// After warm-up an update allocates nothing (DESIGN §4): global operator new is counted around updates.
+// After warm-up an update allocates nothing (DESIGN §4), at the thesis's sizes: every heap allocation is
+// counted around updates (allocation_counter.cpp). test_allocation_wide.cpp does the same for wide networks.
 
 #include <mapg/agents/mapg.hpp>
 #include <mapg/envs/pendulum.hpp>
 
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstddef>
 #include <vector>
 
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
+#include "allocation_counter.hpp"
 
-// Eigen allocates with std::malloc, and libstdc++'s operator new calls malloc too, so counting the C
-// allocator counts both. glibc lets the executable interpose these and forward to its own entry points.
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(pointer, size);
-}
-}
+using mapg_test::allocations;
 
 namespace {
 
 template <class Agent>
 long allocations_during_updates(Agent& agent, mapg::Rng& rng, int updates) {
-  const long before = allocations.load();
+  const long before = allocations();
   for (int i = 0; i < updates; ++i) agent.update(rng);
-  return allocations.load() - before;
+  return allocations() - before;
 }
 
 template <class Agent>
@@ -83,20 +62,20 @@ TEST_CASE("updates allocate nothing after the first one", "[agent][allocation]")
     agent.update(rng);
     mapg::Vector<float> observation = env.reset(rng);
     agent.explore(observation, rng);
-    const long before = allocations.load();
+    const long before = allocations();
     for (int i = 0; i < 50; ++i) {
       agent.explore(observation, rng);
       agent.update(rng);
     }
-    CHECK(allocations.load() - before == 0);
+    CHECK(allocations() - before == 0);
   }
   SECTION("the counter sees Eigen's and the standard library's heap allocations") {
-    long before = allocations.load();
+    long before = allocations();
     mapg::Matrix<float> m(64, 64);
     m.setZero();
-    CHECK(allocations.load() - before >= 1);
-    before = allocations.load();
+    CHECK(allocations() - before >= 1);
+    before = allocations();
     std::vector<int> v(100);
-    CHECK(allocations.load() - before >= 1);
+    CHECK(allocations() - before >= 1);
   }
 }
