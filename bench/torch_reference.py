@@ -17,7 +17,6 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-HIDDEN = 64
 GAMMA = 0.99
 TAU = 0.001
 ACTOR_LR = 1e-4
@@ -27,17 +26,20 @@ REPLAY_SIZE = 10_000  # transitions in the replay, as in update_bench
 GRID_SHAPES = [(3, 1), (11, 3), (17, 6), (29, 3), (376, 17)]
 GRID_HEADS = [1, 5, 10, 20, 50]
 GRID_BATCHES = [64, 256]
+# Hidden widths (first, second) of actor and critic alike, as update_bench's --widths: the thesis's 64-64, the
+# 256-256 of SAC and today's TD3, the TD3 paper's 400-300.
+KNOWN_WIDTHS = {"64": (64, 64), "64-64": (64, 64), "256": (256, 256), "256-256": (256, 256), "400-300": (400, 300)}
 
 
 class Actor(nn.Module):
-    """obs -> 64 (ReLU) -> 64 (ReLU) -> M*act (tanh); the bounds are [-1, 1], so the scaling is the identity."""
+    """obs -> h1 (ReLU) -> h2 (ReLU) -> M*act (tanh); the bounds are [-1, 1], so the scaling is the identity."""
 
-    def __init__(self, obs, act, heads):
+    def __init__(self, obs, act, heads, widths=(64, 64)):
         super().__init__()
         self.act, self.heads = act, heads
-        self.l1 = nn.Linear(obs, HIDDEN)
-        self.l2 = nn.Linear(HIDDEN, HIDDEN)
-        self.l3 = nn.Linear(HIDDEN, heads * act)
+        self.l1 = nn.Linear(obs, widths[0])
+        self.l2 = nn.Linear(widths[0], widths[1])
+        self.l3 = nn.Linear(widths[1], heads * act)
 
     def forward(self, s):
         """(B, obs) -> (B, M, act): head m's action is output columns [m*act, (m+1)*act)."""
@@ -49,12 +51,12 @@ class Critic(nn.Module):
     """h1 = relu(W1 s + b1); h2 = relu(W2h h1 + W2a a + b2); q = W3 h2 + b3 (the action joins after the
     first layer, thesis 5.2.1). W2 is kept as two Linear layers so the h1 part can be shared across heads."""
 
-    def __init__(self, obs, act):
+    def __init__(self, obs, act, widths=(64, 64)):
         super().__init__()
-        self.l1 = nn.Linear(obs, HIDDEN)
-        self.l2h = nn.Linear(HIDDEN, HIDDEN)
-        self.l2a = nn.Linear(act, HIDDEN, bias=False)
-        self.l3 = nn.Linear(HIDDEN, 1)
+        self.l1 = nn.Linear(obs, widths[0])
+        self.l2h = nn.Linear(widths[0], widths[1])
+        self.l2a = nn.Linear(act, widths[1], bias=False)
+        self.l3 = nn.Linear(widths[1], 1)
 
     def forward(self, s, a):
         """(B, obs), (B, act) -> (B,)."""
@@ -71,10 +73,10 @@ class Critic(nn.Module):
 class Agent:
     """Online and target actor and critic, their Adam optimisers, and the update of Algorithm 1."""
 
-    def __init__(self, obs, act, heads, foreach):
+    def __init__(self, obs, act, heads, foreach, widths=(64, 64)):
         self.act = act
-        self.actor = Actor(obs, act, heads)
-        self.critic = Critic(obs, act)
+        self.actor = Actor(obs, act, heads, widths)
+        self.critic = Critic(obs, act, widths)
         self.target_actor = copy.deepcopy(self.actor)
         self.target_critic = copy.deepcopy(self.critic)
         for p in list(self.target_actor.parameters()) + list(self.target_critic.parameters()):
@@ -151,13 +153,13 @@ class Replay:
                 rows[:, o + a + 1:2 * o + a + 1], rows[:, -1])
 
 
-def time_case(obs, act, heads, batch, seconds, repeats, warmup_seconds, foreach, seed=0):
+def time_case(obs, act, heads, batch, seconds, repeats, warmup_seconds, foreach, widths=(64, 64), seed=0):
     """(updates per second, share of wall time on a CPU) of the best of `repeats` timed windows: the machine
     may be shared, and an interrupted window is only ever slower; a CPU share below 1 means another process
     took turns on the core. Replay sampling is inside the timed loop, as in update_bench."""
     torch.manual_seed(seed)
     generator = torch.Generator().manual_seed(seed)
-    agent = Agent(obs, act, heads, foreach)
+    agent = Agent(obs, act, heads, foreach, widths)
     replay = Replay(obs, act, heads, REPLAY_SIZE, generator)
 
     def window(window_seconds):
@@ -232,7 +234,7 @@ def check(foreach):
     # Head mask: with every sample on head 2, the other heads' rows of the last actor layer get exactly zero.
     j_fixed = torch.full_like(j, 2)
     agent.actor_backward(s, j_fixed)
-    w_grad = agent.actor.l3.weight.grad.view(heads, act, HIDDEN)
+    w_grad = agent.actor.l3.weight.grad.view(heads, act, -1)
     b_grad = agent.actor.l3.bias.grad.view(heads, act)
     for m in range(heads):
         nonzero = bool(w_grad[m].abs().sum() > 0 or b_grad[m].abs().sum() > 0)
@@ -270,6 +272,8 @@ def main():
     parser.add_argument("--seconds", type=float, default=1.0, help="seconds per timed window (default 1)")
     parser.add_argument("--repeats", type=int, default=3, help="timed windows per case; the best is reported")
     parser.add_argument("--warmup", type=float, default=0.2, help="untimed warm-up seconds per case")
+    parser.add_argument("--widths", default="64",
+                        help="hidden widths of actor and critic, comma-separated from 64, 256, 400-300 (default 64)")
     parser.add_argument("--grid", action="store_true", help="run update_bench's grid of cases")
     parser.add_argument("--check", action="store_true", help="assert the update is correct, then exit")
     parser.add_argument("--default-malloc", action="store_true",
@@ -281,6 +285,10 @@ def main():
         parser.error("--obs, --act, --heads and --batch must be positive")
     if args.repeats < 1 or not args.seconds >= 0 or not args.warmup >= 0:
         parser.error("--repeats must be at least 1 and --seconds, --warmup non-negative")
+    unknown = [w for w in args.widths.split(",") if w not in KNOWN_WIDTHS]
+    if unknown:
+        parser.error(f"--widths: expected 64, 256 or 400-300, got {', '.join(unknown)}")
+    widths_list = [KNOWN_WIDTHS[w] for w in args.widths.split(",")]
 
     torch.set_num_threads(1)
     malloc = "default" if args.default_malloc else keep_freed_memory()
@@ -295,14 +303,16 @@ def main():
     print(f"malloc: {malloc}")
     print(f"torch float matmul 512x512: {torch_sgemm_gflops():.1f} GFLOP/s (this build's BLAS, context only)")
     if args.grid:
-        cases = [(o, a, m, b) for (o, a) in GRID_SHAPES for b in GRID_BATCHES for m in GRID_HEADS]
+        cases = [(w, o, a, m, b) for w in widths_list for (o, a) in GRID_SHAPES for b in GRID_BATCHES for m in GRID_HEADS]
     else:
-        cases = [(args.obs, args.act, args.heads, args.batch)]
-    print(f"{'obs':>4} {'act':>4} {'M':>3} {'batch':>5} {'updates_per_s':>14} {'ms_per_update':>14} {'cpu%':>5}")
-    for obs, act, heads, batch in cases:
-        rate, cpu_share = time_case(obs, act, heads, batch, args.seconds, args.repeats, args.warmup, foreach)
-        print(f"{obs:4d} {act:4d} {heads:3d} {batch:5d} {rate:14.1f} {1e3 / rate:14.4f} {100 * cpu_share:5.0f}",
-              flush=True)
+        cases = [(w, args.obs, args.act, args.heads, args.batch) for w in widths_list]
+    print(f"{'widths':>7} {'obs':>4} {'act':>4} {'M':>3} {'batch':>5} {'updates_per_s':>14} {'ms_per_update':>14} "
+          f"{'cpu%':>5}")
+    for widths, obs, act, heads, batch in cases:
+        rate, cpu_share = time_case(obs, act, heads, batch, args.seconds, args.repeats, args.warmup, foreach, widths)
+        name = f"{widths[0]}-{widths[1]}"
+        print(f"{name:>7} {obs:4d} {act:4d} {heads:3d} {batch:5d} {rate:14.1f} {1e3 / rate:14.4f} "
+              f"{100 * cpu_share:5.0f}", flush=True)
     return 0
 
 

@@ -1,5 +1,5 @@
 // update_bench: throughput of one MAPG update (thesis Algorithm 1, Eq. 4.2) on the library's agent.
-// For each case of a grid of (observation, action) shapes, head counts M and batch sizes it fills the
+// For each case of a grid of hidden widths, (observation, action) shapes, head counts M and batch sizes it fills the
 // agent's replay with random transitions, times `agent.update(rng)` (replay sampling included) and prints
 // updates/s, µs/update, the GFLOP/s the update's matrix products achieve and their fraction of the float
 // GEMM peak measured first in the same binary. bench/torch_reference.py times the same update in PyTorch.
@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -29,12 +30,25 @@ namespace {
 using mapg::Index;
 using Clock = std::chrono::steady_clock;
 
-constexpr Index hidden_width = 64;     // both hidden layers of actor and critic (thesis §5.2.1)
 constexpr Index replay_fill = 10'000;  // random transitions remembered before timing
 constexpr std::array<int, 5> grid_heads{1, 5, 10, 20, 50};
 constexpr std::array<Index, 2> grid_batches{64, 256};
 // MuJoCo-sized shapes: Pendulum, Hopper, HalfCheetah/Walker2d, TORCS (29 sensors, 3 controls), Humanoid.
 constexpr std::array<std::pair<Index, Index>, 5> grid_shapes{{{3, 1}, {11, 3}, {17, 6}, {29, 3}, {376, 17}}};
+
+// The two hidden layers, alike in actor and critic: the thesis's 64-64 (§5.2.1, the default grid), the
+// 256-256 that SAC and today's TD3 (Fujimoto's code, CleanRL) use, and the TD3 paper's 400-300.
+struct Widths {
+  Index first = 64, second = 64;
+  friend bool operator<(const Widths& a, const Widths& b) {
+    return std::pair{a.first, a.second} < std::pair{b.first, b.second};
+  }
+};
+constexpr std::array<Widths, 3> known_widths{{{64, 64}, {256, 256}, {400, 300}}};
+
+std::string to_string(const Widths& widths) {
+  return std::to_string(widths.first) + "-" + std::to_string(widths.second);
+}
 
 // An env that only has a shape: the bench remembers transitions and calls update, it never steps.
 struct ShapeEnv {
@@ -65,6 +79,7 @@ template <int M>
 using AgentFor = std::conditional_t<M == 1, mapg::Ddpg<ShapeEnv>, mapg::Mapg<ShapeEnv, M>>;
 
 struct Case {
+  Widths widths;
   Index obs = 0, act = 0;
   int heads = 1;
   Index batch = 64;
@@ -74,6 +89,7 @@ struct Options {
   std::optional<std::pair<Index, Index>> filter;
   std::optional<int> heads;
   std::optional<Index> batch;
+  std::vector<Widths> widths{known_widths[0]};
   double seconds = 1.0;
   int repeats = 3;
   double warmup_seconds = 0.2;
@@ -82,38 +98,40 @@ struct Options {
 
 // FLOPs of one update, 2·m·n·k for each matrix product (an m x k matrix times a k x n one), forward and
 // backward; elementwise work (activations, Adam, soft updates, replay gathering) is not counted. O, A, M,
-// B: observation and action sizes, heads, batch; H = 64 for every hidden layer. Products that the work
-// needs once per state are counted once per state (that is what the agent computes, Critic::predict_heads).
+// B: observation and action sizes, heads, batch; H and G the first and second hidden widths (64 and 64 in
+// the thesis), alike in actor and critic. Products that the work needs once per state are counted once per
+// state (that is what the agent computes, Critic::predict_heads).
 //
 // 1. Target (no gradient), T = M·B action columns for the mean over heads (Eq. 4.2), B for a sampled head:
-//    target actor   H×O·O×B,  H×H·H×B,  MA×H·H×B
-//    target critic  H×O·O×B (W1 s'),  H×H·H×B (W2h h1, shared by the heads),  H×A·A×T (W2a a'),  1×H·H×T
+//    target actor   H×O·O×B,  G×H·H×B,  MA×G·G×B
+//    target critic  H×O·O×B (W1 s'),  G×H·H×B (W2h h1, shared by the heads),  G×A·A×T (W2a a'),  1×G·G×T
 // 2. Critic step on (s, a):
-//    forward   H×O·O×B,  H×H·H×B,  H×A·A×B,  1×H·H×B
-//    backward  1×B·B×H (dW3),  H×1·1×B (dh2),  H×B·B×H (dW2h),  H×B·B×A (dW2a),  H×H·H×B (dh1),
+//    forward   H×O·O×B,  G×H·H×B,  G×A·A×B,  1×G·G×B
+//    backward  1×B·B×G (dW3),  G×1·1×B (dh2),  G×B·B×H (dW2h),  G×B·B×A (dW2a),  H×G·G×B (dh1),
 //              H×B·B×O (dW1)
 // 3. Actor step:
-//    actor forward   H×O·O×B,  H×H·H×B,  MA×H·H×B (every head is computed)
-//    critic forward  H×O·O×B,  H×H·H×B,  H×A·A×B,  1×H·H×B (with the updated critic)
-//    critic to action  H×1·1×B (dh2),  A×H·H×B (da); the critic's parameter gradients are not needed
-//    actor backward  MA×B·B×H (dW3),  H×MA·MA×B (dh2),  H×B·B×H (dW2),  H×H·H×B (dh1),  H×B·B×O (dW1).
+//    actor forward   H×O·O×B,  G×H·H×B,  MA×G·G×B (every head is computed)
+//    critic forward  H×O·O×B,  G×H·H×B,  G×A·A×B,  1×G·G×B (with the updated critic)
+//    critic to action  G×1·1×B (dh2),  A×G·G×B (da); the critic's parameter gradients are not needed
+//    actor backward  MA×B·B×G (dW3),  G×MA·MA×B (dh2),  G×B·B×H (dW2),  H×G·G×B (dh1),  H×B·B×O (dW1).
 //    The last layer's products are counted at their full M·A height: only head j's rows of each column are
 //    non-zero (thesis §4.3), but the products run over all of them.
 // 4. Soft target update: elementwise.
-double update_flops(Index obs, Index act, int heads, Index batch, mapg::CriticTarget target) {
+double update_flops(const Case& c, mapg::CriticTarget target) {
   const auto gemm = [](double m, double n, double k) { return 2.0 * m * n * k; };
-  const double O = static_cast<double>(obs), A = static_cast<double>(act), B = static_cast<double>(batch);
-  const double H = static_cast<double>(hidden_width), MA = static_cast<double>(heads) * A;
-  const double T = target == mapg::CriticTarget::mean_over_heads ? static_cast<double>(heads) * B : B;
+  const double O = static_cast<double>(c.obs), A = static_cast<double>(c.act), B = static_cast<double>(c.batch);
+  const double H = static_cast<double>(c.widths.first), G = static_cast<double>(c.widths.second);
+  const double MA = static_cast<double>(c.heads) * A;
+  const double T = target == mapg::CriticTarget::mean_over_heads ? static_cast<double>(c.heads) * B : B;
 
-  const double actor_forward = gemm(H, B, O) + gemm(H, B, H) + gemm(MA, B, H);
-  const double critic_forward = gemm(H, B, O) + gemm(H, B, H) + gemm(H, B, A) + gemm(1, B, H);
+  const double actor_forward = gemm(H, B, O) + gemm(G, B, H) + gemm(MA, B, G);
+  const double critic_forward = gemm(H, B, O) + gemm(G, B, H) + gemm(G, B, A) + gemm(1, B, G);
 
-  const double step1 = actor_forward + gemm(H, B, O) + gemm(H, B, H) + gemm(H, T, A) + gemm(1, T, H);
-  const double step2 = critic_forward + gemm(1, H, B) + gemm(H, B, 1) + gemm(H, H, B) + gemm(H, A, B) +
-                       gemm(H, B, H) + gemm(H, O, B);
-  const double step3 = actor_forward + critic_forward + gemm(H, B, 1) + gemm(A, B, H) + gemm(MA, H, B) +
-                       gemm(H, B, MA) + gemm(H, H, B) + gemm(H, B, H) + gemm(H, O, B);
+  const double step1 = actor_forward + gemm(H, B, O) + gemm(G, B, H) + gemm(G, T, A) + gemm(1, T, G);
+  const double step2 = critic_forward + gemm(1, G, B) + gemm(G, B, 1) + gemm(G, H, B) + gemm(G, A, B) +
+                       gemm(H, B, G) + gemm(H, O, B);
+  const double step3 = actor_forward + critic_forward + gemm(G, B, 1) + gemm(A, B, G) + gemm(MA, G, B) +
+                       gemm(G, B, MA) + gemm(G, H, B) + gemm(H, B, G) + gemm(H, O, B);
   return step1 + step2 + step3;
 }
 
@@ -160,6 +178,8 @@ Timing time_case(const Case& c, const Options& options) {
   const ShapeEnv env(c.obs, c.act);
   mapg::MapgConfig config{};
   config.batch_size = c.batch;
+  config.actor_hidden = {c.widths.first, c.widths.second};
+  config.critic_hidden = {c.widths.first, c.widths.second};
   config.replay_capacity = 100'000;
   config.target = options.target;
   mapg::Rng rng(static_cast<std::uint64_t>(1000 * c.obs + 100 * c.act + 10 * M + c.batch));
@@ -217,6 +237,8 @@ void print_help() {
   std::printf(
       "update_bench: updates/s of the MAPG agent's update, and its GFLOP/s against this machine's SGEMM peak.\n"
       "\n"
+      "  --widths LIST      hidden widths of actor and critic, comma-separated from 64 (64-64), 256 (256-256)\n"
+      "                     and 400-300 (default: 64)\n"
       "  --filter OBS,ACT   only the shape OBS,ACT (default: the grid 3,1 11,3 17,6 29,3 376,17)\n"
       "  --heads M          only M heads, one of 1 5 10 20 50 (1 is DDPG; default: all)\n"
       "  --batch B          only batch size B (default: 64 and 256; any B > 0)\n"
@@ -226,7 +248,8 @@ void print_help() {
       "  --target sampled   the sampled-head critic target; `mean` (default) is the mean over heads, Eq. 4.2\n"
       "  --help             this text\n"
       "\n"
-      "Run it on one core: taskset -c 1 ./update_bench\n");
+      "Run it on one core: taskset -c 1 ./update_bench\n"
+      "The wide cases of issue 12: --widths 256,400-300 --filter 17,6 --heads 1 --batch 256\n");
 }
 
 template <class T>
@@ -247,6 +270,24 @@ double parse_seconds(std::string_view text, std::string_view flag) {
   return value;
 }
 
+std::vector<Widths> parse_widths(std::string_view list) {
+  std::vector<Widths> widths;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    const std::string_view name = list.substr(start, comma - start);
+    const auto known = std::find_if(known_widths.begin(), known_widths.end(), [&](const Widths& w) {
+      return name == to_string(w) || (w.first == w.second && name == std::to_string(w.first));
+    });
+    if (known == known_widths.end()) {
+      mapg::fail("update_bench --widths", "expected 64, 256 or 400-300 (comma-separated), got '", name, "'");
+    }
+    widths.push_back(*known);
+    start = comma + 1;
+  }
+  return widths;
+}
+
 // Returns nullopt after --help.
 std::optional<Options> parse(int argc, char** argv) {
   Options options;
@@ -258,7 +299,9 @@ std::optional<Options> parse(int argc, char** argv) {
     }
     if (i + 1 >= argc) mapg::fail("update_bench " + std::string(flag), "unknown flag or missing value (see --help)");
     const std::string_view value = argv[++i];
-    if (flag == "--filter") {
+    if (flag == "--widths") {
+      options.widths = parse_widths(value);
+    } else if (flag == "--filter") {
       const auto comma = value.find(',');
       if (comma == std::string_view::npos) mapg::fail("update_bench --filter", "expected OBS,ACT, got '", value, "'");
       const auto obs = parse_number<Index>(value.substr(0, comma), flag);
@@ -305,12 +348,13 @@ int run(const Options& options) {
   const double peak = peak_timing.rate;
   std::printf("SGEMM peak (Eigen, 1024x1024 * 1024x1024, best over 1 s): %.1f GFLOP/s (cpu %.0f%%)\n", peak,
               100.0 * peak_timing.cpu_share);
-  std::printf("SGEMM 64x64 * 64x64 for scale (best of 200): %.1f GFLOP/s\n", eigen_sgemm_gflops(64, 200).rate);
+  std::printf("SGEMM 64x64 * 64x64 and 256x256 * 256x256 for scale (best of 200): %.1f and %.1f GFLOP/s\n",
+              eigen_sgemm_gflops(64, 200).rate, eigen_sgemm_gflops(256, 200).rate);
   std::printf("critic target: %s; replay: %lld random transitions, sampled inside each update; "
               "best of %d windows of %.2f s per case\n",
               std::string(mapg::to_string(options.target)).c_str(), static_cast<long long>(replay_fill),
               options.repeats, options.seconds);
-  std::printf("%4s %4s %3s %5s %13s %13s %8s %8s %5s\n", "obs", "act", "M", "batch", "updates_per_s",
+  std::printf("%7s %4s %4s %3s %5s %13s %13s %8s %8s %5s\n", "widths", "obs", "act", "M", "batch", "updates_per_s",
               "us_per_update", "GFLOP/s", "of_peak", "cpu%");
   std::fflush(stdout);
 
@@ -321,19 +365,22 @@ int run(const Options& options) {
   std::vector<int> heads(grid_heads.begin(), grid_heads.end());
   if (options.heads) heads = {*options.heads};
 
-  std::map<std::pair<std::pair<Index, Index>, Index>, std::map<int, double>> rates;  // (shape, batch) -> M -> rate
-  for (const auto& shape : shapes) {
-    for (const Index batch : batches) {
-      for (const int m : heads) {
-        const Case c{shape.first, shape.second, m, batch};
-        const Timing timing = timer_for(m)(c, options);
-        const double rate = timing.rate;
-        const double gflops = update_flops(c.obs, c.act, m, batch, options.target) * rate / 1e9;
-        std::printf("%4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f\n", static_cast<long long>(c.obs),
-                    static_cast<long long>(c.act), m, static_cast<long long>(batch), rate, 1e6 / rate, gflops,
-                    100.0 * gflops / peak, 100.0 * timing.cpu_share);
-        std::fflush(stdout);
-        rates[{shape, batch}][m] = rate;
+  // (widths, shape, batch) -> M -> rate
+  std::map<std::tuple<Widths, std::pair<Index, Index>, Index>, std::map<int, double>> rates;
+  for (const Widths& widths : options.widths) {
+    for (const auto& shape : shapes) {
+      for (const Index batch : batches) {
+        for (const int m : heads) {
+          const Case c{widths, shape.first, shape.second, m, batch};
+          const Timing timing = timer_for(m)(c, options);
+          const double rate = timing.rate;
+          const double gflops = update_flops(c, options.target) * rate / 1e9;
+          std::printf("%7s %4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f\n", to_string(widths).c_str(),
+                      static_cast<long long>(c.obs), static_cast<long long>(c.act), m, static_cast<long long>(batch),
+                      rate, 1e6 / rate, gflops, 100.0 * gflops / peak, 100.0 * timing.cpu_share);
+          std::fflush(stdout);
+          rates[{widths, shape, batch}][m] = rate;
+        }
       }
     }
   }
@@ -350,13 +397,14 @@ int run(const Options& options) {
     const auto mapg10 = by_heads.find(10);
     if (ddpg == by_heads.end() || mapg10 == by_heads.end()) continue;
     if (!printed_header) {
-      std::printf("\ntime ratio MAPG<10> (%s target) / DDPG, goal <= 2.5\n%4s %4s %5s %7s\n",
-                  std::string(mapg::to_string(options.target)).c_str(), "obs", "act", "batch", "ratio");
+      std::printf("\ntime ratio MAPG<10> (%s target) / DDPG, goal <= 2.5\n%7s %4s %4s %5s %7s\n",
+                  std::string(mapg::to_string(options.target)).c_str(), "widths", "obs", "act", "batch", "ratio");
       printed_header = true;
     }
+    const auto& [widths, shape, batch] = key;
     const double ratio = ddpg->second / mapg10->second;
-    std::printf("%4lld %4lld %5lld %7.2f%s\n", static_cast<long long>(key.first.first),
-                static_cast<long long>(key.first.second), static_cast<long long>(key.second), ratio,
+    std::printf("%7s %4lld %4lld %5lld %7.2f%s\n", to_string(widths).c_str(), static_cast<long long>(shape.first),
+                static_cast<long long>(shape.second), static_cast<long long>(batch), ratio,
                 ratio <= 2.5 ? "" : "  (above 2.5)");
   }
   return 0;

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The side-by-side comparison of issue 12: one DDPG update (M = 1) in mapg (update_bench) and in PyTorch
+# (torch_reference.py) for the wide cases and the 64-64 one, interleaved case by case on one pinned core for
+# several rounds, so that both sides see the same load. Prints each measurement as it comes, then per case
+# the min and median updates/s of each side and the ratio of the medians.
+#
+#   bench/wide_comparison.sh [BUILD_DIR] [ROUNDS] [CORE]          # defaults: build 3 1
+#   OPENBLAS_DIR=/path/to/openblas-pthread bench/wide_comparison.sh  # torch on OpenBLAS (bench/README.md)
+#
+# Without torch (Debian: python3-torch, `scripts/install-deps.sh --bench`) the mapg side runs alone.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+build="${1:-build}"
+rounds="${2:-3}"
+core="${3:-1}"
+bench="$build/bench/update_bench"
+[[ -x "$bench" ]] || { echo "wide_comparison.sh: $bench not built (cmake --build $build --target update_bench)" >&2; exit 2; }
+
+torch_env=()
+if [[ -n "${OPENBLAS_DIR:-}" ]]; then
+  torch_env=(env OPENBLAS_NUM_THREADS=1 "LD_LIBRARY_PATH=$OPENBLAS_DIR")
+fi
+have_torch=1
+/usr/bin/python3 -c "import torch" 2>/dev/null || { have_torch=0; echo "# torch not installed: mapg only"; }
+
+# widths obs act batch
+cases=("256 17 6 256" "256 376 17 256" "400-300 17 6 100" "64 11 3 64")
+results="$(mktemp)"
+trap 'rm -f "$results"' EXIT
+
+echo "# load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+for ((r = 1; r <= rounds; ++r)); do
+  for c in "${cases[@]}"; do
+    read -r widths obs act batch <<<"$c"
+    rate="$(taskset -c "$core" "$bench" --widths "$widths" --filter "$obs,$act" --heads 1 --batch "$batch" \
+      --repeats 3 --seconds 1 | awk '$1 ~ /^[0-9]+-[0-9]+$/ {print $6, $11}')"
+    echo "round $r mapg  $widths ($obs, $act) batch $batch: $rate (updates/s, cpu%)"
+    echo "$widths-$obs-$act-$batch mapg ${rate%% *}" >>"$results"
+    if ((have_torch)); then
+      rate="$("${torch_env[@]}" taskset -c "$core" "$here/torch_reference.py" --widths "$widths" --obs "$obs" \
+        --act "$act" --heads 1 --batch "$batch" --repeats 3 --seconds 1 | awk '$1 ~ /^[0-9]+-[0-9]+$/ {print $6, $8}')"
+      echo "round $r torch $widths ($obs, $act) batch $batch: $rate (updates/s, cpu%)"
+      echo "$widths-$obs-$act-$batch torch ${rate%% *}" >>"$results"
+    fi
+  done
+done
+echo "# load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+
+echo
+printf '%-20s %12s %12s %12s %12s %8s\n' case mapg_min mapg_median torch_min torch_median ratio
+for c in "${cases[@]}"; do
+  read -r widths obs act batch <<<"$c"
+  key="$widths-$obs-$act-$batch"
+  stats() { awk -v k="$key" -v s="$1" '$1 == k && $2 == s {print $3}' "$results" | sort -g |
+    awk '{v[NR] = $1} END {if (NR == 0) {print "- -"; exit} m = (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2; printf "%.1f %.1f\n", v[1], m}'; }
+  read -r mmin mmed <<<"$(stats mapg)"
+  read -r tmin tmed <<<"$(stats torch)"
+  ratio="-"
+  [[ "$tmed" != "-" ]] && ratio="$(awk -v a="$mmed" -v b="$tmed" 'BEGIN {printf "%.2f", a / b}')"
+  printf '%-20s %12s %12s %12s %12s %8s\n' "$key" "$mmin" "$mmed" "$tmin" "$tmed" "$ratio"
+done
