@@ -108,7 +108,9 @@ struct Case {
   std::vector<std::uint64_t> seeds;
 };
 
-Case pendulum_case() { return {"TD3, 64-64, batch 100, pendulum", mapg::Td3Config{}, {}, 20000, 1000, {1, 2, 3, 4, 5}}; }
+Case pendulum_case() {
+  return {"TD3, 64-64, batch 100, pendulum", mapg::Td3Config{}, {}, 20000, 1000, {1, 2, 3, 4, 5}};
+}
 
 // TD3 as it is run today: Fujimoto's TD3 repository after the paper and CleanRL's td3_continuous_action.py.
 Case td3_modern_case() {
