@@ -30,11 +30,11 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <numeric>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace {
@@ -127,9 +127,16 @@ Case td3_modern_case() {
   return {"TD3 (td3_modern), 256-256, batch 256, halfcheetah", config, {.sigma = 0.1}, 50000, 25000, {1}};
 }
 
-// Trains and evaluates one seed; returns the seconds of training and the mean evaluation return.
+struct SeedResult {
+  double seconds = 0;      // wall time of training
+  double cpu_seconds = 0;  // this process's CPU time in it: below `seconds` when other processes shared the core
+  double mean_return = 0;
+};
+
+// Trains and evaluates one seed.
 template <class Env, class MakeEnv>
-std::pair<double, double> run_seed(const Case& c, std::uint64_t seed, std::int64_t steps, const MakeEnv& make_env) {
+SeedResult run_seed(const Case& c, std::uint64_t seed, std::int64_t steps, const MakeEnv& make_env) {
+  const std::clock_t cpu_start = std::clock();
   const auto start = std::chrono::steady_clock::now();
   Env env = make_env();
   mapg::Rng rng(seed);
@@ -138,14 +145,15 @@ std::pair<double, double> run_seed(const Case& c, std::uint64_t seed, std::int64
   schedule.progress.quiet = true;
   mapg::train(env, agent, schedule, rng);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   Env eval_env = make_env();
   mapg::Rng eval_rng(seed + 1000);
   mapg::UniformHead sampler;
   const mapg::Evaluation evaluation = mapg::evaluate(eval_env, agent, sampler, 100, eval_rng);
-  std::printf("%6llu %10.2f %12.0f %9.1f ± %.1f\n", static_cast<unsigned long long>(seed), elapsed,
-              static_cast<double>(steps) / elapsed, evaluation.mean, 3 * evaluation.stddev);
+  std::printf("%6llu %10.2f %12.0f %9.1f ± %.1f %8.0f%%\n", static_cast<unsigned long long>(seed), elapsed,
+              static_cast<double>(steps) / elapsed, evaluation.mean, 3 * evaluation.stddev, 100.0 * cpu / elapsed);
   std::fflush(stdout);
-  return {elapsed, evaluation.mean};
+  return {elapsed, cpu, evaluation.mean};
 }
 
 template <class Env, class MakeEnv>
@@ -159,12 +167,12 @@ int run_case(Case c, const Options& o, const MakeEnv& make_env) {
   }
   std::printf("%s, %lld steps (%lld uniform warm-up), Eigen threads %d\n", c.title, static_cast<long long>(steps),
               static_cast<long long>(c.warmup_steps), Eigen::nbThreads());
-  std::printf("%6s %10s %12s %16s\n", "seed", "seconds", "steps/s", "eval mean ± 3σ");
+  std::printf("%6s %10s %12s %16s %9s\n", "seed", "seconds", "steps/s", "eval mean ± 3σ", "cpu");
   std::vector<double> seconds, means;
   for (const std::uint64_t seed : c.seeds) {
-    const auto [elapsed, mean] = run_seed<Env>(c, seed, steps, make_env);
-    seconds.push_back(elapsed);
-    means.push_back(mean);
+    const SeedResult result = run_seed<Env>(c, seed, steps, make_env);
+    seconds.push_back(result.seconds);
+    means.push_back(result.mean_return);
   }
   std::vector<double> sorted = seconds;
   std::sort(sorted.begin(), sorted.end());

@@ -154,9 +154,10 @@ class Replay:
 
 
 def time_case(obs, act, heads, batch, seconds, repeats, warmup_seconds, foreach, widths=(64, 64), seed=0):
-    """(updates per second, share of wall time on a CPU) of the best of `repeats` timed windows: the machine
-    may be shared, and an interrupted window is only ever slower; a CPU share below 1 means another process
-    took turns on the core. Replay sampling is inside the timed loop, as in update_bench."""
+    """(updates per second, share of wall time on a CPU) of the best of `repeats` timed windows, and the rate
+    of the fastest single update: the machine may be shared, and an interrupted window is only ever slower; a
+    CPU share below 1 means another process took turns on the core, and then the fastest update (one that ran
+    undisturbed) is the speed of the code, as in update_bench. Replay sampling is inside the timed loop."""
     torch.manual_seed(seed)
     generator = torch.Generator().manual_seed(seed)
     agent = Agent(obs, act, heads, foreach, widths)
@@ -164,17 +165,23 @@ def time_case(obs, act, heads, batch, seconds, repeats, warmup_seconds, foreach,
 
     def window(window_seconds):
         count = 0
+        shortest = float("inf")
         cpu_start = time.process_time()
-        start = time.perf_counter()
+        start = last = time.perf_counter()
         while True:
             agent.update(*replay.sample(batch))
             count += 1
-            elapsed = time.perf_counter() - start
+            now = time.perf_counter()
+            shortest = min(shortest, now - last)
+            last = now
+            elapsed = now - start
             if elapsed >= window_seconds and count >= 3:
-                return count / elapsed, (time.process_time() - cpu_start) / elapsed
+                return count / elapsed, (time.process_time() - cpu_start) / elapsed, 1.0 / shortest
 
     window(warmup_seconds)
-    return max(window(seconds) for _ in range(repeats))
+    windows = [window(seconds) for _ in range(repeats)]
+    rate, cpu_share, _ = max(windows)
+    return rate, cpu_share, max(w[2] for w in windows)
 
 
 def torch_sgemm_gflops(n=512, reps=3):
@@ -307,12 +314,13 @@ def main():
     else:
         cases = [(w, args.obs, args.act, args.heads, args.batch) for w in widths_list]
     print(f"{'widths':>7} {'obs':>4} {'act':>4} {'M':>3} {'batch':>5} {'updates_per_s':>14} {'ms_per_update':>14} "
-          f"{'cpu%':>5}")
+          f"{'cpu%':>5} {'fastest_ms':>11}")
     for widths, obs, act, heads, batch in cases:
-        rate, cpu_share = time_case(obs, act, heads, batch, args.seconds, args.repeats, args.warmup, foreach, widths)
+        rate, cpu_share, fastest = time_case(obs, act, heads, batch, args.seconds, args.repeats, args.warmup,
+                                             foreach, widths)
         name = f"{widths[0]}-{widths[1]}"
         print(f"{name:>7} {obs:4d} {act:4d} {heads:3d} {batch:5d} {rate:14.1f} {1e3 / rate:14.4f} "
-              f"{100 * cpu_share:5.0f}", flush=True)
+              f"{100 * cpu_share:5.0f} {1e3 / fastest:11.4f}", flush=True)
     return 0
 
 

@@ -135,11 +135,16 @@ double update_flops(const Case& c, mapg::CriticTarget target) {
   return step1 + step2 + step3;
 }
 
-// A timed window: its rate (updates or GFLOP per second), and the share of its wall time this process was
-// on a CPU (below 100 % another process took turns on the core, and the rate understates the speed).
+// A timed window: its rate (updates or GFLOP per second), the share of its wall time this process was on a
+// CPU (below 100 % another process took turns on the core, and the rate understates the speed), and the rate
+// of its fastest single update (or product). On a loaded machine the scheduler takes the core away for
+// milliseconds at a time, so a window's rate falls with the load, while the fastest of many updates of a few
+// milliseconds each is still one that ran undisturbed: the speed of the code itself, the same on both sides
+// of a comparison.
 struct Timing {
   double rate = 0;
   double cpu_share = 0;
+  double fastest = 0;
 };
 
 double seconds_since(Clock::time_point start) {
@@ -168,7 +173,7 @@ Timing eigen_sgemm_gflops(Index n, int reps, double min_seconds = 0) {
   const double cpu_share = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / seconds_since(window);
   if (!c.allFinite()) mapg::fail("update_bench", "GEMM produced a non-finite value");
   const double flops = 2.0 * static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n);
-  return {flops / best / 1e9, cpu_share};
+  return {flops / best / 1e9, cpu_share, flops / best / 1e9};
 }
 
 // Updates per second for one case: the best of `repeats` timed windows (the machine may be shared; a window
@@ -199,23 +204,31 @@ Timing time_case(const Case& c, const Options& options) {
   double checksum = 0;
   const auto run = [&](double seconds) {
     long long count = 0;
+    double shortest = 1e300;
     const std::clock_t cpu_start = std::clock();
     const auto start = Clock::now();
+    auto last = start;
     double elapsed = 0;
     do {
       checksum += agent.update(rng).critic_loss;
       ++count;
-      elapsed = seconds_since(start);
+      const auto now = Clock::now();
+      shortest = std::min(shortest, std::chrono::duration<double>(now - last).count());
+      last = now;
+      elapsed = std::chrono::duration<double>(now - start).count();
     } while (elapsed < seconds || count < 3);
     const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-    return Timing{static_cast<double>(count) / elapsed, cpu / elapsed};
+    return Timing{static_cast<double>(count) / elapsed, cpu / elapsed, 1.0 / shortest};
   };
   run(options.warmup_seconds);
   Timing best;
+  double fastest = 0;
   for (int r = 0; r < options.repeats; ++r) {
     const Timing window = run(options.seconds);
     if (window.rate > best.rate) best = window;
+    fastest = std::max(fastest, window.fastest);
   }
+  best.fastest = fastest;
   if (!std::isfinite(checksum)) mapg::fail("update_bench", "a critic loss was not finite");
   return best;
 }
@@ -344,18 +357,22 @@ int run(const Options& options) {
   Eigen::setNbThreads(1);
   std::printf("Eigen %d.%d.%d, %s, Eigen::nbThreads() = %d, float32\n", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
               EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse(), Eigen::nbThreads());
+  // The peak is the larger of the best 1024² and the best 512² product: on a loaded core a 14 ms product of
+  // 1024² is rarely undisturbed, a 2 ms one of 512² often is (and a larger peak only lowers of_peak).
   const Timing peak_timing = eigen_sgemm_gflops(1024, 20, 1.0);
-  const double peak = peak_timing.rate;
-  std::printf("SGEMM peak (Eigen, 1024x1024 * 1024x1024, best over 1 s): %.1f GFLOP/s (cpu %.0f%%)\n", peak,
-              100.0 * peak_timing.cpu_share);
+  const Timing peak_512 = eigen_sgemm_gflops(512, 100, 0.5);
+  const double peak = std::max(peak_timing.rate, peak_512.rate);
+  std::printf("SGEMM peak (Eigen, best 1024x1024 * 1024x1024 over 1 s: %.1f GFLOP/s, cpu %.0f%%; best 512x512 "
+              "* 512x512: %.1f): %.1f GFLOP/s\n",
+              peak_timing.rate, 100.0 * peak_timing.cpu_share, peak_512.rate, peak);
   std::printf("SGEMM 64x64 * 64x64 and 256x256 * 256x256 for scale (best of 200): %.1f and %.1f GFLOP/s\n",
               eigen_sgemm_gflops(64, 200).rate, eigen_sgemm_gflops(256, 200).rate);
   std::printf("critic target: %s; replay: %lld random transitions, sampled inside each update; "
               "best of %d windows of %.2f s per case\n",
               std::string(mapg::to_string(options.target)).c_str(), static_cast<long long>(replay_fill),
               options.repeats, options.seconds);
-  std::printf("%7s %4s %4s %3s %5s %13s %13s %8s %8s %5s\n", "widths", "obs", "act", "M", "batch", "updates_per_s",
-              "us_per_update", "GFLOP/s", "of_peak", "cpu%");
+  std::printf("%7s %4s %4s %3s %5s %13s %13s %8s %8s %5s %11s %8s\n", "widths", "obs", "act", "M", "batch",
+              "updates_per_s", "us_per_update", "GFLOP/s", "of_peak", "cpu%", "fastest_us", "of_peak");
   std::fflush(stdout);
 
   std::vector<std::pair<Index, Index>> shapes(grid_shapes.begin(), grid_shapes.end());
@@ -374,10 +391,12 @@ int run(const Options& options) {
           const Case c{widths, shape.first, shape.second, m, batch};
           const Timing timing = timer_for(m)(c, options);
           const double rate = timing.rate;
-          const double gflops = update_flops(c, options.target) * rate / 1e9;
-          std::printf("%7s %4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f\n", to_string(widths).c_str(),
-                      static_cast<long long>(c.obs), static_cast<long long>(c.act), m, static_cast<long long>(batch),
-                      rate, 1e6 / rate, gflops, 100.0 * gflops / peak, 100.0 * timing.cpu_share);
+          const double flops = update_flops(c, options.target);
+          const double gflops = flops * rate / 1e9;
+          std::printf("%7s %4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f %11.2f %7.1f%%\n",
+                      to_string(widths).c_str(), static_cast<long long>(c.obs), static_cast<long long>(c.act), m,
+                      static_cast<long long>(batch), rate, 1e6 / rate, gflops, 100.0 * gflops / peak,
+                      100.0 * timing.cpu_share, 1e6 / timing.fastest, 100.0 * flops * timing.fastest / 1e9 / peak);
           std::fflush(stdout);
           rates[{widths, shape, batch}][m] = rate;
         }
@@ -387,7 +406,7 @@ int run(const Options& options) {
 
   // Measured again after the grid: a first measurement slowed by another process would overstate of_peak.
   const Timing after = eigen_sgemm_gflops(1024, 20, 1.0);
-  const double peak_after = after.rate;
+  const double peak_after = std::max(after.rate, eigen_sgemm_gflops(512, 100, 0.5).rate);
   std::printf("\nSGEMM peak again after the grid: %.1f GFLOP/s (cpu %.0f%%)%s\n", peak_after, 100.0 * after.cpu_share,
               peak_after > 1.1 * peak ? " -- more than 10% above the first: of_peak above is overstated, rerun" : "");
 
