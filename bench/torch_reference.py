@@ -155,9 +155,9 @@ class Replay:
 
 def time_case(obs, act, heads, batch, seconds, repeats, warmup_seconds, foreach, widths=(64, 64), seed=0):
     """(updates per second, share of wall time on a CPU) of the best of `repeats` timed windows, and the rate
-    of the fastest single update: the machine may be shared, and an interrupted window is only ever slower; a
-    CPU share below 1 means another process took turns on the core, and then the fastest update (one that ran
-    undisturbed) is the speed of the code, as in update_bench. Replay sampling is inside the timed loop."""
+    of the fastest single update by this thread's CPU clock: the machine may be shared, and an interrupted
+    window is only ever slower; a CPU share below 1 means another process took turns on the core, and then the
+    least CPU time of an update is the speed of the code, as in update_bench. Replay sampling is timed too."""
     torch.manual_seed(seed)
     generator = torch.Generator().manual_seed(seed)
     agent = Agent(obs, act, heads, foreach, widths)
@@ -167,14 +167,15 @@ def time_case(obs, act, heads, batch, seconds, repeats, warmup_seconds, foreach,
         count = 0
         shortest = float("inf")
         cpu_start = time.process_time()
-        start = last = time.perf_counter()
+        start = time.perf_counter()
+        last = time.thread_time()
         while True:
             agent.update(*replay.sample(batch))
             count += 1
-            now = time.perf_counter()
+            now = time.thread_time()
             shortest = min(shortest, now - last)
             last = now
-            elapsed = now - start
+            elapsed = time.perf_counter() - start
             if elapsed >= window_seconds and count >= 3:
                 return count / elapsed, (time.process_time() - cpu_start) / elapsed, 1.0 / shortest
 

@@ -5,8 +5,12 @@
 // GEMM peak measured first in the same binary. bench/torch_reference.py times the same update in PyTorch.
 
 #include <mapg/mapg.hpp>
+#include <mapg/nn/gemm.hpp>
 
 #include <Eigen/Core>
+
+#include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <array>
@@ -137,43 +141,74 @@ double update_flops(const Case& c, mapg::CriticTarget target) {
 
 // A timed window: its rate (updates or GFLOP per second), the share of its wall time this process was on a
 // CPU (below 100 % another process took turns on the core, and the rate understates the speed), and the rate
-// of its fastest single update (or product). On a loaded machine the scheduler takes the core away for
-// milliseconds at a time, so a window's rate falls with the load, while the fastest of many updates of a few
-// milliseconds each is still one that ran undisturbed: the speed of the code itself, the same on both sides
-// of a comparison.
+// of its fastest single update (or product), timed by this thread's CPU clock. On a loaded machine the
+// scheduler takes the core away for milliseconds at a time, so a window's rate falls with the load; the CPU
+// time of an update leaves the time it waited out, and the least of some hundred updates is the speed of the
+// code itself, measured the same way on both sides of a comparison (torch_reference.py uses the same clock).
 struct Timing {
   double rate = 0;
   double cpu_share = 0;
   double fastest = 0;
+  double faults = 0;  // minor page faults per update: first touches of fresh memory, e.g. of an mmap'ed block
 };
+
+double thread_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+long minor_faults() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
+}
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Best rate of C = A·B for n x n float matrices with Eigen's GEMM on this thread, over at least `reps`
-// products and at least `min_seconds` (a longer window is less likely to be all under interference), and the
-// share of that window's wall time spent on a CPU.
+// Best rate of C = A·B for n x n float matrices with Eigen's GEMM kernel, by this thread's CPU time per
+// product, over at least `reps` products and at least `min_seconds`, and the share of that window's wall time
+// spent on a CPU.
+//
+// Nothing of it is freed before the process ends: the matrices are kept, and the products pack into one
+// scratch (mapg::detail::multiply, Eigen's kernel and blocking) instead of mallocing Eigen's packing blocks.
+// glibc raises its mmap threshold to the size of any mmap'ed block that is freed, so freeing these blocks of
+// several MiB would let every later allocation of a few hundred KiB come from the heap without a page fault:
+// the bench would hide a per-update allocation of the code it measures (issue 12), which is exactly what an
+// ordinary program that does no such large product first pays for.
 Timing eigen_sgemm_gflops(Index n, int reps, double min_seconds = 0) {
-  mapg::Rng rng(7);
-  Eigen::MatrixXf a(n, n), b(n, n), c(n, n);
-  for (Index i = 0; i < a.size(); ++i) {
-    a.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
-    b.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+  struct Product {
+    Eigen::MatrixXf a, b, c;
+    mapg::detail::GemmScratch<float> scratch;
+  };
+  static std::map<Index, Product> kept;  // see above: never freed
+  Product& p = kept[n];
+  if (p.a.size() == 0) {
+    mapg::Rng rng(7);
+    p.a.resize(n, n);
+    p.b.resize(n, n);
+    p.c.resize(n, n);
+    for (Index i = 0; i < p.a.size(); ++i) {
+      p.a.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+      p.b.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+    }
   }
-  c.noalias() = a * b;  // warm-up: page in, pack once
+  auto& [a, b, c, scratch] = p;
+  mapg::detail::multiply(c, a, b, scratch);  // warm-up: page in, pack once
   double best = 1e300;
   const std::clock_t cpu_start = std::clock();
   const auto window = Clock::now();
   for (int r = 0; r < reps || seconds_since(window) < min_seconds; ++r) {
-    const auto start = Clock::now();
-    c.noalias() = a * b;
-    best = std::min(best, seconds_since(start));
+    const double start = thread_cpu_seconds();
+    mapg::detail::multiply(c, a, b, scratch);
+    best = std::min(best, thread_cpu_seconds() - start);
   }
   const double cpu_share = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / seconds_since(window);
   if (!c.allFinite()) mapg::fail("update_bench", "GEMM produced a non-finite value");
   const double flops = 2.0 * static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n);
-  return {flops / best / 1e9, cpu_share, flops / best / 1e9};
+  return {flops / best / 1e9, cpu_share, flops / best / 1e9, 0.0};
 }
 
 // Updates per second for one case: the best of `repeats` timed windows (the machine may be shared; a window
@@ -205,20 +240,22 @@ Timing time_case(const Case& c, const Options& options) {
   const auto run = [&](double seconds) {
     long long count = 0;
     double shortest = 1e300;
+    const long faults_start = minor_faults();
     const std::clock_t cpu_start = std::clock();
     const auto start = Clock::now();
-    auto last = start;
+    double last = thread_cpu_seconds();
     double elapsed = 0;
     do {
       checksum += agent.update(rng).critic_loss;
       ++count;
-      const auto now = Clock::now();
-      shortest = std::min(shortest, std::chrono::duration<double>(now - last).count());
+      const double now = thread_cpu_seconds();
+      shortest = std::min(shortest, now - last);
       last = now;
-      elapsed = std::chrono::duration<double>(now - start).count();
+      elapsed = seconds_since(start);
     } while (elapsed < seconds || count < 3);
     const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-    return Timing{static_cast<double>(count) / elapsed, cpu / elapsed, 1.0 / shortest};
+    const auto faults = static_cast<double>(minor_faults() - faults_start) / static_cast<double>(count);
+    return Timing{static_cast<double>(count) / elapsed, cpu / elapsed, 1.0 / shortest, faults};
   };
   run(options.warmup_seconds);
   Timing best;
@@ -357,8 +394,8 @@ int run(const Options& options) {
   Eigen::setNbThreads(1);
   std::printf("Eigen %d.%d.%d, %s, Eigen::nbThreads() = %d, float32\n", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
               EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse(), Eigen::nbThreads());
-  // The peak is the larger of the best 1024² and the best 512² product: on a loaded core a 14 ms product of
-  // 1024² is rarely undisturbed, a 2 ms one of 512² often is (and a larger peak only lowers of_peak).
+  // The peak is the larger of the best 1024² and the best 512² product by CPU time (a larger peak only lowers
+  // of_peak): on a loaded core a long product's CPU time still pays for the caches others evicted meanwhile.
   const Timing peak_timing = eigen_sgemm_gflops(1024, 20, 1.0);
   const Timing peak_512 = eigen_sgemm_gflops(512, 100, 0.5);
   const double peak = std::max(peak_timing.rate, peak_512.rate);
@@ -371,8 +408,8 @@ int run(const Options& options) {
               "best of %d windows of %.2f s per case\n",
               std::string(mapg::to_string(options.target)).c_str(), static_cast<long long>(replay_fill),
               options.repeats, options.seconds);
-  std::printf("%7s %4s %4s %3s %5s %13s %13s %8s %8s %5s %11s %8s\n", "widths", "obs", "act", "M", "batch",
-              "updates_per_s", "us_per_update", "GFLOP/s", "of_peak", "cpu%", "fastest_us", "of_peak");
+  std::printf("%7s %4s %4s %3s %5s %13s %13s %8s %8s %5s %11s %8s %7s\n", "widths", "obs", "act", "M", "batch",
+              "updates_per_s", "us_per_update", "GFLOP/s", "of_peak", "cpu%", "fastest_us", "of_peak", "faults");
   std::fflush(stdout);
 
   std::vector<std::pair<Index, Index>> shapes(grid_shapes.begin(), grid_shapes.end());
@@ -393,10 +430,11 @@ int run(const Options& options) {
           const double rate = timing.rate;
           const double flops = update_flops(c, options.target);
           const double gflops = flops * rate / 1e9;
-          std::printf("%7s %4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f %11.2f %7.1f%%\n",
+          std::printf("%7s %4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f %11.2f %7.1f%% %7.1f\n",
                       to_string(widths).c_str(), static_cast<long long>(c.obs), static_cast<long long>(c.act), m,
                       static_cast<long long>(batch), rate, 1e6 / rate, gflops, 100.0 * gflops / peak,
-                      100.0 * timing.cpu_share, 1e6 / timing.fastest, 100.0 * flops * timing.fastest / 1e9 / peak);
+                      100.0 * timing.cpu_share, 1e6 / timing.fastest, 100.0 * flops * timing.fastest / 1e9 / peak,
+                      timing.faults);
           std::fflush(stdout);
           rates[{widths, shape, batch}][m] = rate;
         }
