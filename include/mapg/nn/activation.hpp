@@ -33,10 +33,11 @@ void activate(Activation activation, Eigen::MatrixBase<Derived>& values) {
   }
 }
 
-/// grad = [output > 0] ? grad : 0, element-wise. Eigen 3.4's select() is not vectorised: it runs a scalar loop
-/// with a branch per element that a ReLU layer's half-active outputs mispredict, which made this a fifth of a
-/// 256-wide update. Over contiguous storage a plain conditional loop becomes a vector blend instead, with the
-/// same result bit for bit (a masked element is +0, an active one keeps its value, NaN included).
+/// grad = [output > 0] ? grad : 0, element-wise. Eigen 3.4's select() has no vectorised path: at -O2 (CMake's
+/// RelWithDebInfo) GCC 12 leaves it a scalar loop with a branch per element, which a ReLU layer's half-active
+/// outputs mispredict — 18 % of a 256-wide update in a profile. Over contiguous storage a plain conditional
+/// loop becomes a vector blend at -O2 as at -O3, with the same result bit for bit (a masked element is +0, an
+/// active one keeps its value, NaN included).
 template <class DerivedGrad, class DerivedOut>
 void relu_mask(Eigen::MatrixBase<DerivedGrad>& grad, const Eigen::MatrixBase<DerivedOut>& output) {
   using S = typename DerivedGrad::Scalar;
