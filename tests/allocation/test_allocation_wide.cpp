@@ -2,7 +2,7 @@
 // 400-300 with batch 100 and Humanoid's (376, 17) at 256-256, every agent's update after the first — MAPG and
 // DDPG, TD3, SVG(0), and the gradients and synchronisation of an A3C worker — makes no heap allocation. Below
 // these sizes Eigen's GEMM packs on the stack; above them it would malloc its packing blocks on every product
-// (and glibc would mmap and page-fault them), so these shapes are where a regression would show.
+// (whose pages glibc may hand out fresh, to fault in), so these shapes are where a regression would show.
 
 #include <mapg/agents/a3c.hpp>
 #include <mapg/agents/mapg.hpp>
