@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdio>
 #include <string>
 #include <string_view>
 
@@ -63,8 +64,12 @@ struct WideShape {
 };
 
 std::string describe(const WideShape& s) {
-  return "(" + std::to_string(s.observation) + ", " + std::to_string(s.action) + ") at " + std::to_string(s.first) +
-         "-" + std::to_string(s.second) + ", batch " + std::to_string(s.batch);
+  // snprintf rather than string concatenation: GCC 12 reports a false -Wrestrict inside operator+ here.
+  char text[96];
+  std::snprintf(text, sizeof text, "(%lld, %lld) at %lld-%lld, batch %lld", static_cast<long long>(s.observation),
+                static_cast<long long>(s.action), static_cast<long long>(s.first), static_cast<long long>(s.second),
+                static_cast<long long>(s.batch));
+  return text;
 }
 
 mapg::MapgConfig wide_config(const WideShape& s) {
