@@ -83,7 +83,7 @@ TEMPLATE_TEST_CASE("products packed into a network's scratch are bit-identical t
   }
 }
 
-TEST_CASE("a product's scratch grows once and is reused; copies do not share it", "[nn][gemm]") {
+TEST_CASE("a product's scratch grows once and is reused, and copies do not share it", "[nn][gemm]") {
   using mapg::Matrix;
   const Matrix<float> a = random_matrix<float>(256, 256, 1);
   const Matrix<float> b = random_matrix<float>(256, 256, 2);
