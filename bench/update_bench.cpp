@@ -1,12 +1,16 @@
 // update_bench: throughput of one MAPG update (thesis Algorithm 1, Eq. 4.2) on the library's agent.
-// For each case of a grid of (observation, action) shapes, head counts M and batch sizes it fills the
+// For each case of a grid of hidden widths, (observation, action) shapes, head counts M and batch sizes it fills the
 // agent's replay with random transitions, times `agent.update(rng)` (replay sampling included) and prints
 // updates/s, µs/update, the GFLOP/s the update's matrix products achieve and their fraction of the float
 // GEMM peak measured first in the same binary. bench/torch_reference.py times the same update in PyTorch.
 
 #include <mapg/mapg.hpp>
+#include <mapg/nn/gemm.hpp>
 
 #include <Eigen/Core>
+
+#include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <array>
@@ -21,6 +25,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -29,12 +34,25 @@ namespace {
 using mapg::Index;
 using Clock = std::chrono::steady_clock;
 
-constexpr Index hidden_width = 64;     // both hidden layers of actor and critic (thesis §5.2.1)
 constexpr Index replay_fill = 10'000;  // random transitions remembered before timing
 constexpr std::array<int, 5> grid_heads{1, 5, 10, 20, 50};
 constexpr std::array<Index, 2> grid_batches{64, 256};
 // MuJoCo-sized shapes: Pendulum, Hopper, HalfCheetah/Walker2d, TORCS (29 sensors, 3 controls), Humanoid.
 constexpr std::array<std::pair<Index, Index>, 5> grid_shapes{{{3, 1}, {11, 3}, {17, 6}, {29, 3}, {376, 17}}};
+
+// The two hidden layers, alike in actor and critic: the thesis's 64-64 (§5.2.1, the default grid), the
+// 256-256 that SAC and today's TD3 (Fujimoto's code, CleanRL) use, and the TD3 paper's 400-300.
+struct Widths {
+  Index first = 64, second = 64;
+  friend bool operator<(const Widths& a, const Widths& b) {
+    return std::pair{a.first, a.second} < std::pair{b.first, b.second};
+  }
+};
+constexpr std::array<Widths, 3> known_widths{{{64, 64}, {256, 256}, {400, 300}}};
+
+std::string to_string(const Widths& widths) {
+  return std::to_string(widths.first) + "-" + std::to_string(widths.second);
+}
 
 // An env that only has a shape: the bench remembers transitions and calls update, it never steps.
 struct ShapeEnv {
@@ -65,6 +83,7 @@ template <int M>
 using AgentFor = std::conditional_t<M == 1, mapg::Ddpg<ShapeEnv>, mapg::Mapg<ShapeEnv, M>>;
 
 struct Case {
+  Widths widths;
   Index obs = 0, act = 0;
   int heads = 1;
   Index batch = 64;
@@ -74,6 +93,7 @@ struct Options {
   std::optional<std::pair<Index, Index>> filter;
   std::optional<int> heads;
   std::optional<Index> batch;
+  std::vector<Widths> widths{known_widths[0]};
   double seconds = 1.0;
   int repeats = 3;
   double warmup_seconds = 0.2;
@@ -82,75 +102,113 @@ struct Options {
 
 // FLOPs of one update, 2·m·n·k for each matrix product (an m x k matrix times a k x n one), forward and
 // backward; elementwise work (activations, Adam, soft updates, replay gathering) is not counted. O, A, M,
-// B: observation and action sizes, heads, batch; H = 64 for every hidden layer. Products that the work
-// needs once per state are counted once per state (that is what the agent computes, Critic::predict_heads).
+// B: observation and action sizes, heads, batch; H and G the first and second hidden widths (64 and 64 in
+// the thesis), alike in actor and critic. Products that the work needs once per state are counted once per
+// state (that is what the agent computes, Critic::predict_heads).
 //
 // 1. Target (no gradient), T = M·B action columns for the mean over heads (Eq. 4.2), B for a sampled head:
-//    target actor   H×O·O×B,  H×H·H×B,  MA×H·H×B
-//    target critic  H×O·O×B (W1 s'),  H×H·H×B (W2h h1, shared by the heads),  H×A·A×T (W2a a'),  1×H·H×T
+//    target actor   H×O·O×B,  G×H·H×B,  MA×G·G×B
+//    target critic  H×O·O×B (W1 s'),  G×H·H×B (W2h h1, shared by the heads),  G×A·A×T (W2a a'),  1×G·G×T
 // 2. Critic step on (s, a):
-//    forward   H×O·O×B,  H×H·H×B,  H×A·A×B,  1×H·H×B
-//    backward  1×B·B×H (dW3),  H×1·1×B (dh2),  H×B·B×H (dW2h),  H×B·B×A (dW2a),  H×H·H×B (dh1),
+//    forward   H×O·O×B,  G×H·H×B,  G×A·A×B,  1×G·G×B
+//    backward  1×B·B×G (dW3),  G×1·1×B (dh2),  G×B·B×H (dW2h),  G×B·B×A (dW2a),  H×G·G×B (dh1),
 //              H×B·B×O (dW1)
 // 3. Actor step:
-//    actor forward   H×O·O×B,  H×H·H×B,  MA×H·H×B (every head is computed)
-//    critic forward  H×O·O×B,  H×H·H×B,  H×A·A×B,  1×H·H×B (with the updated critic)
-//    critic to action  H×1·1×B (dh2),  A×H·H×B (da); the critic's parameter gradients are not needed
-//    actor backward  MA×B·B×H (dW3),  H×MA·MA×B (dh2),  H×B·B×H (dW2),  H×H·H×B (dh1),  H×B·B×O (dW1).
+//    actor forward   H×O·O×B,  G×H·H×B,  MA×G·G×B (every head is computed)
+//    critic forward  H×O·O×B,  G×H·H×B,  G×A·A×B,  1×G·G×B (with the updated critic)
+//    critic to action  G×1·1×B (dh2),  A×G·G×B (da); the critic's parameter gradients are not needed
+//    actor backward  MA×B·B×G (dW3),  G×MA·MA×B (dh2),  G×B·B×H (dW2),  H×G·G×B (dh1),  H×B·B×O (dW1).
 //    The last layer's products are counted at their full M·A height: only head j's rows of each column are
 //    non-zero (thesis §4.3), but the products run over all of them.
 // 4. Soft target update: elementwise.
-double update_flops(Index obs, Index act, int heads, Index batch, mapg::CriticTarget target) {
+double update_flops(const Case& c, mapg::CriticTarget target) {
   const auto gemm = [](double m, double n, double k) { return 2.0 * m * n * k; };
-  const double O = static_cast<double>(obs), A = static_cast<double>(act), B = static_cast<double>(batch);
-  const double H = static_cast<double>(hidden_width), MA = static_cast<double>(heads) * A;
-  const double T = target == mapg::CriticTarget::mean_over_heads ? static_cast<double>(heads) * B : B;
+  const double O = static_cast<double>(c.obs), A = static_cast<double>(c.act), B = static_cast<double>(c.batch);
+  const double H = static_cast<double>(c.widths.first), G = static_cast<double>(c.widths.second);
+  const double MA = static_cast<double>(c.heads) * A;
+  const double T = target == mapg::CriticTarget::mean_over_heads ? static_cast<double>(c.heads) * B : B;
 
-  const double actor_forward = gemm(H, B, O) + gemm(H, B, H) + gemm(MA, B, H);
-  const double critic_forward = gemm(H, B, O) + gemm(H, B, H) + gemm(H, B, A) + gemm(1, B, H);
+  const double actor_forward = gemm(H, B, O) + gemm(G, B, H) + gemm(MA, B, G);
+  const double critic_forward = gemm(H, B, O) + gemm(G, B, H) + gemm(G, B, A) + gemm(1, B, G);
 
-  const double step1 = actor_forward + gemm(H, B, O) + gemm(H, B, H) + gemm(H, T, A) + gemm(1, T, H);
-  const double step2 = critic_forward + gemm(1, H, B) + gemm(H, B, 1) + gemm(H, H, B) + gemm(H, A, B) +
-                       gemm(H, B, H) + gemm(H, O, B);
-  const double step3 = actor_forward + critic_forward + gemm(H, B, 1) + gemm(A, B, H) + gemm(MA, H, B) +
-                       gemm(H, B, MA) + gemm(H, H, B) + gemm(H, B, H) + gemm(H, O, B);
+  const double step1 = actor_forward + gemm(H, B, O) + gemm(G, B, H) + gemm(G, T, A) + gemm(1, T, G);
+  const double step2 = critic_forward + gemm(1, G, B) + gemm(G, B, 1) + gemm(G, H, B) + gemm(G, A, B) +
+                       gemm(H, B, G) + gemm(H, O, B);
+  const double step3 = actor_forward + critic_forward + gemm(G, B, 1) + gemm(A, B, G) + gemm(MA, G, B) +
+                       gemm(G, B, MA) + gemm(G, H, B) + gemm(H, B, G) + gemm(H, O, B);
   return step1 + step2 + step3;
 }
 
-// A timed window: its rate (updates or GFLOP per second), and the share of its wall time this process was
-// on a CPU (below 100 % another process took turns on the core, and the rate understates the speed).
+// A timed window: its rate (updates or GFLOP per second), the share of its wall time this process was on a
+// CPU (below 100 % another process took turns on the core, and the rate understates the speed), and the rate
+// of its fastest single update (or product), timed by this thread's CPU clock. On a loaded machine the
+// scheduler takes the core away for milliseconds at a time, so a window's rate falls with the load; the CPU
+// time of an update leaves the time it waited out, and the least of some hundred updates is the speed of the
+// code itself, measured the same way on both sides of a comparison (torch_reference.py uses the same clock).
 struct Timing {
   double rate = 0;
   double cpu_share = 0;
+  double fastest = 0;
+  double faults = 0;  // minor page faults per update: first touches of fresh memory, e.g. of an mmap'ed block
 };
+
+double thread_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+long minor_faults() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
+}
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Best rate of C = A·B for n x n float matrices with Eigen's GEMM on this thread, over at least `reps`
-// products and at least `min_seconds` (a longer window is less likely to be all under interference), and the
-// share of that window's wall time spent on a CPU.
+// Best rate of C = A·B for n x n float matrices with Eigen's GEMM kernel, by this thread's CPU time per
+// product, over at least `reps` products and at least `min_seconds`, and the share of that window's wall time
+// spent on a CPU.
+//
+// Nothing of it is freed before the process ends: the matrices are kept, and the products pack into one
+// scratch (mapg::detail::multiply, Eigen's kernel and blocking) instead of mallocing Eigen's packing blocks.
+// glibc raises its mmap threshold to the size of any mmap'ed block that is freed, so freeing these blocks of
+// several MiB would let every later allocation of a few hundred KiB come from the heap without a page fault:
+// the bench would hide a per-update allocation of the code it measures (issue 12), which is exactly what an
+// ordinary program that does no such large product first pays for.
 Timing eigen_sgemm_gflops(Index n, int reps, double min_seconds = 0) {
-  mapg::Rng rng(7);
-  Eigen::MatrixXf a(n, n), b(n, n), c(n, n);
-  for (Index i = 0; i < a.size(); ++i) {
-    a.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
-    b.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+  struct Product {
+    Eigen::MatrixXf a, b, c;
+    mapg::detail::GemmScratch<float> scratch;
+  };
+  static std::map<Index, Product> kept;  // see above: never freed
+  Product& p = kept[n];
+  if (p.a.size() == 0) {
+    mapg::Rng rng(7);
+    p.a.resize(n, n);
+    p.b.resize(n, n);
+    p.c.resize(n, n);
+    for (Index i = 0; i < p.a.size(); ++i) {
+      p.a.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+      p.b.data()[i] = static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+    }
   }
-  c.noalias() = a * b;  // warm-up: page in, pack once
+  auto& [a, b, c, scratch] = p;
+  mapg::detail::multiply(c, a, b, scratch);  // warm-up: page in, pack once
   double best = 1e300;
   const std::clock_t cpu_start = std::clock();
   const auto window = Clock::now();
   for (int r = 0; r < reps || seconds_since(window) < min_seconds; ++r) {
-    const auto start = Clock::now();
-    c.noalias() = a * b;
-    best = std::min(best, seconds_since(start));
+    const double start = thread_cpu_seconds();
+    mapg::detail::multiply(c, a, b, scratch);
+    best = std::min(best, thread_cpu_seconds() - start);
   }
   const double cpu_share = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / seconds_since(window);
   if (!c.allFinite()) mapg::fail("update_bench", "GEMM produced a non-finite value");
   const double flops = 2.0 * static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n);
-  return {flops / best / 1e9, cpu_share};
+  return {flops / best / 1e9, cpu_share, flops / best / 1e9, 0.0};
 }
 
 // Updates per second for one case: the best of `repeats` timed windows (the machine may be shared; a window
@@ -160,6 +218,8 @@ Timing time_case(const Case& c, const Options& options) {
   const ShapeEnv env(c.obs, c.act);
   mapg::MapgConfig config{};
   config.batch_size = c.batch;
+  config.actor_hidden = {c.widths.first, c.widths.second};
+  config.critic_hidden = {c.widths.first, c.widths.second};
   config.replay_capacity = 100'000;
   config.target = options.target;
   mapg::Rng rng(static_cast<std::uint64_t>(1000 * c.obs + 100 * c.act + 10 * M + c.batch));
@@ -179,23 +239,33 @@ Timing time_case(const Case& c, const Options& options) {
   double checksum = 0;
   const auto run = [&](double seconds) {
     long long count = 0;
+    double shortest = 1e300;
+    const long faults_start = minor_faults();
     const std::clock_t cpu_start = std::clock();
     const auto start = Clock::now();
+    double last = thread_cpu_seconds();
     double elapsed = 0;
     do {
       checksum += agent.update(rng).critic_loss;
       ++count;
+      const double now = thread_cpu_seconds();
+      shortest = std::min(shortest, now - last);
+      last = now;
       elapsed = seconds_since(start);
     } while (elapsed < seconds || count < 3);
     const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-    return Timing{static_cast<double>(count) / elapsed, cpu / elapsed};
+    const auto faults = static_cast<double>(minor_faults() - faults_start) / static_cast<double>(count);
+    return Timing{static_cast<double>(count) / elapsed, cpu / elapsed, 1.0 / shortest, faults};
   };
   run(options.warmup_seconds);
   Timing best;
+  double fastest = 0;
   for (int r = 0; r < options.repeats; ++r) {
     const Timing window = run(options.seconds);
     if (window.rate > best.rate) best = window;
+    fastest = std::max(fastest, window.fastest);
   }
+  best.fastest = fastest;
   if (!std::isfinite(checksum)) mapg::fail("update_bench", "a critic loss was not finite");
   return best;
 }
@@ -217,6 +287,8 @@ void print_help() {
   std::printf(
       "update_bench: updates/s of the MAPG agent's update, and its GFLOP/s against this machine's SGEMM peak.\n"
       "\n"
+      "  --widths LIST      hidden widths of actor and critic, comma-separated from 64 (64-64), 256 (256-256)\n"
+      "                     and 400-300 (default: 64)\n"
       "  --filter OBS,ACT   only the shape OBS,ACT (default: the grid 3,1 11,3 17,6 29,3 376,17)\n"
       "  --heads M          only M heads, one of 1 5 10 20 50 (1 is DDPG; default: all)\n"
       "  --batch B          only batch size B (default: 64 and 256; any B > 0)\n"
@@ -226,7 +298,8 @@ void print_help() {
       "  --target sampled   the sampled-head critic target; `mean` (default) is the mean over heads, Eq. 4.2\n"
       "  --help             this text\n"
       "\n"
-      "Run it on one core: taskset -c 1 ./update_bench\n");
+      "Run it on one core: taskset -c 1 ./update_bench\n"
+      "The wide cases of issue 12: --widths 256,400-300 --filter 17,6 --heads 1 --batch 256\n");
 }
 
 template <class T>
@@ -247,6 +320,24 @@ double parse_seconds(std::string_view text, std::string_view flag) {
   return value;
 }
 
+std::vector<Widths> parse_widths(std::string_view list) {
+  std::vector<Widths> widths;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    const std::string_view name = list.substr(start, comma - start);
+    const auto known = std::find_if(known_widths.begin(), known_widths.end(), [&](const Widths& w) {
+      return name == to_string(w) || (w.first == w.second && name == std::to_string(w.first));
+    });
+    if (known == known_widths.end()) {
+      mapg::fail("update_bench --widths", "expected 64, 256 or 400-300 (comma-separated), got '", name, "'");
+    }
+    widths.push_back(*known);
+    start = comma + 1;
+  }
+  return widths;
+}
+
 // Returns nullopt after --help.
 std::optional<Options> parse(int argc, char** argv) {
   Options options;
@@ -258,7 +349,9 @@ std::optional<Options> parse(int argc, char** argv) {
     }
     if (i + 1 >= argc) mapg::fail("update_bench " + std::string(flag), "unknown flag or missing value (see --help)");
     const std::string_view value = argv[++i];
-    if (flag == "--filter") {
+    if (flag == "--widths") {
+      options.widths = parse_widths(value);
+    } else if (flag == "--filter") {
       const auto comma = value.find(',');
       if (comma == std::string_view::npos) mapg::fail("update_bench --filter", "expected OBS,ACT, got '", value, "'");
       const auto obs = parse_number<Index>(value.substr(0, comma), flag);
@@ -301,17 +394,22 @@ int run(const Options& options) {
   Eigen::setNbThreads(1);
   std::printf("Eigen %d.%d.%d, %s, Eigen::nbThreads() = %d, float32\n", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
               EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse(), Eigen::nbThreads());
+  // The peak is the larger of the best 1024² and the best 512² product by CPU time (a larger peak only lowers
+  // of_peak): on a loaded core a long product's CPU time still pays for the caches others evicted meanwhile.
   const Timing peak_timing = eigen_sgemm_gflops(1024, 20, 1.0);
-  const double peak = peak_timing.rate;
-  std::printf("SGEMM peak (Eigen, 1024x1024 * 1024x1024, best over 1 s): %.1f GFLOP/s (cpu %.0f%%)\n", peak,
-              100.0 * peak_timing.cpu_share);
-  std::printf("SGEMM 64x64 * 64x64 for scale (best of 200): %.1f GFLOP/s\n", eigen_sgemm_gflops(64, 200).rate);
+  const Timing peak_512 = eigen_sgemm_gflops(512, 100, 0.5);
+  const double peak = std::max(peak_timing.rate, peak_512.rate);
+  std::printf("SGEMM peak (Eigen, best 1024x1024 * 1024x1024 over 1 s: %.1f GFLOP/s, cpu %.0f%%; best 512x512 "
+              "* 512x512: %.1f): %.1f GFLOP/s\n",
+              peak_timing.rate, 100.0 * peak_timing.cpu_share, peak_512.rate, peak);
+  std::printf("SGEMM 64x64 * 64x64 and 256x256 * 256x256 for scale (best of 200): %.1f and %.1f GFLOP/s\n",
+              eigen_sgemm_gflops(64, 200).rate, eigen_sgemm_gflops(256, 200).rate);
   std::printf("critic target: %s; replay: %lld random transitions, sampled inside each update; "
               "best of %d windows of %.2f s per case\n",
               std::string(mapg::to_string(options.target)).c_str(), static_cast<long long>(replay_fill),
               options.repeats, options.seconds);
-  std::printf("%4s %4s %3s %5s %13s %13s %8s %8s %5s\n", "obs", "act", "M", "batch", "updates_per_s",
-              "us_per_update", "GFLOP/s", "of_peak", "cpu%");
+  std::printf("%7s %4s %4s %3s %5s %13s %13s %8s %8s %5s %11s %8s %7s\n", "widths", "obs", "act", "M", "batch",
+              "updates_per_s", "us_per_update", "GFLOP/s", "of_peak", "cpu%", "fastest_us", "of_peak", "faults");
   std::fflush(stdout);
 
   std::vector<std::pair<Index, Index>> shapes(grid_shapes.begin(), grid_shapes.end());
@@ -321,26 +419,32 @@ int run(const Options& options) {
   std::vector<int> heads(grid_heads.begin(), grid_heads.end());
   if (options.heads) heads = {*options.heads};
 
-  std::map<std::pair<std::pair<Index, Index>, Index>, std::map<int, double>> rates;  // (shape, batch) -> M -> rate
-  for (const auto& shape : shapes) {
-    for (const Index batch : batches) {
-      for (const int m : heads) {
-        const Case c{shape.first, shape.second, m, batch};
-        const Timing timing = timer_for(m)(c, options);
-        const double rate = timing.rate;
-        const double gflops = update_flops(c.obs, c.act, m, batch, options.target) * rate / 1e9;
-        std::printf("%4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f\n", static_cast<long long>(c.obs),
-                    static_cast<long long>(c.act), m, static_cast<long long>(batch), rate, 1e6 / rate, gflops,
-                    100.0 * gflops / peak, 100.0 * timing.cpu_share);
-        std::fflush(stdout);
-        rates[{shape, batch}][m] = rate;
+  // (widths, shape, batch) -> M -> rate
+  std::map<std::tuple<Widths, std::pair<Index, Index>, Index>, std::map<int, double>> rates;
+  for (const Widths& widths : options.widths) {
+    for (const auto& shape : shapes) {
+      for (const Index batch : batches) {
+        for (const int m : heads) {
+          const Case c{widths, shape.first, shape.second, m, batch};
+          const Timing timing = timer_for(m)(c, options);
+          const double rate = timing.rate;
+          const double flops = update_flops(c, options.target);
+          const double gflops = flops * rate / 1e9;
+          std::printf("%7s %4lld %4lld %3d %5lld %13.1f %13.2f %8.2f %7.1f%% %5.0f %11.2f %7.1f%% %7.1f\n",
+                      to_string(widths).c_str(), static_cast<long long>(c.obs), static_cast<long long>(c.act), m,
+                      static_cast<long long>(batch), rate, 1e6 / rate, gflops, 100.0 * gflops / peak,
+                      100.0 * timing.cpu_share, 1e6 / timing.fastest, 100.0 * flops * timing.fastest / 1e9 / peak,
+                      timing.faults);
+          std::fflush(stdout);
+          rates[{widths, shape, batch}][m] = rate;
+        }
       }
     }
   }
 
   // Measured again after the grid: a first measurement slowed by another process would overstate of_peak.
   const Timing after = eigen_sgemm_gflops(1024, 20, 1.0);
-  const double peak_after = after.rate;
+  const double peak_after = std::max(after.rate, eigen_sgemm_gflops(512, 100, 0.5).rate);
   std::printf("\nSGEMM peak again after the grid: %.1f GFLOP/s (cpu %.0f%%)%s\n", peak_after, 100.0 * after.cpu_share,
               peak_after > 1.1 * peak ? " -- more than 10% above the first: of_peak above is overstated, rerun" : "");
 
@@ -350,13 +454,14 @@ int run(const Options& options) {
     const auto mapg10 = by_heads.find(10);
     if (ddpg == by_heads.end() || mapg10 == by_heads.end()) continue;
     if (!printed_header) {
-      std::printf("\ntime ratio MAPG<10> (%s target) / DDPG, goal <= 2.5\n%4s %4s %5s %7s\n",
-                  std::string(mapg::to_string(options.target)).c_str(), "obs", "act", "batch", "ratio");
+      std::printf("\ntime ratio MAPG<10> (%s target) / DDPG, goal <= 2.5\n%7s %4s %4s %5s %7s\n",
+                  std::string(mapg::to_string(options.target)).c_str(), "widths", "obs", "act", "batch", "ratio");
       printed_header = true;
     }
+    const auto& [widths, shape, batch] = key;
     const double ratio = ddpg->second / mapg10->second;
-    std::printf("%4lld %4lld %5lld %7.2f%s\n", static_cast<long long>(key.first.first),
-                static_cast<long long>(key.first.second), static_cast<long long>(key.second), ratio,
+    std::printf("%7s %4lld %4lld %5lld %7.2f%s\n", to_string(widths).c_str(), static_cast<long long>(shape.first),
+                static_cast<long long>(shape.second), static_cast<long long>(batch), ratio,
                 ratio <= 2.5 ? "" : "  (above 2.5)");
   }
   return 0;
