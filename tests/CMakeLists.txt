@@ -19,6 +19,11 @@ add_test(NAME readme.example
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
     -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/quickstart.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
 set_tests_properties(readme.example PROPERTIES LABELS "checks")
+# docs/guide.md §10 shows the user-defined network that test_custom_network.cpp compiles, verbatim.
+add_test(NAME guide.custom_network
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/guide.md
+    -DEXAMPLE=${PROJECT_SOURCE_DIR}/tests/residual_actor.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
+set_tests_properties(guide.custom_network PROPERTIES LABELS "checks")
 # The report script (tables and figures of an experiment directory) on a synthetic experiment.
 add_test(NAME example.experiment_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py

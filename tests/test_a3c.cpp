@@ -4,6 +4,8 @@
 // determinism on one thread, stop and error paths, evaluation, config validation, and learning Pendulum.
 // tests/tsan builds this file alone with ThreadSanitizer.
 
+#include "finite_differences.hpp"
+
 #include <mapg/agents/a3c.hpp>
 #include <mapg/envs/pendulum.hpp>
 #include <mapg/samplers/uniform_head.hpp>
@@ -210,21 +212,9 @@ TEST_CASE("a3c loss gradients match finite differences", "[a3c]") {
   CHECK(stats.critic_loss == Approx(worker.critic_loss()).epsilon(1e-12));
   CHECK(stats.sigma == Approx(0.8).epsilon(1e-12));
 
-  const double h = 1e-6;
-  const auto check = [&](auto parameters, auto gradients, auto loss, const char* what) {
+  const auto check = [](auto parameters, auto gradients, auto loss, const char* what) {
     INFO(what);
-    REQUIRE(parameters.size() == gradients.size());
-    for (mapg::Index i = 0; i < parameters.size(); ++i) {
-      const double saved = parameters[i];
-      parameters[i] = saved + h;
-      const double plus = loss();
-      parameters[i] = saved - h;
-      const double minus = loss();
-      parameters[i] = saved;
-      const double numeric = (plus - minus) / (2 * h);
-      INFO("parameter " << i);
-      CHECK(gradients[i] == Approx(numeric).epsilon(1e-5).margin(1e-8));
-    }
+    check_gradients(parameters, gradients, loss);
   };
   check(worker.actor().parameters(), worker.actor().gradients(), [&] { return worker.actor_loss(); }, "actor");
   check(mapg::VectorMap<double>(worker.sigma_parameter().data(), 1),

@@ -1,5 +1,8 @@
-// Learning checks: DDPG, MAPG<10>, TD3 and SVG(0) learn Pendulum-v1 within 30k steps.
+// Learning checks: DDPG, MAPG<10>, TD3, SVG(0), and DDPG with a user's own actor network (residual_actor.hpp),
+// learn Pendulum-v1 within 30k steps.
 // Fixed seeds, printed; one run each, no retries. Evaluation is the thesis's protocol (100 episodes).
+
+#include "residual_actor.hpp"
 
 #include <mapg/agents/mapg.hpp>
 #include <mapg/agents/svg0.hpp>
@@ -61,5 +64,13 @@ TEST_CASE("TD3 learns Pendulum within 30k steps", "[learning][slow]") {
 TEST_CASE("SVG(0) learns Pendulum within 30k steps", "[learning][slow]") {
   // The thesis's MAPG settings (§5.2.3: same networks), exploring through its own ε.
   const auto evaluation = train_and_evaluate<mapg::Svg0<mapg::Pendulum<float>>>("svg0", 1);
+  CHECK(evaluation.mean >= -250.0);
+}
+
+TEST_CASE("DDPG with a user's residual actor learns Pendulum within 30k steps", "[learning][slow][network]") {
+  // The thesis's DDPG settings; the actor is one 64-unit layer and one 64-unit residual block, given as the
+  // Networks template argument.
+  using Agent = mapg::Ddpg<mapg::Pendulum<float>, mapg::OrnsteinUhlenbeck, ResidualNetworks<float>>;
+  const auto evaluation = train_and_evaluate<Agent>("ddpg, residual actor", 1);
   CHECK(evaluation.mean >= -250.0);
 }

@@ -1,8 +1,9 @@
-# Fails unless README.md contains the file EXAMPLE verbatim as a ```cpp block (run with cmake -P).
+# Fails unless the Markdown file README (README.md, docs/guide.md) contains the file EXAMPLE verbatim as a ```cpp
+# block (run with cmake -P).
 file(READ ${README} readme)
 file(READ ${EXAMPLE} example)
 string(FIND "${readme}" "```cpp\n${example}```" position)
 if(position EQUAL -1)
-  message(FATAL_ERROR "README.md does not contain ${EXAMPLE} verbatim in a ```cpp block: update one of them")
+  message(FATAL_ERROR "${README} does not contain ${EXAMPLE} verbatim in a ```cpp block: update one of them")
 endif()
-message(STATUS "README.md shows ${EXAMPLE} verbatim")
+message(STATUS "${README} shows ${EXAMPLE} verbatim")

@@ -3,19 +3,21 @@
 // with one shared σ, a V critic, n-step returns, and worker threads that train one set of global parameters.
 
 #include "mapg/agents/a3c_config.hpp"
+#include "mapg/agents/a3c_networks.hpp"
 #include "mapg/agents/action_box.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
+#include "mapg/core/network_shape.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/nn/adam.hpp"
 #include "mapg/nn/archive.hpp"
 #include "mapg/nn/gaussian.hpp"
-#include "mapg/nn/mlp.hpp"
 
 #include <array>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <mutex>
 #include <span>
@@ -56,7 +58,7 @@ struct A3cEpisode {
   bool truncated = false;
 };
 
-template <Env E>
+template <Env E, ActorValueNetworks<A3cConfig> Networks>
 class A3cWorker;
 
 /// The A3C agent: the global parameters (actor, σ's parameter, critic), their Adam optimisers, the random
@@ -67,41 +69,51 @@ class A3cWorker;
 /// Policy (thesis §5.2.2): a ~ N(μ(s), σ² I) in normalised action units, μ(s) = tanh(actor(s)) ∈ [−1, 1] per
 /// dimension (the MAPG actor's output, §5.2.1), and one σ = floor + softplus(ρ) for all dimensions. A sample
 /// is clipped to [−1, 1] and scaled to the env's bounds only when sent to the env; its log-probability uses
-/// the unclipped sample. The critic V(s) has the same hidden layers and a linear output.
+/// the unclipped sample. The critic V(s) has the same hidden layers and a linear output. `Networks` builds the
+/// two (concepts.hpp: ActorValueNetworks); the default, A3cNetworks, builds these MLPs.
 ///
 /// Synchronisation (thesis §3.2.4): each worker keeps a local copy of the parameters, runs up to n steps
 /// with it, computes its gradients locally, then — under the agent's lock — takes one Adam step of the global
 /// parameters with them and copies the new global parameters back. Every update is applied whole and none
 /// is lost, and no read sees a half-written update; the lock is held for the Adam step and one copy only,
 /// while rollouts and backpropagation run in parallel.
-template <Env E>
+template <Env E, ActorValueNetworks<A3cConfig> Networks = A3cNetworks<typename E::Scalar>>
 class A3c {
+  static_assert(std::same_as<typename Networks::Actor::Scalar, typename E::Scalar>,
+                "mapg::A3c: the agent's networks (Networks::Actor and Networks::Critic) must compute in the env's "
+                "Scalar");
+
 public:
   using Environment = E;
   using Scalar = typename E::Scalar;
   using Config = A3cConfig;
-  using Worker = A3cWorker<E>;
+  using NetworksType = Networks;
+  using Actor = typename Networks::Actor;
+  using Critic = typename Networks::Critic;
+  using Worker = A3cWorker<E, Networks>;
   static constexpr int heads_at_compile_time = 1;
   static constexpr std::string_view checkpoint_kind = "a3c";
 
-  A3c(const E& env, A3cConfig config, Rng& rng)
+  A3c(const E& env, A3cConfig config, Rng& rng, const Networks& networks = Networks{})
       : config_((config.validate(), std::move(config))),
         observation_size_(env.observation_size()),
         action_size_(env.action_size()),
         box_(env.action_low(), env.action_high(), env.action_size(), env.name()),
-        sigma_map_{config_.sigma_floor} {
-    std::vector<Index> actor_widths = config_.actor_hidden;
-    actor_widths.push_back(action_size_);
-    std::vector<Index> critic_widths = config_.critic_hidden;
-    critic_widths.push_back(1);
-    actor_ = Mlp<Scalar>(observation_size_, actor_widths, Activation::relu, Activation::tanh);
-    critic_ = Mlp<Scalar>(observation_size_, critic_widths, Activation::relu, Activation::linear);
-    actor_.initialize(rng, config_.output_init_scale);
-    critic_.initialize(rng, config_.output_init_scale);
-    rho_ = Vector<Scalar>::Constant(1, static_cast<Scalar>(sigma_map_.parameter_for(config_.initial_sigma)));
-    actor_optimizer_ = Adam<Scalar>(actor_.parameter_count(), adam(config_.actor_lr));
-    sigma_optimizer_ = Adam<Scalar>(1, adam(config_.actor_lr));
-    critic_optimizer_ = Adam<Scalar>(critic_.parameter_count(), adam(config_.critic_lr));
+        sigma_map_{config_.sigma_floor},
+        actor_(networks.actor({observation_size_, 1, action_size_}, config_, rng)),
+        critic_(networks.critic({observation_size_}, config_, rng)),
+        rho_(Vector<Scalar>::Constant(1, static_cast<Scalar>(sigma_map_.parameter_for(config_.initial_sigma)))),
+        actor_optimizer_(actor_.parameter_count(), adam(config_.actor_lr)),
+        sigma_optimizer_(1, adam(config_.actor_lr)),
+        critic_optimizer_(critic_.parameter_count(), adam(config_.critic_lr)) {
+    if (actor_.input_size() != observation_size_ || actor_.output_size() != action_size_) {
+      fail("Networks::actor", "built an A3C actor of ", actor_.input_size(), " inputs and ", actor_.output_size(),
+           " outputs; the agent needs ", observation_size_, " and ", action_size_);
+    }
+    if (critic_.input_size() != observation_size_ || critic_.output_size() != 1) {
+      fail("Networks::critic", "built a V critic of ", critic_.input_size(), " inputs and ", critic_.output_size(),
+           " outputs; the agent needs ", observation_size_, " and 1");
+    }
   }
 
   A3c(const A3c&) = delete;
@@ -149,8 +161,8 @@ public:
 
   // The global parameters, for checkpoints, analyses and tests. Not synchronised: use them only while no
   // worker trains.
-  [[nodiscard]] Mlp<Scalar>& actor() noexcept { return actor_; }
-  [[nodiscard]] Mlp<Scalar>& critic() noexcept { return critic_; }
+  [[nodiscard]] Actor& actor() noexcept { return actor_; }
+  [[nodiscard]] Critic& critic() noexcept { return critic_; }
   [[nodiscard]] Vector<Scalar>& sigma_parameter() noexcept { return rho_; }
   [[nodiscard]] const Adam<Scalar>& actor_optimizer() const noexcept { return actor_optimizer_; }
   [[nodiscard]] const Adam<Scalar>& sigma_optimizer() const noexcept { return sigma_optimizer_; }
@@ -189,23 +201,27 @@ public:
   }
 
 private:
-  friend class A3cWorker<E>;
+  friend class A3cWorker<E, Networks>;
 
   [[nodiscard]] AdamConfig adam(double learning_rate) const {
     return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
   }
 
-  // A worker's local networks: copies of the global ones (shapes, parameters; fresh gradients and tapes).
-  void copy_networks(Mlp<Scalar>& actor, Mlp<Scalar>& critic, Vector<Scalar>& rho) const {
+  // A worker's local networks: copies of the global ones (shapes, parameters, gradients and tapes), taken
+  // together under the lock.
+  struct Snapshot {
+    Actor actor;
+    Critic critic;
+    Vector<Scalar> rho;
+  };
+  [[nodiscard]] Snapshot snapshot() const {
     std::lock_guard lock(mutex_);
-    actor = actor_;
-    critic = critic_;
-    rho = rho_;
+    return {actor_, critic_, rho_};
   }
 
   // One Adam step of the global parameters with a worker's gradients, then the new parameters back into
   // the worker — both under the lock, so the update is applied whole and the copy is of one global state.
-  long long push_and_pull(Mlp<Scalar>& actor, Mlp<Scalar>& critic, Vector<Scalar>& rho,
+  long long push_and_pull(Actor& actor, Critic& critic, Vector<Scalar>& rho,
                           const Vector<Scalar>& rho_gradient) {
     std::lock_guard lock(mutex_);
     actor_optimizer_.step(actor_.parameters(), actor.gradients());
@@ -216,7 +232,7 @@ private:
     return updates_;
   }
 
-  void copy_out(Mlp<Scalar>& actor, Mlp<Scalar>& critic, Vector<Scalar>& rho) const {
+  void copy_out(Actor& actor, Critic& critic, Vector<Scalar>& rho) {
     actor.parameters() = actor_.parameters();
     critic.parameters() = critic_.parameters();
     rho = rho_;
@@ -252,12 +268,13 @@ private:
 
   // Global state; every access after construction holds mutex_ (or happens while no worker runs).
   mutable std::mutex mutex_;
-  Mlp<Scalar> actor_, critic_;
+  Actor actor_;
+  Critic critic_;
   Vector<Scalar> rho_;
   Adam<Scalar> actor_optimizer_, sigma_optimizer_, critic_optimizer_;
   long long updates_ = 0;
   std::vector<Rng> worker_streams_;
-  typename Mlp<Scalar>::Workspace act_workspace_;
+  typename Actor::Workspace act_workspace_{};
   Vector<Scalar> action_;
 };
 
@@ -270,20 +287,17 @@ private:
 /// through A_t into the actor):
 ///   actor  −(1/T) Σ_t [A_t log N(a_t; μ(s_t), σ²I)] − β H(σ)      (Eq. 3.8 with the entropy bonus)
 ///   critic  (1/T) Σ_t (R_t − V(s_t))²                              (R_t held fixed)
-template <Env E>
+template <Env E, ActorValueNetworks<A3cConfig> Networks = A3cNetworks<typename E::Scalar>>
 class A3cWorker {
 public:
   using Scalar = typename E::Scalar;
+  using Agent = A3c<E, Networks>;
+  using Actor = typename Networks::Actor;
+  using Critic = typename Networks::Critic;
 
-  A3cWorker(A3c<E>& agent, E env, Rng rng)
-      : agent_(&agent), env_(std::move(env)), rng_(std::move(rng)) {
-    agent_->copy_networks(actor_, critic_, rho_);  // shapes and values, under the lock
-    const Index n = agent.config().n_steps;
-    observations_.resize(agent.observation_size(), n);
-    actions_.resize(agent.action_size(), n);
-    rewards_.resize(static_cast<std::size_t>(n));
-    sigma_gradient_ = Vector<Scalar>::Zero(1);
-  }
+  A3cWorker(Agent& agent, E env, Rng rng)
+      : A3cWorker(agent, std::move(env), std::move(rng), agent.snapshot()) {}  // the copies, under the lock
+
 
   /// Runs up to n env steps with the local policy, calling `claim()` before each one (false: stop — the
   /// step budget is spent or the run is stopping) and `on_episode(A3cEpisode)` when an episode ends; the
@@ -358,7 +372,7 @@ public:
            "); the worker stopped before training on it");
     }
     value_gradient_ = advantages_ * (Scalar(-2) * inverse_steps);
-    critic_.backward_parameters(value_gradient_);
+    detail::backward_parameters(critic_, value_gradient_);
 
     actor_.zero_gradients();
     const Matrix<Scalar>& mean = actor_.forward(observations_.leftCols(steps));
@@ -366,7 +380,7 @@ public:
     double d_sigma =
         gaussian_log_density_gradient(actions_.leftCols(steps), mean, sigma_, weights_, mean_gradient_);
     d_sigma -= config.entropy_weight * gaussian_entropy_gradient(agent_->action_size(), sigma_);
-    actor_.backward_parameters(mean_gradient_);
+    detail::backward_parameters(actor_, mean_gradient_);
     sigma_gradient_[0] = static_cast<Scalar>(d_sigma * agent_->sigma_map().derivative(static_cast<double>(rho_[0])));
 
     if (config.max_gradient_norm > 0.0) clip_gradients(config.max_gradient_norm);
@@ -393,7 +407,7 @@ public:
   /// The critic part of the loss on the last rollout with the current local parameters.
   [[nodiscard]] double critic_loss() {
     const Index steps = steps_;
-    const Matrix<Scalar>& values = critic_.predict(observations_.leftCols(steps), check_workspace_);
+    const Matrix<Scalar>& values = critic_.predict(observations_.leftCols(steps), value_check_workspace_);
     return static_cast<double>((returns_ - values).squaredNorm()) / static_cast<double>(steps);
   }
 
@@ -407,8 +421,8 @@ public:
   [[nodiscard]] double sigma() const noexcept { return sigma_; }  ///< σ of the last rollout
 
   // Local parameters and gradients.
-  [[nodiscard]] Mlp<Scalar>& actor() noexcept { return actor_; }
-  [[nodiscard]] Mlp<Scalar>& critic() noexcept { return critic_; }
+  [[nodiscard]] Actor& actor() noexcept { return actor_; }
+  [[nodiscard]] Critic& critic() noexcept { return critic_; }
   [[nodiscard]] Vector<Scalar>& sigma_parameter() noexcept { return rho_; }
   [[nodiscard]] Vector<Scalar>& sigma_gradient() noexcept { return sigma_gradient_; }
   [[nodiscard]] E& env() noexcept { return env_; }
@@ -418,6 +432,20 @@ public:
   [[nodiscard]] bool at_episode_boundary() const noexcept { return need_reset_; }
 
 private:
+  A3cWorker(Agent& agent, E env, Rng rng, typename Agent::Snapshot snapshot)
+      : agent_(&agent),
+        env_(std::move(env)),
+        rng_(std::move(rng)),
+        actor_(std::move(snapshot.actor)),
+        critic_(std::move(snapshot.critic)),
+        rho_(std::move(snapshot.rho)) {
+    const Index n = agent.config().n_steps;
+    observations_.resize(agent.observation_size(), n);
+    actions_.resize(agent.action_size(), n);
+    rewards_.resize(static_cast<std::size_t>(n));
+    sigma_gradient_ = Vector<Scalar>::Zero(1);
+  }
+
   void clip_gradients(double max_norm) {
     const double squared = static_cast<double>(actor_.gradients().squaredNorm()) +
                            static_cast<double>(critic_.gradients().squaredNorm()) +
@@ -431,10 +459,11 @@ private:
     }
   }
 
-  A3c<E>* agent_;
+  Agent* agent_;
   E env_;
   Rng rng_;
-  Mlp<Scalar> actor_, critic_;
+  Actor actor_;
+  Critic critic_;
   Vector<Scalar> rho_, sigma_gradient_;
 
   // The episode in progress.
@@ -451,7 +480,8 @@ private:
   RowVector<Scalar> returns_, advantages_, value_gradient_, weights_, log_density_;
   Matrix<Scalar> mean_gradient_;
   Vector<Scalar> env_action_;
-  typename Mlp<Scalar>::Workspace actor_workspace_, critic_workspace_, check_workspace_;
+  typename Actor::Workspace actor_workspace_{}, check_workspace_{};
+  typename Critic::Workspace critic_workspace_{}, value_check_workspace_{};
 };
 
 }  // namespace mapg

@@ -7,18 +7,26 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 
+#include <concepts>
 #include <utility>
 
 namespace mapg::detail {
 
 /// Holds the core, the exploration noise and the training sampler of an off-policy agent, and gives it the
 /// interface the train loop and the evaluation protocol use. `extra_inputs` rows are appended to the
-/// observation as the actor's input (SVG(0)'s ε); such an agent provides its own acting functions.
-template <class S, Noise N, Sampler TrainSampler>
+/// observation as the actor's input (SVG(0)'s ε); such an agent provides its own acting functions. `Networks`
+/// builds the actor and the critics (agents/mapg_networks.hpp is the default).
+template <class S, Noise N, Sampler TrainSampler, ActorCriticNetworks<MapgConfig> Networks>
 class ActorCriticAgent {
+  static_assert(std::same_as<typename Networks::Actor::Scalar, S>,
+                "mapg: the agent's networks (Networks::Actor and Networks::Critic) must compute in the env's Scalar");
+
 public:
   using Scalar = S;
   using NoiseType = N;
+  using NetworksType = Networks;
+  using Actor = typename Networks::Actor;
+  using Critic = typename Networks::Critic;
 
   [[nodiscard]] int heads() const noexcept { return core_.heads(); }
   [[nodiscard]] Index observation_size() const noexcept { return core_.observation_size(); }
@@ -70,10 +78,10 @@ public:
   [[nodiscard]] long long updates() const noexcept { return core_.updates(); }
 
   // Parts, for analyses, checkpoints and tests.
-  [[nodiscard]] Mlp<S>& actor() noexcept { return core_.actor(); }
-  [[nodiscard]] Mlp<S>& target_actor() noexcept { return core_.target_actor(); }
-  [[nodiscard]] Critic<S>& critic(std::size_t k = 0) noexcept { return core_.critic(k).net; }
-  [[nodiscard]] Critic<S>& target_critic(std::size_t k = 0) noexcept { return core_.critic(k).target; }
+  [[nodiscard]] Actor& actor() noexcept { return core_.actor(); }
+  [[nodiscard]] Actor& target_actor() noexcept { return core_.target_actor(); }
+  [[nodiscard]] Critic& critic(std::size_t k = 0) noexcept { return core_.critic(k).net; }
+  [[nodiscard]] Critic& target_critic(std::size_t k = 0) noexcept { return core_.critic(k).target; }
   [[nodiscard]] const Matrix<S>& last_targets() const noexcept { return core_.last_targets(); }
   [[nodiscard]] const typename ReplayBuffer<S>::Batch& last_batch() const noexcept { return core_.batch(); }
   [[nodiscard]] N& noise() noexcept { return noise_; }
@@ -89,12 +97,14 @@ public:
 protected:
   template <class E>
   ActorCriticAgent(const E& env, const MapgConfig& config, int heads, int critics, Index extra_inputs, Rng& rng,
-                   N noise, TrainSampler sampler)
-      : core_(env, config, heads, critics, extra_inputs, rng), noise_(std::move(noise)), sampler_(std::move(sampler)) {
+                   N noise, TrainSampler sampler, const Networks& networks)
+      : core_(env, config, heads, critics, extra_inputs, rng, networks),
+        noise_(std::move(noise)),
+        sampler_(std::move(sampler)) {
     noise_.reset(core_.action_size());
   }
 
-  OffPolicyCore<S> core_;
+  OffPolicyCore<Networks> core_;
   N noise_;
   TrainSampler sampler_;
   int last_head_ = 0;

@@ -4,6 +4,7 @@
 
 #include "mapg/agents/actor_critic_agent.hpp"
 #include "mapg/agents/mapg_config.hpp"
+#include "mapg/agents/mapg_networks.hpp"
 #include "mapg/agents/off_policy_core.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/random.hpp"
@@ -25,11 +26,15 @@ namespace mapg {
 ///
 /// M is the number of heads, fixed at compile time, or `dynamic_heads` to take it from `MapgConfig::heads`
 /// (one instantiation for every M, e.g. in a program whose M is a command-line flag). Both run the same code.
-template <Env E, int M, Noise N = OrnsteinUhlenbeck, Sampler TrainSampler = UniformHead>
-class Mapg : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler> {
+///
+/// `Networks` builds the actor and the critic (concepts.hpp: ActorCriticNetworks); the default, MapgNetworks,
+/// builds the thesis's MLP actor of M heads and the critic that joins the action after its first layer.
+template <Env E, int M, Noise N = OrnsteinUhlenbeck, Sampler TrainSampler = UniformHead,
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
+class Mapg : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {
   static_assert(M >= 1 || M == dynamic_heads,
                 "mapg::Mapg<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
-  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler>;
+  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks>;
 
 public:
   using Environment = E;
@@ -37,9 +42,10 @@ public:
   static constexpr int heads_at_compile_time = M;
   static constexpr std::string_view checkpoint_kind = "mapg";
 
-  Mapg(const E& env, MapgConfig config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
+  Mapg(const E& env, MapgConfig config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{},
+       const Networks& networks = Networks{})
       : Base(env, (config.validate(), config), detail::head_count<M>(config, "MapgConfig"), 1, 0, rng,
-             std::move(noise), std::move(sampler)) {}
+             std::move(noise), std::move(sampler), networks) {}
 
   /// One gradient update on a batch sampled from the replay (Algorithm 1's inner step): the critic towards
   /// y = r + γ c · (1/M) Σ_m Q'(s', ρ'_m(s')) (Eq. 4.2, or one sampled head), then the actor through the
@@ -57,7 +63,8 @@ public:
 };
 
 /// DDPG (Lillicrap et al. 2016) is MAPG with one head (thesis §4.3).
-template <Env E, Noise N = OrnsteinUhlenbeck>
-using Ddpg = Mapg<E, 1, N, FixedHead>;
+template <Env E, Noise N = OrnsteinUhlenbeck,
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
+using Ddpg = Mapg<E, 1, N, FixedHead, Networks>;
 
 }  // namespace mapg

@@ -7,12 +7,11 @@
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
+#include "mapg/core/network_shape.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/nn/adam.hpp"
 #include "mapg/nn/archive.hpp"
-#include "mapg/nn/critic.hpp"
-#include "mapg/nn/mlp.hpp"
 #include "mapg/nn/multi_head.hpp"
 #include "mapg/replay/replay_buffer.hpp"
 
@@ -34,38 +33,66 @@ struct UpdateStats {
 namespace detail {
 
 /// A critic with its target network, optimiser and inference workspace.
-template <class S>
+template <ActionValueNetwork C>
 struct CriticSet {
-  Critic<S> net, target;
-  Adam<S> optimizer;
-  typename Critic<S>::Workspace workspace;
+  C net, target;
+  Adam<typename C::Scalar> optimizer;
+  typename C::Workspace workspace{};
 };
 
-/// Shared state and steps of the off-policy agents. The actor maps `obs + extra_inputs` rows (SVG(0) feeds
-/// its noise ε there) to M stacked normalised actions; `critics` is 1 (MAPG, SVG(0)) or 2 (TD3).
-template <class S>
+/// The actor `networks` builds for `shape`, checked against it (a factory's network of another shape fails here,
+/// not deep inside an update).
+template <class Networks>
+typename Networks::Actor build_actor(const Networks& networks, const ActorShape& shape, const MapgConfig& config,
+                                     Rng& rng) {
+  typename Networks::Actor actor = networks.actor(shape, config, rng);
+  if (actor.input_size() != shape.input || actor.output_size() != shape.output()) {
+    fail("Networks::actor", "built an actor of ", actor.input_size(), " inputs and ", actor.output_size(),
+         " outputs; the agent needs ", shape.input, " and ", shape.output(), " (", shape.heads, " heads of ",
+         shape.action, ")");
+  }
+  return actor;
+}
+
+/// The critic `networks` builds for `shape`, checked against it.
+template <class Networks>
+typename Networks::Critic build_critic(const Networks& networks, const CriticShape& shape, const MapgConfig& config,
+                                       Rng& rng) {
+  typename Networks::Critic critic = networks.critic(shape, config, rng);
+  if (critic.observation_size() != shape.observation || critic.action_size() != shape.action) {
+    fail("Networks::critic", "built a critic of ", critic.observation_size(), " observation and ",
+         critic.action_size(), " action rows; the agent needs ", shape.observation, " and ", shape.action);
+  }
+  return critic;
+}
+
+/// Shared state and steps of the off-policy agents. The actor (`Networks::Actor`) maps `obs + extra_inputs`
+/// rows (SVG(0) feeds its noise ε there) to M stacked normalised actions; `critics` (`Networks::Critic`) is
+/// 1 (MAPG, SVG(0)) or 2 (TD3). `networks` builds them: first the actor, then each critic.
+template <ActorCriticNetworks<MapgConfig> Networks>
 class OffPolicyCore {
 public:
+  using Actor = typename Networks::Actor;
+  using Critic = typename Networks::Critic;
+  using S = typename Actor::Scalar;
+
   template <class E>
-  OffPolicyCore(const E& env, MapgConfig config, int heads, int critics, Index extra_inputs, Rng& rng)
+  OffPolicyCore(const E& env, MapgConfig config, int heads, int critics, Index extra_inputs, Rng& rng,
+                const Networks& networks)
       : config_(std::move(config)),
         observation_size_(env.observation_size()),
         action_size_(env.action_size()),
         box_(env.action_low(), env.action_high(), env.action_size(), env.name()),
         heads_(heads, env.action_size()),
-        replay_(config_.replay_capacity, env.observation_size(), env.action_size()) {
-    std::vector<Index> widths = config_.actor_hidden;
-    widths.push_back(heads_.output_size());
-    actor_ = Mlp<S>(observation_size_ + extra_inputs, widths, Activation::relu, Activation::tanh);
-    actor_.initialize(rng, config_.output_init_scale);
-    target_actor_ = actor_;  // Algorithm 1: θ' ← θ
-    actor_optimizer_ = Adam<S>(actor_.parameter_count(), adam(config_.actor_lr));
-    critics_.resize(static_cast<std::size_t>(critics));
-    for (auto& critic : critics_) {
-      critic.net = Critic<S>(observation_size_, action_size_, config_.critic_hidden);
-      critic.net.initialize(rng, config_.output_init_scale);
-      critic.target = critic.net;
-      critic.optimizer = Adam<S>(critic.net.parameter_count(), adam(config_.critic_lr));
+        replay_(config_.replay_capacity, env.observation_size(), env.action_size()),
+        actor_(build_actor(networks, {observation_size_ + extra_inputs, heads, action_size_}, config_, rng)),
+        target_actor_(actor_),  // Algorithm 1: θ' ← θ
+        actor_optimizer_(actor_.parameter_count(), adam(config_.actor_lr)) {
+    critics_.reserve(static_cast<std::size_t>(critics));
+    for (int k = 0; k < critics; ++k) {
+      Critic critic = build_critic(networks, {observation_size_, action_size_}, config_, rng);
+      const Index count = critic.parameter_count();
+      critics_.push_back({critic, critic, Adam<S>(count, adam(config_.critic_lr))});
     }
     q_heads_.resize(heads);
     sampled_heads_.resize(static_cast<std::size_t>(config_.batch_size));
@@ -77,9 +104,9 @@ public:
   [[nodiscard]] Index action_size() const noexcept { return action_size_; }
   [[nodiscard]] const ActionBox<S>& box() const noexcept { return box_; }
   [[nodiscard]] const MultiHead& layout() const noexcept { return heads_; }
-  [[nodiscard]] Mlp<S>& actor() noexcept { return actor_; }
-  [[nodiscard]] Mlp<S>& target_actor() noexcept { return target_actor_; }
-  [[nodiscard]] CriticSet<S>& critic(std::size_t k) noexcept { return critics_[k]; }
+  [[nodiscard]] Actor& actor() noexcept { return actor_; }
+  [[nodiscard]] Actor& target_actor() noexcept { return target_actor_; }
+  [[nodiscard]] CriticSet<Critic>& critic(std::size_t k) noexcept { return critics_[k]; }
   [[nodiscard]] const ReplayBuffer<S>& replay() const noexcept { return replay_; }
   [[nodiscard]] const typename ReplayBuffer<S>::Batch& batch() const noexcept { return batch_; }
   [[nodiscard]] const Matrix<S>& last_targets() const noexcept { return targets_; }
@@ -225,7 +252,7 @@ public:
     const Matrix<S>& action_gradient = critic.action_gradient(policy_gradient_);
     stacked_gradient_.resize(heads_.output_size(), batch);
     heads_.scatter(action_gradient, batch_.head, stacked_gradient_);
-    actor_.backward_parameters(stacked_gradient_);
+    detail::backward_parameters(actor_, stacked_gradient_);
     actor_optimizer_.step(actor_.parameters(), actor_.gradients());
     return mean_q;
   }
@@ -301,13 +328,13 @@ private:
   ActionBox<S> box_;
   MultiHead heads_;
   ReplayBuffer<S> replay_;
-  Mlp<S> actor_, target_actor_;
+  Actor actor_, target_actor_;
   Adam<S> actor_optimizer_;
-  std::vector<CriticSet<S>> critics_;
+  std::vector<CriticSet<Critic>> critics_;
 
   // Preallocated working memory: acting, targets, the update.
-  typename Mlp<S>::Workspace act_workspace_, target_actor_workspace_;
-  typename Critic<S>::Workspace act_critic_workspace_;
+  typename Actor::Workspace act_workspace_{}, target_actor_workspace_{};
+  typename Critic::Workspace act_critic_workspace_{};
   Vector<S> normalized_, action_;
   Matrix<S> proposals_;
   Vector<double> q_heads_;

@@ -4,6 +4,7 @@
 
 #include "mapg/agents/actor_critic_agent.hpp"
 #include "mapg/agents/mapg_config.hpp"
+#include "mapg/agents/mapg_networks.hpp"
 #include "mapg/agents/off_policy_core.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/random.hpp"
@@ -33,11 +34,12 @@ struct Svg0Config {
 /// `[s; ε]` (obs + act rows); every update draws fresh ε for the target (s') and for the policy gradient (s),
 /// so the gradient is the reparameterised ∇θ Q(s, π(s, ε)). `act` evaluates at ε = 0, the policy's centre.
 /// With M > 1 heads the actor proposes M stochastic actions and MAPG's sampling and routing apply.
-template <Env E, int M = 1, Noise N = NoNoise, Sampler TrainSampler = UniformHead>
-class Svg0 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler> {
+template <Env E, int M = 1, Noise N = NoNoise, Sampler TrainSampler = UniformHead,
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
+class Svg0 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {
   static_assert(M >= 1 || M == dynamic_heads,
                 "mapg::Svg0<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
-  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler>;
+  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks>;
 
 public:
   using Environment = E;
@@ -46,10 +48,11 @@ public:
   static constexpr int heads_at_compile_time = M;
   static constexpr std::string_view checkpoint_kind = "svg0";
 
-  Svg0(const E& env, Svg0Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
+  Svg0(const E& env, Svg0Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{},
+       const Networks& networks = Networks{})
       : Base(env, (config.validate(), config.actor_critic),
              detail::head_count<M>(config.actor_critic, "Svg0Config.actor_critic"), 1, env.action_size(), rng,
-             std::move(noise), std::move(sampler)),
+             std::move(noise), std::move(sampler), networks),
         config_(std::move(config)) {
     act_input_.resize(this->core_.observation_size() + this->core_.action_size());
   }

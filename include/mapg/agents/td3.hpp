@@ -4,6 +4,7 @@
 
 #include "mapg/agents/actor_critic_agent.hpp"
 #include "mapg/agents/mapg_config.hpp"
+#include "mapg/agents/mapg_networks.hpp"
 #include "mapg/agents/off_policy_core.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
@@ -51,11 +52,12 @@ struct Td3Config {
 /// The TD3 agent, with the same interface as Mapg (explore / act / remember / update). With M > 1 heads it
 /// samples and routes the policy gradient exactly as MAPG does, and its target takes, for each head's smoothed
 /// action, the minimum of the twin target critics, then the mean over heads (Eq. 4.2) or one sampled head.
-template <Env E, int M = 1, Noise N = GaussianNoise, Sampler TrainSampler = UniformHead>
-class Td3 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler> {
+template <Env E, int M = 1, Noise N = GaussianNoise, Sampler TrainSampler = UniformHead,
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
+class Td3 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {
   static_assert(M >= 1 || M == dynamic_heads,
                 "mapg::Td3<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
-  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler>;
+  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks>;
 
 public:
   using Environment = E;
@@ -64,10 +66,11 @@ public:
   static constexpr int heads_at_compile_time = M;
   static constexpr std::string_view checkpoint_kind = "td3";
 
-  Td3(const E& env, Td3Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{})
+  Td3(const E& env, Td3Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{},
+      const Networks& networks = Networks{})
       : Base(env, (config.validate(), config.actor_critic),
              detail::head_count<M>(config.actor_critic, "Td3Config.actor_critic"), 2, 0, rng, std::move(noise),
-             std::move(sampler)),
+             std::move(sampler), networks),
         config_(std::move(config)) {}
 
   [[nodiscard]] const Td3Config& td3_config() const noexcept { return config_; }

@@ -60,11 +60,12 @@ inline void validate(const A3cTrainConfig& config) {
 /// beyond those kept gets a split). With one thread the run then goes on bit for bit as if it had never
 /// stopped; with more it goes on from the same state, in another interleaving. (A run stopped before its
 /// first step has nothing to continue: `resume.steps` = 0 starts anew, with new splits.)
-template <class MakeEnv, Env E>
+template <class MakeEnv, Env E, ActorValueNetworks<A3cConfig> Networks>
   requires std::same_as<std::remove_cvref_t<std::invoke_result_t<MakeEnv&>>, E>
-TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& config, Rng& rng,
+TrainSummary train_a3c(MakeEnv&& make_env, A3c<E, Networks>& agent, const A3cTrainConfig& config, Rng& rng,
                        const TrainHooks& hooks = {}) {
   using Clock = std::chrono::steady_clock;
+  using Worker = typename A3c<E, Networks>::Worker;
   validate(config);
   const TrainPosition& resume = hooks.resume;
   require(resume.steps >= 0 && resume.episodes >= 0 && resume.updates >= 0, "TrainHooks.resume",
@@ -79,7 +80,7 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
   const int threads = agent.config().threads;
   const long long updates_before = agent.updates();
 
-  std::vector<A3cWorker<E>> workers;
+  std::vector<Worker> workers;
   workers.reserve(static_cast<std::size_t>(threads));
   for (int w = 0; w < threads; ++w) {
     E env = make_env();
@@ -103,7 +104,7 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
   std::exception_ptr error;
 
   // One env step of `worker`'s, if the budget has one left and the run is not stopping.
-  const auto claim = [&](const A3cWorker<E>& worker) -> bool {
+  const auto claim = [&](const Worker& worker) -> bool {
     if (failed.load(std::memory_order_relaxed)) return false;
     if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed) &&
         (worker.at_episode_boundary() || !hooks.stop_at_episode_end)) {
@@ -114,7 +115,7 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
   };
   const auto steps_done = [&] { return std::min(claimed.load(std::memory_order_relaxed), config.steps); };
 
-  const auto run_worker = [&](A3cWorker<E>& worker) {
+  const auto run_worker = [&](Worker& worker) {
     try {
       EpisodeRecord record;
       auto episode_start = Clock::now();
@@ -195,7 +196,7 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E>& agent, const A3cTrainConfig& 
   summary.steps_per_second = summary.seconds > 0.0 ? done / summary.seconds : 0.0;
   summary.stopped = stopped.load();
   summary.at_episode_boundary =
-      std::ranges::all_of(workers, [](const A3cWorker<E>& worker) { return worker.at_episode_boundary(); });
+      std::ranges::all_of(workers, [](const Worker& worker) { return worker.at_episode_boundary(); });
   progress.finish(summary.steps, recent.mean(), summary.seconds);
   return summary;
 }

@@ -1,0 +1,45 @@
+#pragma once
+// MapgNetworks<S>: the networks Mapg, Ddpg, Td3 and Svg0 build by default (thesis §5.2.1), as their network
+// factory. Another factory, given as the agents' last template argument, plugs in networks of one's own.
+
+#include "mapg/agents/mapg_config.hpp"
+#include "mapg/concepts.hpp"
+#include "mapg/core/network_shape.hpp"
+#include "mapg/core/random.hpp"
+#include "mapg/core/types.hpp"
+#include "mapg/nn/activation.hpp"
+#include "mapg/nn/critic.hpp"
+#include "mapg/nn/mlp.hpp"
+
+#include <vector>
+
+namespace mapg {
+
+/// The thesis's actor and critic, built from MapgConfig: the actor `input → actor_hidden… → M·act` (ReLU, tanh
+/// out), the critic `obs → critic_hidden[0]`, the action joined to that layer's output, `→ critic_hidden[1] → 1`.
+/// Both start with the DDPG paper's initialisation (hidden U(±1/√fan_in), output U(±output_init_scale)).
+/// Models ActorCriticNetworks<MapgConfig>; derive from it to replace one of the two networks only.
+template <Scalar S>
+struct MapgNetworks {
+  using Actor = Mlp<S>;
+  using Critic = mapg::Critic<S>;
+
+  [[nodiscard]] Actor actor(const ActorShape& shape, const MapgConfig& config, Rng& rng) const {
+    std::vector<Index> widths = config.actor_hidden;
+    widths.push_back(shape.output());
+    Actor actor(shape.input, widths, Activation::relu, Activation::tanh);
+    actor.initialize(rng, config.output_init_scale);
+    return actor;
+  }
+
+  [[nodiscard]] Critic critic(const CriticShape& shape, const MapgConfig& config, Rng& rng) const {
+    Critic critic(shape.observation, shape.action, config.critic_hidden);
+    critic.initialize(rng, config.output_init_scale);
+    return critic;
+  }
+};
+
+static_assert(ActorCriticNetworks<MapgNetworks<float>, MapgConfig>);
+static_assert(ActorCriticNetworks<MapgNetworks<double>, MapgConfig>);
+
+}  // namespace mapg
