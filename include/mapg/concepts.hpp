@@ -51,9 +51,10 @@ concept Env = requires(E& env, const E& cenv, Rng& rng, const Vector<typename E:
 /// `typename N::Workspace ws`:
 /// - `typename N::Scalar`: float or double, the agent's (= the env's) scalar.
 /// - `cnet.input_size()`, `cnet.output_size()`, `cnet.parameter_count()`: fixed once the network is built.
-/// - `net.parameters()`, `net.gradients()`: views of the one contiguous buffer holding all parameters,
-///   and of the one holding their gradients (same size and order). Optimisers, soft target updates and
-///   checkpoints act on these in one pass; a network whose parameters equal another's computes the same.
+/// - `net.parameters()`, `net.gradients()`: writable views of the one contiguous buffer holding all
+///   parameters, and of the one holding their gradients (same size and order). Optimisers, soft target
+///   updates and checkpoints write through these in one pass, and a network whose parameters equal another's
+///   computes the same: the buffer is the network's whole learnable state.
 /// - `net.forward(x)`: computes the output (`output_size() x B`) and keeps what backward needs; the
 ///   returned reference stays valid until the next forward.
 /// - `net.backward(dy)`: with dy = dL/d(output) of the last forward, *adds* dL/d(parameters) to
@@ -66,7 +67,7 @@ concept Env = requires(E& env, const E& cenv, Rng& rng, const Vector<typename E:
 ///   as copies, θ' ← θ; A3C's workers copy the global networks).
 ///
 /// Optional: `net.backward_parameters(dy)`, backward without dL/d(input). Where an agent needs no input
-/// gradient (the actor's step) it calls this when the network has it, which saves a product.
+/// gradient (the actor's step, A3C's critic) it calls this when the network has it, which saves a product.
 /// The agents pass batches as Eigen expressions (matrices, vectors, blocks, maps); members that take
 /// `const Eigen::MatrixBase<Derived>&` accept all of them without a copy. Mlp<S> models Network.
 template <class N>

@@ -8,6 +8,7 @@
 
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
+#include "mapg/core/network_shape.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/core/step.hpp"
 #include "mapg/core/types.hpp"
@@ -32,10 +33,12 @@
 
 #include "mapg/agents/a3c.hpp"
 #include "mapg/agents/a3c_config.hpp"
+#include "mapg/agents/a3c_networks.hpp"
 #include "mapg/agents/action_box.hpp"
 #include "mapg/agents/actor_critic_agent.hpp"
 #include "mapg/agents/mapg.hpp"
 #include "mapg/agents/mapg_config.hpp"
+#include "mapg/agents/mapg_networks.hpp"
 #include "mapg/agents/svg0.hpp"
 #include "mapg/agents/td3.hpp"
 

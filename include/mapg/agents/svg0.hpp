@@ -34,6 +34,8 @@ struct Svg0Config {
 /// `[s; ε]` (obs + act rows); every update draws fresh ε for the target (s') and for the policy gradient (s),
 /// so the gradient is the reparameterised ∇θ Q(s, π(s, ε)). `act` evaluates at ε = 0, the policy's centre.
 /// With M > 1 heads the actor proposes M stochastic actions and MAPG's sampling and routing apply.
+/// `Networks` builds the actor (its input is obs + act rows) and the critic (concepts.hpp: ActorCriticNetworks),
+/// MapgNetworks by default.
 template <Env E, int M = 1, Noise N = NoNoise, Sampler TrainSampler = UniformHead,
           ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
 class Svg0 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {

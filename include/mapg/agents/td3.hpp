@@ -52,6 +52,7 @@ struct Td3Config {
 /// The TD3 agent, with the same interface as Mapg (explore / act / remember / update). With M > 1 heads it
 /// samples and routes the policy gradient exactly as MAPG does, and its target takes, for each head's smoothed
 /// action, the minimum of the twin target critics, then the mean over heads (Eq. 4.2) or one sampled head.
+/// `Networks` builds the actor and both twins (concepts.hpp: ActorCriticNetworks), MapgNetworks by default.
 template <Env E, int M = 1, Noise N = GaussianNoise, Sampler TrainSampler = UniformHead,
           ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
 class Td3 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {
