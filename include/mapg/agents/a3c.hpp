@@ -103,9 +103,9 @@ public:
         actor_(networks.actor({observation_size_, 1, action_size_}, config_, rng)),
         critic_(networks.critic({observation_size_}, config_, rng)),
         rho_(Vector<Scalar>::Constant(1, static_cast<Scalar>(sigma_map_.parameter_for(config_.initial_sigma)))),
-        actor_optimizer_(actor_.parameter_count(), adam(config_.actor_lr)),
-        sigma_optimizer_(1, adam(config_.actor_lr)),
-        critic_optimizer_(critic_.parameter_count(), adam(config_.critic_lr)) {
+        actor_optimizer_(actor_.parameter_count(), config_.actor_lr, config_.adam),
+        sigma_optimizer_(1, config_.actor_lr, config_.adam),
+        critic_optimizer_(critic_.parameter_count(), config_.critic_lr, config_.adam) {
     if (actor_.input_size() != observation_size_ || actor_.output_size() != action_size_) {
       fail("Networks::actor", "built an A3C actor of ", actor_.input_size(), " inputs and ", actor_.output_size(),
            " outputs; the agent needs ", observation_size_, " and ", action_size_);
@@ -202,10 +202,6 @@ public:
 
 private:
   friend class A3cWorker<E, Networks>;
-
-  [[nodiscard]] AdamConfig adam(double learning_rate) const {
-    return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
-  }
 
   // A worker's local networks: copies of the global ones (shapes, parameters, gradients and tapes), taken
   // together under the lock.

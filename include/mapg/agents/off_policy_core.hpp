@@ -87,12 +87,12 @@ public:
         replay_(config_.replay_capacity, env.observation_size(), env.action_size()),
         actor_(build_actor(networks, {observation_size_ + extra_inputs, heads, action_size_}, config_, rng)),
         target_actor_(actor_),  // Algorithm 1: θ' ← θ
-        actor_optimizer_(actor_.parameter_count(), adam(config_.actor_lr)) {
+        actor_optimizer_(actor_.parameter_count(), config_.actor_lr, config_.adam) {
     critics_.reserve(static_cast<std::size_t>(critics));
     for (int k = 0; k < critics; ++k) {
       Critic critic = build_critic(networks, {observation_size_, action_size_}, config_, rng);
       const Index count = critic.parameter_count();
-      critics_.push_back({critic, critic, Adam<S>(count, adam(config_.critic_lr))});
+      critics_.push_back({critic, critic, Adam<S>(count, config_.critic_lr, config_.adam)});
     }
     q_heads_.resize(heads);
     sampled_heads_.resize(static_cast<std::size_t>(config_.batch_size));
@@ -316,10 +316,6 @@ private:
       replay_.push(all.observation.col(i), all.action.col(i), static_cast<int>(heads[i]), all.reward[i],
                    all.next_observation.col(i), all.continuation[i] == S(0));
     }
-  }
-
-  [[nodiscard]] AdamConfig adam(double learning_rate) const {
-    return {learning_rate, config_.adam_beta1, config_.adam_beta2, config_.adam_epsilon};
   }
 
   MapgConfig config_;
