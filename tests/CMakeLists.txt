@@ -5,7 +5,8 @@ include(Catch)
 file(GLOB MAPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(mapg_tests main.cpp ${MAPG_TEST_SOURCES})
 target_link_libraries(mapg_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
-# test_experiment_file.cpp checks the experiment runner's file format (examples/experiment/).
+# test_experiment_file.cpp and test_process.cpp check the experiment runner's file format and the programs' process
+# helper (examples/experiment/, examples/common/).
 target_include_directories(mapg_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(mapg_tests PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/examples/experiments")
 # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
@@ -19,11 +20,16 @@ add_test(NAME readme.example
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
     -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/quickstart.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
 set_tests_properties(readme.example PROPERTIES LABELS "checks")
-# docs/guide.md §10 shows the user-defined network that test_custom_network.cpp compiles, verbatim.
-add_test(NAME guide.custom_network
+# docs/guide.md §9 shows examples/guide/point_mass.hpp verbatim; test_guide.cpp compiles and runs it.
+add_test(NAME docs.guide_env
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/guide.md
-    -DEXAMPLE=${PROJECT_SOURCE_DIR}/tests/residual_actor.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
-set_tests_properties(guide.custom_network PROPERTIES LABELS "checks")
+    -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/point_mass.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
+set_tests_properties(docs.guide_env PROPERTIES LABELS "checks")
+# docs/guide.md §10 shows examples/guide/residual_actor.hpp verbatim; test_custom_network.cpp compiles and tests it.
+add_test(NAME docs.guide_network
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/guide.md
+    -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/residual_actor.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
+set_tests_properties(docs.guide_network PROPERTIES LABELS "checks")
 # The report script (tables and figures of an experiment directory) on a synthetic experiment.
 add_test(NAME example.experiment_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py

@@ -1,10 +1,10 @@
-// A user-defined network as the agents' Networks template argument (tests/residual_actor.hpp, docs/guide.md
+// A user-defined network as the agents' Networks template argument (examples/guide/residual_actor.hpp, docs/guide.md
 // §10): the concepts accept it and refuse broken ones, its gradients are right, the MAPG update routes through it
 // exactly as through the default actor, every agent (DDPG, MAPG, TD3, SVG(0), A3C) takes it and checkpoints
 // keep it. That DDPG learns Pendulum with it is in test_learning.cpp.
 
 #include "finite_differences.hpp"
-#include "residual_actor.hpp"
+#include "guide/residual_actor.hpp"
 
 #include <mapg/agents/a3c.hpp>
 #include <mapg/agents/mapg.hpp>
@@ -29,8 +29,8 @@ using Pendulum = mapg::Pendulum<double>;
 // --- Types that are not networks ------------------------------------------------------------------------
 
 // A residual actor that forgot its backward pass.
-struct NoBackward : ResidualActor<double> {
-  using ResidualActor<double>::ResidualActor;
+struct NoBackward : guide::ResidualActor<double> {
+  using guide::ResidualActor<double>::ResidualActor;
   void backward() = delete;
 };
 
@@ -49,7 +49,7 @@ struct CriticAsActor : mapg::MapgNetworks<double> {
 };
 
 // A factory whose actor ignores the head count: one action out whatever M is.
-struct OneHeadOnly : ResidualNetworks<double> {
+struct OneHeadOnly : guide::ResidualNetworks<double> {
   Actor actor(const mapg::ActorShape& shape, const mapg::MapgConfig& config, mapg::Rng& rng) const {
     return Actor(shape.input, config.actor_hidden.front(), shape.action, config.output_init_scale, rng);
   }
@@ -58,7 +58,7 @@ struct OneHeadOnly : ResidualNetworks<double> {
 // A3C with the residual mean network and the default V critic.
 template <mapg::Scalar S>
 struct ResidualA3cNetworks : mapg::A3cNetworks<S> {
-  using Actor = ResidualActor<S>;
+  using Actor = guide::ResidualActor<S>;
   Actor actor(const mapg::ActorShape& shape, const mapg::A3cConfig& config, mapg::Rng& rng) const {
     return Actor(shape.input, config.actor_hidden.front(), shape.output(), config.output_init_scale, rng);
   }
@@ -95,21 +95,21 @@ std::filesystem::path scratch(const std::string& name) {
 }  // namespace
 
 TEST_CASE("the network concepts accept the shipped and the user's networks and refuse broken ones", "[network]") {
-  STATIC_REQUIRE(mapg::Network<ResidualActor<double>>);
-  STATIC_REQUIRE(mapg::Network<ResidualActor<float>>);
+  STATIC_REQUIRE(mapg::Network<guide::ResidualActor<double>>);
+  STATIC_REQUIRE(mapg::Network<guide::ResidualActor<float>>);
   STATIC_REQUIRE(mapg::ActionValueNetwork<mapg::Critic<float>>);
-  STATIC_REQUIRE(mapg::ActorCriticNetworks<ResidualNetworks<double>, mapg::MapgConfig>);
+  STATIC_REQUIRE(mapg::ActorCriticNetworks<guide::ResidualNetworks<double>, mapg::MapgConfig>);
   STATIC_REQUIRE(mapg::ActorCriticNetworks<mapg::MapgNetworks<float>, mapg::MapgConfig>);
   STATIC_REQUIRE(mapg::ActorValueNetworks<mapg::A3cNetworks<float>, mapg::A3cConfig>);
   STATIC_REQUIRE(mapg::ActorValueNetworks<ResidualA3cNetworks<double>, mapg::A3cConfig>);
 
   STATIC_REQUIRE_FALSE(mapg::Network<NoBackward>);
   STATIC_REQUIRE_FALSE(mapg::ActionValueNetwork<NoHeads>);
-  STATIC_REQUIRE_FALSE(mapg::ActionValueNetwork<ResidualActor<double>>);  // one input: not a critic
+  STATIC_REQUIRE_FALSE(mapg::ActionValueNetwork<guide::ResidualActor<double>>);  // one input: not a critic
   STATIC_REQUIRE_FALSE(mapg::Network<mapg::Critic<double>>);             // two inputs: not a Network
   STATIC_REQUIRE_FALSE(mapg::ActorCriticNetworks<CriticAsActor, mapg::MapgConfig>);
-  STATIC_REQUIRE_FALSE(mapg::ActorCriticNetworks<ResidualNetworks<double>, mapg::A3cConfig>);  // wrong config
-  STATIC_REQUIRE_FALSE(mapg::ActorValueNetworks<ResidualNetworks<double>, mapg::A3cConfig>);
+  STATIC_REQUIRE_FALSE(mapg::ActorCriticNetworks<guide::ResidualNetworks<double>, mapg::A3cConfig>);  // wrong config
+  STATIC_REQUIRE_FALSE(mapg::ActorValueNetworks<guide::ResidualNetworks<double>, mapg::A3cConfig>);
 
   // Today's spellings name the default networks.
   STATIC_REQUIRE(std::is_same_v<mapg::Mapg<Pendulum, 10>,
@@ -118,20 +118,20 @@ TEST_CASE("the network concepts accept the shipped and the user's networks and r
   STATIC_REQUIRE(std::is_same_v<mapg::Ddpg<Pendulum>::Actor, mapg::Mlp<double>>);
   STATIC_REQUIRE(std::is_same_v<mapg::Td3<Pendulum>::Critic, mapg::Critic<double>>);
   STATIC_REQUIRE(std::is_same_v<mapg::A3c<Pendulum>, mapg::A3c<Pendulum, mapg::A3cNetworks<double>>>);
-  STATIC_REQUIRE(std::is_same_v<mapg::Ddpg<Pendulum, mapg::OrnsteinUhlenbeck, ResidualNetworks<double>>::Actor,
-                                ResidualActor<double>>);
+  STATIC_REQUIRE(std::is_same_v<mapg::Ddpg<Pendulum, mapg::OrnsteinUhlenbeck, guide::ResidualNetworks<double>>::Actor,
+                                guide::ResidualActor<double>>);
 }
 
 TEST_CASE("the residual actor's gradients match finite differences", "[network]") {
   mapg::Rng rng(11);
-  ResidualActor<double> actor(3, 5, 4, 0.5, rng);  // a large output scale, so tanh is far from linear
+  guide::ResidualActor<double> actor(3, 5, 4, 0.5, rng);  // a large output scale, so tanh is far from linear
   REQUIRE(actor.parameter_count() == (5 * 3 + 5) + (5 * 5 + 5) + (4 * 5 + 4));
   Mat x = Mat::Random(3, 6);
   const Mat w = Mat::Random(4, 6);  // L = Σ w ⊙ y
   actor.zero_gradients();
   actor.forward(x);
   const Mat dx = actor.backward(w);
-  ResidualActor<double>::Workspace ws;
+  guide::ResidualActor<double>::Workspace ws;
   const auto loss = [&] { return actor.predict(x, ws).cwiseProduct(w).sum(); };
   check_gradients(actor.parameters(), Vec(actor.gradients()), loss);
   check_gradients(Eigen::Map<Vec>(x.data(), x.size()), Eigen::Map<const Vec>(dx.data(), dx.size()), loss);  // dL/dx
@@ -141,18 +141,18 @@ TEST_CASE("MAPG's update trains a user's actor through the stored head only", "[
   // Three heads, every transition stored as head 1's: the policy gradient −(1/B) Σ Q(s, ρ_1(s)) must reach the
   // actor exactly (finite differences through the updated critic), and head 0's and head 2's output rows not at all.
   mapg::Rng rng(12);
-  mapg::Mapg<Pendulum, 3, mapg::OrnsteinUhlenbeck, mapg::UniformHead, ResidualNetworks<double>> agent(
+  mapg::Mapg<Pendulum, 3, mapg::OrnsteinUhlenbeck, mapg::UniformHead, guide::ResidualNetworks<double>> agent(
       Pendulum{}, small_config(), rng);
   REQUIRE(agent.actor().input_size() == 3);
   REQUIRE(agent.actor().output_size() == 3);
   fill_replay(agent, 64, 1, rng);
-  ResidualActor<double> before = agent.actor();
+  guide::ResidualActor<double> before = agent.actor();
   const Vec target_before = agent.target_actor().parameters();
   agent.update(rng);
 
   const Mat& s = agent.last_batch().observation;
   auto& critic = agent.critic();
-  ResidualActor<double>::Workspace ws;
+  guide::ResidualActor<double>::Workspace ws;
   mapg::Critic<double>::Workspace cws;
   const auto policy_loss = [&] {
     const Mat heads = before.predict(s, ws);
@@ -160,7 +160,7 @@ TEST_CASE("MAPG's update trains a user's actor through the stored head only", "[
   };
   check_gradients(before.parameters(), Vec(agent.actor().gradients()), policy_loss);
 
-  // Layout (residual_actor.hpp): W0 8x3, b0, W1 8x8, b1, then W2 3x8 and b2, one row per head.
+  // Layout (examples/guide/residual_actor.hpp): W0 8x3, b0, W1 8x8, b1, then W2 3x8 and b2, one row per head.
   const mapg::Index w2 = (8 * 3 + 8) + (8 * 8 + 8);
   const Mat step = Vec(agent.actor().parameters()) - Vec(before.parameters());
   const Eigen::Map<const Mat> w2_step(step.data() + w2, 3, 8);
@@ -181,8 +181,8 @@ TEST_CASE("every agent takes a user's network", "[network][agent]") {
   mapg::Rng rng(13);
   SECTION("TD3 with M heads") {
     mapg::Td3Config config{.actor_critic = small_config()};
-    mapg::Td3<Pendulum, 2, mapg::GaussianNoise, mapg::UniformHead, ResidualNetworks<double>> agent(Pendulum{}, config,
-                                                                                                    rng);
+    using Agent = mapg::Td3<Pendulum, 2, mapg::GaussianNoise, mapg::UniformHead, guide::ResidualNetworks<double>>;
+    Agent agent(Pendulum{}, config, rng);
     fill_replay(agent, 64, 0, rng);
     const Vec before = agent.actor().parameters();
     agent.update(rng);
@@ -192,7 +192,8 @@ TEST_CASE("every agent takes a user's network", "[network][agent]") {
   }
   SECTION("SVG(0): the actor reads [s; ε]") {
     mapg::Svg0Config config{.actor_critic = small_config()};
-    mapg::Svg0<Pendulum, 1, mapg::NoNoise, mapg::UniformHead, ResidualNetworks<double>> agent(Pendulum{}, config, rng);
+    using Agent = mapg::Svg0<Pendulum, 1, mapg::NoNoise, mapg::UniformHead, guide::ResidualNetworks<double>>;
+    Agent agent(Pendulum{}, config, rng);
     CHECK(agent.actor().input_size() == 3 + 1);
     fill_replay(agent, 64, 0, rng);
     const Vec before = agent.actor().parameters();
@@ -219,7 +220,7 @@ TEST_CASE("every agent takes a user's network", "[network][agent]") {
 }
 
 TEST_CASE("a checkpoint keeps a user's network", "[network][checkpoint]") {
-  using Agent = mapg::Ddpg<Pendulum, mapg::OrnsteinUhlenbeck, ResidualNetworks<double>>;
+  using Agent = mapg::Ddpg<Pendulum, mapg::OrnsteinUhlenbeck, guide::ResidualNetworks<double>>;
   mapg::Rng rng(15);
   Agent agent(Pendulum{}, small_config(), rng);
   fill_replay(agent, 64, 0, rng);

@@ -1,8 +1,8 @@
-// Learning checks: DDPG, MAPG<10>, TD3, SVG(0), and DDPG with a user's own actor network (residual_actor.hpp),
-// learn Pendulum-v1 within 30k steps.
+// Learning checks: DDPG, MAPG<10>, TD3, SVG(0), and DDPG with a user's own actor network
+// (examples/guide/residual_actor.hpp), learn Pendulum-v1 within 30k steps.
 // Fixed seeds, printed; one run each, no retries. Evaluation is the thesis's protocol (100 episodes).
 
-#include "residual_actor.hpp"
+#include "guide/residual_actor.hpp"
 
 #include <mapg/agents/mapg.hpp>
 #include <mapg/agents/svg0.hpp>
@@ -28,7 +28,6 @@ mapg::Evaluation train_and_evaluate(const char* name, std::uint64_t seed,
   train_config.steps = 30000;
   train_config.warmup_steps = 1000;
   train_config.uniform_warmup = uniform_warmup;
-  train_config.progress.quiet = true;
   const mapg::TrainSummary summary = mapg::train(env, agent, train_config, rng);
   mapg::Pendulum<float> eval_env;
   mapg::Rng eval_rng(seed + 1000);
@@ -70,7 +69,7 @@ TEST_CASE("SVG(0) learns Pendulum within 30k steps", "[learning][slow]") {
 TEST_CASE("DDPG with a user's residual actor learns Pendulum within 30k steps", "[learning][slow][network]") {
   // The thesis's DDPG settings; the actor is one 64-unit layer and one 64-unit residual block, given as the
   // Networks template argument.
-  using Agent = mapg::Ddpg<mapg::Pendulum<float>, mapg::OrnsteinUhlenbeck, ResidualNetworks<float>>;
+  using Agent = mapg::Ddpg<mapg::Pendulum<float>, mapg::OrnsteinUhlenbeck, guide::ResidualNetworks<float>>;
   const auto evaluation = train_and_evaluate<Agent>("ddpg, residual actor", 1);
   CHECK(evaluation.mean >= -250.0);
 }

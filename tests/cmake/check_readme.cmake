@@ -1,5 +1,5 @@
-# Fails unless the Markdown file README (README.md, docs/guide.md) contains the file EXAMPLE verbatim as a ```cpp
-# block (run with cmake -P).
+# Fails unless the document README (README.md, docs/guide.md, ...) contains the file EXAMPLE verbatim as a
+# ```cpp block, so the code a reader copies is the code a test compiles (run with cmake -P).
 file(READ ${README} readme)
 file(READ ${EXAMPLE} example)
 string(FIND "${readme}" "```cpp\n${example}```" position)

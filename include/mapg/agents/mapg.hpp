@@ -44,8 +44,11 @@ public:
 
   Mapg(const E& env, MapgConfig config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{},
        const Networks& networks = Networks{})
-      : Base(env, (config.validate(), config), detail::head_count<M>(config, "MapgConfig"), 1, 0, rng,
+      : Base("Mapg", env, (config.validate(), config), detail::head_count<M>(config, "MapgConfig"), 1, 0, rng,
              std::move(noise), std::move(sampler), networks) {}
+
+  /// The settings the agent was made with.
+  [[nodiscard]] const MapgConfig& config() const noexcept { return this->actor_critic_config(); }
 
   /// One gradient update on a batch sampled from the replay (Algorithm 1's inner step): the critic towards
   /// y = r + γ c · (1/M) Σ_m Q'(s', ρ'_m(s')) (Eq. 4.2, or one sampled head), then the actor through the

@@ -27,7 +27,7 @@ struct TrainConfig {
   /// episode means in EpisodeRecord::mean_head_std and mean_q_deviation. It costs one more actor pass and M
   /// critic evaluations per step, and changes nothing else: the run is the same with or without it.
   bool measure_head_spread = false;
-  ProgressOptions progress{};  ///< the progress display (default: stderr); how a run is shown, not a setting
+  ProgressOptions progress{};  ///< the progress display (default: off; `{.stream = stderr}` turns it on); not a setting
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {

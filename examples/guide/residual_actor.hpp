@@ -1,11 +1,13 @@
+// Your own network (docs/guide.md §10): a residual actor, and the network factory that plugs it into the agents.
+// tests/test_custom_network.cpp checks it and tests/test_learning.cpp trains DDPG with it.
 #pragma once
-// A network of one's own, plugged into mapg's agents: a residual actor and the factory that builds it.
-// (docs/guide.md §10 shows this file verbatim; tests/test_custom_network.cpp trains an agent with it.)
 
 #include <mapg/mapg.hpp>
 
 #include <array>
 #include <cmath>
+
+namespace guide {
 
 /// h = relu(W0 x + b0), r = h + relu(W1 h + b1), y = tanh(W2 r + b2): an actor with one residual block.
 /// Models mapg::Network: all parameters in one flat buffer, the gradients in another.
@@ -97,7 +99,7 @@ private:
 };
 
 /// The agents' network factory with the residual actor and mapg's default critic: its width is the config's
-/// first actor_hidden width. `mapg::Ddpg<Env, mapg::OrnsteinUhlenbeck, ResidualNetworks<float>>` uses it.
+/// first actor_hidden width. `mapg::Ddpg<Env, mapg::OrnsteinUhlenbeck, guide::ResidualNetworks<float>>` uses it.
 template <mapg::Scalar S>
 struct ResidualNetworks : mapg::MapgNetworks<S> {
   using Actor = ResidualActor<S>;
@@ -106,3 +108,5 @@ struct ResidualNetworks : mapg::MapgNetworks<S> {
     return Actor(shape.input, config.actor_hidden.front(), shape.output(), config.output_init_scale, rng);
   }
 };
+
+}  // namespace guide
