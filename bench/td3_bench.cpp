@@ -142,7 +142,6 @@ SeedResult run_seed(const Case& c, std::uint64_t seed, std::int64_t steps, const
   mapg::Rng rng(seed);
   mapg::Td3<Env> agent(env, c.agent, rng, mapg::GaussianNoise(c.exploration));
   mapg::TrainConfig schedule{.steps = steps, .warmup_steps = c.warmup_steps, .uniform_warmup = true};
-  schedule.progress.quiet = true;
   mapg::train(env, agent, schedule, rng);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;

@@ -23,17 +23,13 @@ add_test(NAME readme.example
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
     -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/quickstart.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
 set_tests_properties(readme.example PROPERTIES LABELS "checks")
-# docs/guide.md §9 shows examples/guide/point_mass.hpp verbatim; test_guide.cpp compiles and runs it.
-add_test(NAME docs.guide_env
-  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/guide.md
-    -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/point_mass.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
-set_tests_properties(docs.guide_env PROPERTIES LABELS "checks")
-# docs/guide.md §11 shows the registry entries of examples/guide/ verbatim; tests/programs runs them.
-foreach(entry point_mass_entry gaussian_mapg_entry)
-  add_test(NAME docs.guide_registry_${entry}
+# docs/guide.md §9, §10 and §11 show these files of examples/guide/ verbatim; test_guide.cpp,
+# test_custom_network.cpp and tests/programs compile and run them.
+foreach(example point_mass residual_actor point_mass_entry gaussian_mapg_entry)
+  add_test(NAME docs.guide_${example}
     COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/guide.md
-      -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/${entry}.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
-  set_tests_properties(docs.guide_registry_${entry} PROPERTIES LABELS "checks")
+      -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/${example}.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
+  set_tests_properties(docs.guide_${example} PROPERTIES LABELS "checks")
 endforeach()
 # The report script (tables and figures of an experiment directory) on a synthetic experiment.
 add_test(NAME example.experiment_report
