@@ -29,6 +29,8 @@ import os
 import re
 import sys
 
+from mapg_figures import save_figure
+
 PROGRAM = "experiment_report"
 DASH = "\u2014"
 PM = "\u00b1"
@@ -467,10 +469,8 @@ class Figures:
     def save(self, figure, name):
         os.makedirs(self.directory, exist_ok=True)
         output = os.path.join(self.directory, name)
-        temporary = output + ".tmp.png"
         try:
-            figure.savefig(temporary)
-            os.replace(temporary, output)
+            save_figure(figure, output)
         except OSError as error:
             fail(f"cannot write {output}: {error}")
         finally:

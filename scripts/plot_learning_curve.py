@@ -16,6 +16,8 @@ import math
 import os
 import sys
 
+from mapg_figures import save_figure
+
 
 def fail(message):
     print(f"plot_learning_curve: {message}", file=sys.stderr)
@@ -128,10 +130,8 @@ def main():
     figure.tight_layout()
 
     output = args.output or os.path.join(args.directory, "learning_curve.png")
-    temporary = output + ".tmp.png"
     try:
-        figure.savefig(temporary)
-        os.replace(temporary, output)
+        save_figure(figure, output)
     except OSError as error:
         fail(f"cannot write {output}: {error}")
     print(f"wrote {output}")
