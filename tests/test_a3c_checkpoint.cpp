@@ -12,6 +12,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "checkpoint_damage.hpp"
+
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -196,11 +198,6 @@ TEST_CASE("bad A3C checkpoints are refused and change nothing", "[a3c][checkpoin
   mapg::train_a3c(plain, agent, schedule(300), rng);
   mapg::save_checkpoint(path, agent, rng, env.name());
   const std::string bytes = bytes_of(path);
-  const auto write = [&](const std::string& name, const std::string& content) {
-    const auto p = scratch(name);
-    std::ofstream(p, std::ios::binary) << content;
-    return p;
-  };
 
   // A target that has trained itself, so that it has streams and counters a refused load must keep.
   mapg::Rng other(9);
@@ -217,19 +214,8 @@ TEST_CASE("bad A3C checkpoints are refused and change nothing", "[a3c][checkpoin
     CHECK(other == engine_before);
   };
 
-  SECTION("one flipped byte") {
-    std::string corrupt = bytes;
-    corrupt[corrupt.size() / 2] ^= 0x10;
-    CHECK_THROWS_WITH(mapg::load_checkpoint(write("corrupt.ckpt", corrupt), target, other, env.name()),
-                      Catch::Contains("checksum"));
-    unchanged();
-  }
-  SECTION("truncated") {
-    CHECK_THROWS_WITH(
-        mapg::load_checkpoint(write("short.ckpt", bytes.substr(0, bytes.size() / 2)), target, other, env.name()),
-        Catch::Contains("corrupt or truncated"));
-    unchanged();
-  }
+  const auto load = [&](const std::filesystem::path& file) { mapg::load_checkpoint(file, target, other, env.name()); };
+  check_damaged_copies_refused(path.parent_path(), bytes, bytes.size() / 2, load, unchanged);
   SECTION("other network sizes") {
     mapg::A3cConfig wide = small_config();
     wide.critic_hidden = {32};

@@ -10,7 +10,10 @@
 
 #include <catch2/catch.hpp>
 
+#include "checkpoint_damage.hpp"
+
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -50,6 +53,21 @@ void run(Agent& agent, Env& env, mapg::Vector<float>& observation, mapg::Rng& rn
   }
 }
 
+// A 4-head agent that has run `steps` steps from `seed` and been saved with its replay to `path`: where the tests of
+// a restore (and of a refused one) start, going on from its env, agent, engine and observation.
+struct SavedRun {
+  Env env;
+  mapg::Rng rng;
+  mapg::Mapg<Env, 4> agent;
+  mapg::Vector<float> observation;
+
+  SavedRun(const std::filesystem::path& path, std::uint64_t seed, int steps)
+      : rng(seed), agent(env, small_config(), rng), observation(env.reset(rng)) {
+    run(agent, env, observation, rng, steps);
+    mapg::save_checkpoint(path, agent, rng, env.name(), {.include_replay = true});
+  }
+};
+
 template <class Agent>
 mapg::Vector<float> all_parameters(Agent& agent) {
   mapg::Vector<float> out(agent.actor().parameter_count() + agent.target_critic().parameter_count());
@@ -61,12 +79,8 @@ mapg::Vector<float> all_parameters(Agent& agent) {
 
 TEST_CASE("a restored agent with its replay continues bit-identically", "[checkpoint]") {
   const auto path = scratch("mapg.ckpt");
-  Env env;
-  mapg::Rng rng(1);
-  mapg::Mapg<Env, 4> agent(env, small_config(), rng);
-  mapg::Vector<float> observation = env.reset(rng);
-  run(agent, env, observation, rng, 200);  // mid-episode: 200 steps of 200 end one exactly, then reset
-  mapg::save_checkpoint(path, agent, rng, env.name(), {.include_replay = true});
+  SavedRun saved(path, 1, 200);  // mid-episode: 200 steps of 200 end one exactly, then reset
+  auto& [env, rng, agent, observation] = saved;
 
   // The original goes on...
   mapg::Rng rng_a = rng;
@@ -122,22 +136,13 @@ TEST_CASE("TD3 and SVG(0) round-trip their state", "[checkpoint]") {
 
 TEST_CASE("bad checkpoints are refused and leave the agent and engine untouched", "[checkpoint][errors]") {
   const auto path = scratch("source.ckpt");
-  Env env;
-  mapg::Rng rng(3);
-  mapg::Mapg<Env, 4> agent(env, small_config(), rng);
-  mapg::Vector<float> observation = env.reset(rng);
-  run(agent, env, observation, rng, 100);
-  mapg::save_checkpoint(path, agent, rng, env.name(), {.include_replay = true});
+  SavedRun saved(path, 3, 100);
+  auto& [env, rng, agent, observation] = saved;
   std::string bytes;
   {
     std::ifstream in(path, std::ios::binary);
     bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  const auto write = [&](const std::string& name, const std::string& content) {
-    const auto p = scratch(name);
-    std::ofstream(p, std::ios::binary) << content;
-    return p;
-  };
 
   mapg::Rng other(4);
   mapg::Mapg<Env, 4> target(env, small_config(), other);
@@ -149,21 +154,10 @@ TEST_CASE("bad checkpoints are refused and leave the agent and engine untouched"
     CHECK(target.replay_size() == 0);
   };
 
-  SECTION("one flipped byte") {
-    std::string corrupt = bytes;
-    corrupt[corrupt.size() / 2] ^= 0x10;
-    CHECK_THROWS_WITH(mapg::load_checkpoint(write("corrupt.ckpt", corrupt), target, other, env.name()),
-                      Catch::Contains("checksum"));
-    unchanged();
-  }
-  SECTION("truncated") {
-    CHECK_THROWS_WITH(mapg::load_checkpoint(write("short.ckpt", bytes.substr(0, bytes.size() / 3)), target, other,
-                                            env.name()),
-                      Catch::Contains("corrupt or truncated"));
-    unchanged();
-  }
+  const auto load = [&](const std::filesystem::path& file) { mapg::load_checkpoint(file, target, other, env.name()); };
+  check_damaged_copies_refused(path.parent_path(), bytes, bytes.size() / 3, load, unchanged);
   SECTION("not a checkpoint at all") {
-    CHECK_THROWS_WITH(mapg::load_checkpoint(write("text.ckpt", "hello"), target, other, env.name()),
+    CHECK_THROWS_WITH(mapg::load_checkpoint(write_bytes(scratch("text.ckpt"), "hello"), target, other, env.name()),
                       Catch::Contains("not a mapg checkpoint"));
     CHECK_THROWS_WITH(mapg::load_checkpoint(scratch("missing.ckpt"), target, other, env.name()),
                       Catch::Contains("cannot open"));
