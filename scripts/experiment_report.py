@@ -466,6 +466,13 @@ class Figures:
         self.used.add(name)
         return name + ".png"
 
+    def pyplot_for(self, section):
+        """matplotlib.pyplot for a figure of `section`, or None after saying in the section why it has none."""
+        plt = self.pyplot()
+        if plt is None:
+            section.text(f"*({self.reason})*")
+        return plt
+
     def save(self, figure, name):
         os.makedirs(self.directory, exist_ok=True)
         output = os.path.join(self.directory, name)
@@ -546,12 +553,17 @@ def metric_column(report):
     return report.get("metric", "return")
 
 
+def primary_evaluation(report, data):
+    """What the score table and the box plot show: the report's metric, the primary sampler (the experiment's first)
+    and the agents' labels, in the experiment's order."""
+    exp = data.exp
+    return metric_column(report), exp["samplers"][0], [a["label"] for a in exp["agents"]]
+
+
 def score_table(report, data, figures):
     exp = data.exp
-    metric = metric_column(report)
-    primary = exp["samplers"][0]
+    metric, primary, labels = primary_evaluation(report, data)
     section = Section(report.get("title") or f"Scores ({metric}, mean {PM} 3\u03c3)")
-    labels = [a["label"] for a in exp["agents"]]
     thesis = report.get("thesis", {})
     env_names = report.get("thesis_env_names", {})
     what = "distance raced (m)" if metric == "distance" else "return"
@@ -596,14 +608,11 @@ def score_table(report, data, figures):
 
 def box_plot(report, data, figures):
     exp = data.exp
-    metric = metric_column(report)
-    primary = exp["samplers"][0]
+    metric, primary, labels = primary_evaluation(report, data)
     section = Section(report.get("title") or f"Box plot of the evaluation {metric}")
-    labels = [a["label"] for a in exp["agents"]]
     cells = {(env, label): data.pooled(env, label, primary, metric) for env in exp["envs"] for label in labels}
-    plt = figures.pyplot()
+    plt = figures.pyplot_for(section)
     if plt is None:
-        section.text(f"*({figures.reason})*")
         return section
     figure, axes = grid(plt, len(exp["envs"]))
     for ax, env in zip(axes, exp["envs"]):
@@ -648,9 +657,8 @@ def learning_curves(report, data, figures):
         rows.append([env] + [format_value(curves[(env, label)][1][-1]) if curves[(env, label)][1] else DASH
                              for label in labels])
     section.table(["Environment"] + labels, rows, caption=section.title + " \u2014 return in the last bin")
-    plt = figures.pyplot()
+    plt = figures.pyplot_for(section)
     if plt is None:
-        section.text(f"*({figures.reason})*")
         return section
     figure, axes = grid(plt, len(exp["envs"]))
     for ax, env in zip(axes, exp["envs"]):
@@ -753,9 +761,8 @@ def trace(report, data, figures):
                  f"head standard deviation mean {f'{mean_sigma(known)[0]:.3g}' if known else DASH}, "
                  f"max {f'{max(known):.3g}' if known else DASH}"
                  + (f"; final angle {second[-1]:.0f}\u00b0" if pendulum else "") + ".")
-    plt = figures.pyplot()
+    plt = figures.pyplot_for(section)
     if plt is None:
-        section.text(f"*({figures.reason})*")
         return section
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
     top.plot(steps, second, color="tab:blue", linewidth=1.4)
@@ -796,9 +803,8 @@ def spread_curve(report, data, figures):
                      format_value(returns[1][-1]) if returns[1] else DASH])
     section.table(["Environment", "Seeds", "Head std, first bin", "Head std, last bin",
                    "Return, first bin", "Return, last bin"], rows, caption=section.title)
-    plt = figures.pyplot()
+    plt = figures.pyplot_for(section)
     if plt is None:
-        section.text(f"*({figures.reason})*")
         return section
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
     for index, env in enumerate(envs):
