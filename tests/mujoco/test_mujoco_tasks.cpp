@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -152,46 +153,50 @@ void check_scripted_step(E& env, const Eigen::VectorXd& action, double forward_w
 
 }  // namespace
 
+// The observation of the tasks that observe qpos from entry `skipped` on, then qvel: clipped to ±`velocity_clip`
+// (Hopper, Walker2d) or as it is (`velocity_clip` = 0), rebuilt entry by entry from the raw mjData.
+template <class E>
+void check_position_velocity_observation(const E& env, int skipped, double velocity_clip) {
+  const mjData* d = env.data().get();
+  const mjModel* m = env.model().get();
+  const auto obs = env.observation();
+  const int positions = m->nq - skipped;
+  REQUIRE(obs.size() == positions + m->nv);
+  for (int i = 0; i < positions; ++i) CHECK(obs[i] == d->qpos[i + skipped]);
+  for (int i = 0; i < m->nv; ++i) {
+    const double v = d->qvel[i];
+    CHECK(obs[positions + i] == (velocity_clip > 0 ? std::clamp(v, -velocity_clip, velocity_clip) : v));
+  }
+}
+
 TEST_CASE("mujoco tasks: reward terms and observation rebuilt by hand on a scripted step", "[mujoco][task]") {
   SECTION("hopper") {
     mj::HopperEnv<double> env;
     Eigen::VectorXd a(3);
     a << 0.5, -0.7, 0.9;
     check_scripted_step(env, a, 1.0, 1e-3, 1.0, false);
-    const mjData* d = env.data().get();
-    const auto obs = env.observation();
-    for (int i = 0; i < 5; ++i) CHECK(obs[i] == d->qpos[i + 1]);
-    for (int i = 0; i < 6; ++i) CHECK(obs[5 + i] == std::clamp(d->qvel[i], -10.0, 10.0));
+    check_position_velocity_observation(env, 1, 10.0);  // qpos[1:] (5), clip(qvel, ±10) (6)
   }
   SECTION("walker2d") {
     mj::Walker2dEnv<double> env;
     Eigen::VectorXd a(6);
     a << 0.3, -0.2, 0.8, -1.0, 0.1, 0.6;
     check_scripted_step(env, a, 1.0, 1e-3, 1.0, false);
-    const mjData* d = env.data().get();
-    const auto obs = env.observation();
-    for (int i = 0; i < 8; ++i) CHECK(obs[i] == d->qpos[i + 1]);
-    for (int i = 0; i < 9; ++i) CHECK(obs[8 + i] == std::clamp(d->qvel[i], -10.0, 10.0));
+    check_position_velocity_observation(env, 1, 10.0);  // qpos[1:] (8), clip(qvel, ±10) (9)
   }
   SECTION("halfcheetah") {
     mj::HalfCheetahEnv<double> env;
     Eigen::VectorXd a(6);
     a << 1.0, -0.5, 0.25, 0.75, -1.0, 0.5;
     check_scripted_step(env, a, 1.0, 0.1, 0.0, false);
-    const mjData* d = env.data().get();
-    const auto obs = env.observation();
-    for (int i = 0; i < 8; ++i) CHECK(obs[i] == d->qpos[i + 1]);
-    for (int i = 0; i < 9; ++i) CHECK(obs[8 + i] == d->qvel[i]);
+    check_position_velocity_observation(env, 1, 0.0);  // qpos[1:] (8), qvel (9), not clipped
   }
   SECTION("swimmer") {
     mj::SwimmerEnv<double> env;
     Eigen::VectorXd a(2);
     a << 1.0, -1.0;
     check_scripted_step(env, a, 1.0, 1e-4, 0.0, false);
-    const mjData* d = env.data().get();
-    const auto obs = env.observation();
-    for (int i = 0; i < 3; ++i) CHECK(obs[i] == d->qpos[i + 2]);
-    for (int i = 0; i < 5; ++i) CHECK(obs[3 + i] == d->qvel[i]);
+    check_position_velocity_observation(env, 2, 0.0);  // qpos[2:] (3), qvel (5)
   }
   SECTION("humanoid") {
     mj::HumanoidEnv<double> env;
@@ -229,6 +234,16 @@ TEST_CASE("mujoco tasks: humanoid contact forces appear once the feet touch (mj_
   CHECK(steps < 80);
 }
 
+// Resets `env`, sets qpos[index] = value (the rest as the reset left it) and takes one step with a zero action.
+template <class E>
+auto step_from_qpos(E& env, mapg::Rng& rng, int index, double value) {
+  env.reset(rng);
+  Eigen::VectorXd qpos = env.data().qpos();
+  qpos[index] = value;
+  env.set_state(qpos, env.data().qvel());
+  return env.step(Eigen::VectorXd::Zero(env.action_size()));
+}
+
 TEST_CASE("mujoco tasks: termination on an unhealthy state", "[mujoco][task]") {
   mapg::Rng rng(8);
   SECTION("hopper: too low, tilted, or a state entry out of range") {
@@ -256,30 +271,18 @@ TEST_CASE("mujoco tasks: termination on an unhealthy state", "[mujoco][task]") {
     mj::Walker2dEnv<double> env;
     for (const auto& [index, value, expected] :
          std::vector<std::tuple<int, double, bool>>{{1, 0.5, true}, {1, 2.5, true}, {2, 1.2, true}, {2, 0.5, false}}) {
-      env.reset(rng);
-      Eigen::VectorXd qpos = env.data().qpos();
-      qpos[index] = value;
-      env.set_state(qpos, env.data().qvel());
       INFO("qpos[" << index << "] = " << value);
-      CHECK(env.step(Eigen::VectorXd::Zero(6)).terminated == expected);
+      CHECK(step_from_qpos(env, rng, index, value).terminated == expected);
     }
   }
   SECTION("humanoid: z outside (1.0, 2.0)") {
     mj::HumanoidEnv<double> env;
-    env.reset(rng);
-    Eigen::VectorXd qpos = env.data().qpos();
-    qpos[2] = 0.8;
-    env.set_state(qpos, env.data().qvel());
-    CHECK(env.step(Eigen::VectorXd::Zero(17)).terminated);
+    CHECK(step_from_qpos(env, rng, 2, 0.8).terminated);
     CHECK(env.last_reward().healthy == 5.0);
   }
   SECTION("terminate_when_unhealthy = false: no termination and no bonus when unhealthy") {
     mj::HopperEnv<double> env(mj::Hopper{.config = {.terminate_when_unhealthy = false}});
-    env.reset(rng);
-    Eigen::VectorXd qpos = env.data().qpos();
-    qpos[1] = 0.5;
-    env.set_state(qpos, env.data().qvel());
-    CHECK_FALSE(env.step(Eigen::VectorXd::Zero(3)).terminated);
+    CHECK_FALSE(step_from_qpos(env, rng, 1, 0.5).terminated);
     CHECK(env.last_reward().healthy == 0.0);
   }
 }
