@@ -13,6 +13,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "bounds_only_env.hpp"
+
 #include <cmath>
 #include <string>
 #include <string_view>
@@ -23,16 +25,8 @@ using Vec = mapg::Vector<double>;
 using Mat = mapg::Matrix<double>;
 
 // A two-dimensional observation, one action in [−2, 2]; only its sizes and bounds matter here.
-struct TinyEnv {
-  using Scalar = double;
-  Vec low = Vec::Constant(1, -2.0), high = Vec::Constant(1, 2.0);
-  std::string_view name() const { return "tiny"; }
-  mapg::Index observation_size() const { return 2; }
-  mapg::Index action_size() const { return 1; }
-  const Vec& action_low() const { return low; }
-  const Vec& action_high() const { return high; }
-  Vec reset(mapg::Rng&) { return Vec::Zero(2); }
-  mapg::Step<double> step(const Vec&) { return {Vec::Zero(2), 0.0, false, false}; }
+struct TinyEnv : BoundsOnlyEnv {
+  TinyEnv() : BoundsOnlyEnv{"tiny", 2, Vec::Constant(1, -2.0), Vec::Constant(1, 2.0)} {}
 };
 static_assert(mapg::Env<TinyEnv>);
 
@@ -46,6 +40,14 @@ mapg::MapgConfig tiny_config() {
   config.tau = 0.1;
   config.batch_size = 1;
   config.replay_capacity = 1;
+  return config;
+}
+
+// For the tests that run two agents side by side on the same data: batches of 8 from a replay of 64.
+mapg::MapgConfig lockstep_config() {
+  auto config = tiny_config();
+  config.batch_size = 8;
+  config.replay_capacity = 64;
   return config;
 }
 
@@ -264,9 +266,7 @@ TEST_CASE("the policy gradient reaches only the stored head's branch", "[agent]"
 
 TEST_CASE("MAPG with one head is DDPG, step for step", "[agent]") {
   TinyEnv env;
-  auto config = tiny_config();
-  config.batch_size = 8;
-  config.replay_capacity = 64;
+  auto config = lockstep_config();
   mapg::Rng init_a(5), init_b(5);
   mapg::Mapg<TinyEnv, 1, mapg::OrnsteinUhlenbeck, mapg::UniformHead> mapg1(env, config, init_a);
   mapg::Ddpg<TinyEnv> ddpg(env, config, init_b);
@@ -288,9 +288,7 @@ TEST_CASE("MAPG with one head is DDPG, step for step", "[agent]") {
 
 TEST_CASE("a run-time head count runs the same code as a compile-time one", "[agent]") {
   TinyEnv env;
-  auto config = tiny_config();
-  config.batch_size = 8;
-  config.replay_capacity = 64;
+  auto config = lockstep_config();
   mapg::Rng init_a(5), init_b(5);
   mapg::Mapg<TinyEnv, 4> fixed(env, config, init_a);
   config.heads = 4;

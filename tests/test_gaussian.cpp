@@ -6,6 +6,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "random_matrix.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -13,12 +15,6 @@ namespace {
 
 using Mat = mapg::Matrix<double>;
 using Row = mapg::RowVector<double>;
-
-Mat random_matrix(mapg::Index rows, mapg::Index cols, mapg::Rng& rng) {
-  Mat m(rows, cols);
-  for (mapg::Index i = 0; i < m.size(); ++i) m.data()[i] = mapg::uniform(rng, -1.5, 1.5);
-  return m;
-}
 
 // Σ_t w_t log N(x_t; μ_t, σ²I) through the library's log-density.
 double weighted_log_density(const Mat& x, const Mat& mean, double sigma, const Row& weights) {
@@ -31,8 +27,8 @@ double weighted_log_density(const Mat& x, const Mat& mean, double sigma, const R
 
 TEST_CASE("gaussian log-density is the product of the one-dimensional normal densities", "[nn][gaussian]") {
   mapg::Rng rng(11);
-  const Mat x = random_matrix(3, 5, rng);
-  const Mat mean = random_matrix(3, 5, rng);
+  const Mat x = random_matrix(3, 5, rng, 1.5);
+  const Mat mean = random_matrix(3, 5, rng, 1.5);
   const double sigma = 0.7;
   Row log_density;
   mapg::gaussian_log_density(x, mean, sigma, log_density);
@@ -49,8 +45,8 @@ TEST_CASE("gaussian log-density is the product of the one-dimensional normal den
 
 TEST_CASE("gaussian log-density gradients match finite differences", "[nn][gaussian]") {
   mapg::Rng rng(12);
-  Mat x = random_matrix(3, 4, rng);
-  Mat mean = random_matrix(3, 4, rng);
+  Mat x = random_matrix(3, 4, rng, 1.5);
+  Mat mean = random_matrix(3, 4, rng, 1.5);
   Row weights(4);
   weights << 0.5, -1.25, 2.0, 0.75;
   double sigma = 0.6;

@@ -8,6 +8,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "random_matrix.hpp"
+
 #include <cmath>
 #include <functional>
 #include <vector>
@@ -16,12 +18,6 @@ namespace {
 
 using Mat = mapg::Matrix<double>;
 using Vec = mapg::Vector<double>;
-
-Mat random_matrix(mapg::Index rows, mapg::Index cols, mapg::Rng& rng) {
-  Mat m(rows, cols);
-  for (mapg::Index i = 0; i < m.size(); ++i) m.data()[i] = mapg::uniform(rng, -1.0, 1.0);
-  return m;
-}
 
 // Central differences of `loss` with respect to every entry of `x` (changed in place and restored).
 template <class Derived>
@@ -43,38 +39,9 @@ double relative_error(const Vec& a, const Vec& b) {
   return (a - b).norm() / std::max(1e-12, a.norm() + b.norm());
 }
 
-}  // namespace
-
-TEST_CASE("each dense layer kind matches finite differences", "[nn]") {
-  const auto activation = GENERATE(mapg::Activation::linear, mapg::Activation::relu, mapg::Activation::tanh);
-  INFO("activation " << mapg::to_string(activation));
-  mapg::Rng rng(7);
-  mapg::Mlp<double> layer(4, {3}, activation, activation);
-  layer.initialize(rng, 0.8);
-  Mat x = random_matrix(4, 5, rng);
-  const Mat weights = random_matrix(3, 5, rng);  // L = Σ weights ⊙ y
-  auto loss = [&] {
-    mapg::Mlp<double>::Workspace ws;
-    return layer.predict(x, ws).cwiseProduct(weights).sum();
-  };
-
-  layer.zero_gradients();
-  layer.forward(x);
-  const Vec input_grad = Eigen::Map<const Vec>(layer.backward(weights).data(), x.size());
-  const Vec param_grad = layer.gradients();
-
-  auto params = layer.parameters();
-  CHECK(relative_error(param_grad, numeric_gradient(params, loss)) < 1e-7);
-  CHECK(relative_error(input_grad, numeric_gradient(x, loss)) < 1e-7);
-}
-
-TEST_CASE("MLP gradients match finite differences and accumulate", "[nn]") {
-  mapg::Rng rng(11);
-  mapg::Mlp<double> net(5, {8, 7, 3}, mapg::Activation::relu, mapg::Activation::tanh);
-  net.initialize(rng, 0.5);
-  REQUIRE(net.parameter_count() == (5 * 8 + 8) + (8 * 7 + 7) + (7 * 3 + 3));
-  Mat x = random_matrix(5, 6, rng);
-  const Mat weights = random_matrix(3, 6, rng);
+// Checks the MLP's parameter and input gradients of L = Σ weights ⊙ net(x) against central differences, within
+// `tolerance`, from zeroed gradient buffers; returns the parameter gradient for the checks that build on it.
+Vec check_mlp_gradients(mapg::Mlp<double>& net, Mat& x, const Mat& weights, double tolerance) {
   auto loss = [&] {
     mapg::Mlp<double>::Workspace ws;
     return net.predict(x, ws).cwiseProduct(weights).sum();
@@ -85,8 +52,32 @@ TEST_CASE("MLP gradients match finite differences and accumulate", "[nn]") {
   const Vec input_grad = Eigen::Map<const Vec>(net.backward(weights).data(), x.size());
   const Vec param_grad = net.gradients();
   auto params = net.parameters();
-  CHECK(relative_error(param_grad, numeric_gradient(params, loss)) < 1e-6);
-  CHECK(relative_error(input_grad, numeric_gradient(x, loss)) < 1e-6);
+  CHECK(relative_error(param_grad, numeric_gradient(params, loss)) < tolerance);
+  CHECK(relative_error(input_grad, numeric_gradient(x, loss)) < tolerance);
+  return param_grad;
+}
+
+}  // namespace
+
+TEST_CASE("each dense layer kind matches finite differences", "[nn]") {
+  const auto activation = GENERATE(mapg::Activation::linear, mapg::Activation::relu, mapg::Activation::tanh);
+  INFO("activation " << mapg::to_string(activation));
+  mapg::Rng rng(7);
+  mapg::Mlp<double> layer(4, {3}, activation, activation);
+  layer.initialize(rng, 0.8);
+  Mat x = random_matrix(4, 5, rng, 1.0);
+  const Mat weights = random_matrix(3, 5, rng, 1.0);  // L = Σ weights ⊙ y
+  check_mlp_gradients(layer, x, weights, 1e-7);
+}
+
+TEST_CASE("MLP gradients match finite differences and accumulate", "[nn]") {
+  mapg::Rng rng(11);
+  mapg::Mlp<double> net(5, {8, 7, 3}, mapg::Activation::relu, mapg::Activation::tanh);
+  net.initialize(rng, 0.5);
+  REQUIRE(net.parameter_count() == (5 * 8 + 8) + (8 * 7 + 7) + (7 * 3 + 3));
+  Mat x = random_matrix(5, 6, rng, 1.0);
+  const Mat weights = random_matrix(3, 6, rng, 1.0);
+  const Vec param_grad = check_mlp_gradients(net, x, weights, 1e-6);
 
   SECTION("backward adds to the gradient buffer; backward_parameters gives the same parameter gradient") {
     net.forward(x);
@@ -108,9 +99,9 @@ TEST_CASE("critic parameter and action gradients match finite differences", "[nn
   mapg::Critic<double> critic(4, 2, {6, 5});
   critic.initialize(rng, 0.7);
   REQUIRE(critic.parameter_count() == (4 * 6 + 6) + ((6 + 2) * 5 + 5) + (5 + 1));
-  Mat s = random_matrix(4, 7, rng);
-  Mat a = random_matrix(2, 7, rng);
-  const Mat weights = random_matrix(1, 7, rng);
+  Mat s = random_matrix(4, 7, rng, 1.0);
+  Mat a = random_matrix(2, 7, rng, 1.0);
+  const Mat weights = random_matrix(1, 7, rng, 1.0);
   auto loss = [&] {
     mapg::Critic<double>::Workspace ws;
     return critic.predict(s, a, ws).cwiseProduct(weights).sum();
@@ -137,8 +128,8 @@ TEST_CASE("critic evaluates M actions per state exactly as M separate passes", "
   mapg::Critic<double> critic(3, 2, {8, 8});
   critic.initialize(rng, 0.5);
   const int heads = 4;
-  const Mat s = random_matrix(3, 5, rng);
-  const Mat actions = random_matrix(2, 5 * heads, rng);  // column i·heads + m: action m of state i
+  const Mat s = random_matrix(3, 5, rng, 1.0);
+  const Mat actions = random_matrix(2, 5 * heads, rng, 1.0);  // column i·heads + m: action m of state i
   mapg::Critic<double>::Workspace ws;
   const Mat q = critic.predict_heads(s, actions, heads, ws);
   REQUIRE(q.rows() == heads);
@@ -159,8 +150,8 @@ TEST_CASE("multi-head mask: gradient reaches only the executed head's branch", "
   mapg::MultiHead layout(heads, act);
   mapg::Mlp<double> actor(4, {6, heads * act}, mapg::Activation::relu, mapg::Activation::tanh);
   actor.initialize(rng, 0.5);
-  Mat x = random_matrix(4, 5, rng);
-  const Mat weights = random_matrix(act, 5, rng);  // L = Σ_i weights_i · ρ_{j_i}(x_i)
+  Mat x = random_matrix(4, 5, rng, 1.0);
+  const Mat weights = random_matrix(act, 5, rng, 1.0);  // L = Σ_i weights_i · ρ_{j_i}(x_i)
   const std::vector<int> head{2, 0, 2, 2, 0};      // head 1 is never executed
 
   auto loss = [&] {

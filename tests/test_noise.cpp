@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -45,6 +46,21 @@ double correlation(const std::vector<double>& x, const std::vector<double>& y) {
   return c / static_cast<double>(x.size()) / std::sqrt(mx.variance * my.variance);
 }
 
+// The two coordinates of `n` samples of a two-dimensional noise, as two series.
+template <class Noise>
+std::pair<std::vector<double>, std::vector<double>> sample_series(Noise& noise, Rng& rng, std::size_t n) {
+  std::vector<double> x0, x1;
+  x0.reserve(n);
+  x1.reserve(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto& x = noise.sample(rng);
+    REQUIRE(x.size() == 2);
+    x0.push_back(x[0]);
+    x1.push_back(x[1]);
+  }
+  return {std::move(x0), std::move(x1)};
+}
+
 }  // namespace
 
 TEST_CASE("The noises model mapg::Noise", "[noise]") {
@@ -68,15 +84,7 @@ TEST_CASE("Ornstein-Uhlenbeck has the stationary moments of its AR(1) recursion"
   Rng rng(2024);
   noise.reset(2);
   for (int t = 0; t < burn_in; ++t) noise.sample(rng);
-  std::vector<double> x0, x1;
-  x0.reserve(n);
-  x1.reserve(n);
-  for (std::size_t t = 0; t < n; ++t) {
-    const auto& x = noise.sample(rng);
-    REQUIRE(x.size() == 2);
-    x0.push_back(x[0]);
-    x1.push_back(x[1]);
-  }
+  const auto [x0, x1] = sample_series(noise, rng, n);
 
   const auto nd = static_cast<double>(n);
   // Standard errors for a Gaussian AR(1) with coefficient a.
@@ -162,13 +170,7 @@ TEST_CASE("Gaussian noise is i.i.d. N(0, sigma^2)", "[noise]") {
   Rng rng(77);
   noise.reset(2);
   const std::size_t n = 200000;
-  std::vector<double> x0, x1;
-  for (std::size_t t = 0; t < n; ++t) {
-    const auto& x = noise.sample(rng);
-    REQUIRE(x.size() == 2);
-    x0.push_back(x[0]);
-    x1.push_back(x[1]);
-  }
+  const auto [x0, x1] = sample_series(noise, rng, n);
   const auto nd = static_cast<double>(n);
   for (const auto* series : {&x0, &x1}) {
     const Moments m = moments(*series);

@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -63,26 +64,27 @@ TEST_CASE("Pendulum step from theta = pi/4, theta_dot = 0.5, u = 1.5 matches the
   const double reward = -(pi * pi / 16 + 0.025 + 0.00225);
 
   Rng rng(1);
+  // The step in the env's own scalar; its observation and reward within `margin` of the formulas.
+  const auto check_step = [&](auto& env, double margin) {
+    using S = typename std::remove_reference_t<decltype(env)>::Scalar;
+    env.reset(rng);
+    env.set_state(pi / 4, 0.5);
+    const auto step = env.step(torque<S>(1.5));
+    CHECK(step.observation[0] == Approx(std::cos(theta)).margin(margin));
+    CHECK(step.observation[1] == Approx(std::sin(theta)).margin(margin));
+    CHECK(step.observation[2] == Approx(theta_dot).margin(margin));
+    CHECK(step.reward == Approx(reward).margin(margin));
+    return step;
+  };
+
   Pendulum<double> env;
-  env.reset(rng);
-  env.set_state(pi / 4, 0.5);
-  const auto step = env.step(torque<double>(1.5));
-  CHECK(step.observation[0] == Approx(std::cos(theta)).margin(1e-12));
-  CHECK(step.observation[1] == Approx(std::sin(theta)).margin(1e-12));
-  CHECK(step.observation[2] == Approx(theta_dot).margin(1e-12));
-  CHECK(step.reward == Approx(reward).margin(1e-12));
+  const auto step = check_step(env, 1e-12);
   CHECK(env.state().theta == Approx(theta).margin(1e-12));
   CHECK_FALSE(step.terminated);
   CHECK_FALSE(step.truncated);
 
   Pendulum<float> single;
-  single.reset(rng);
-  single.set_state(pi / 4, 0.5);
-  const auto f = single.step(torque<float>(1.5));
-  CHECK(f.observation[0] == Approx(std::cos(theta)).margin(1e-6));
-  CHECK(f.observation[1] == Approx(std::sin(theta)).margin(1e-6));
-  CHECK(f.observation[2] == Approx(theta_dot).margin(1e-6));
-  CHECK(f.reward == Approx(reward).margin(1e-6));
+  check_step(single, 1e-6);
 }
 
 TEST_CASE("Pendulum follows a scripted sequence of torques", "[env]") {

@@ -52,6 +52,26 @@ void check_column(const typename ReplayBuffer<S>::Batch& batch, Index b, int t) 
   REQUIRE(batch.head[static_cast<std::size_t>(b)] == t % 7);
 }
 
+// How often each transition of push_numbered (numbers 0 to `numbers` − 1) comes up in `rounds` samples of
+// `batch_size`; every sampled column must be one of them, intact.
+template <class S>
+std::vector<int> sample_counts(ReplayBuffer<S>& buffer, int rounds, int batch_size, Rng& rng, int numbers) {
+  typename ReplayBuffer<S>::Batch batch;
+  std::vector<int> counts(static_cast<std::size_t>(numbers), 0);
+  for (int r = 0; r < rounds; ++r) {
+    buffer.sample(batch, batch_size, rng);
+    REQUIRE(batch.size() == batch_size);
+    for (Index b = 0; b < batch_size; ++b) {
+      const int t = number_of<S>(batch, b);
+      REQUIRE(t >= 0);
+      REQUIRE(t < numbers);
+      check_column<S>(batch, b, t);
+      ++counts[static_cast<std::size_t>(t)];
+    }
+  }
+  return counts;
+}
+
 }  // namespace
 
 TEMPLATE_TEST_CASE("ReplayBuffer stores every field and reads them back by age", "[replay]", float, double) {
@@ -128,20 +148,8 @@ TEST_CASE("ReplayBuffer samples uniformly from the filled slots only", "[replay]
   ReplayBuffer<float> buffer(100, 2, 1);
   for (int t = 0; t < 5; ++t) push_numbered(buffer, t);
   Rng rng(17);
-  ReplayBuffer<float>::Batch batch;
-  std::vector<int> counts(5, 0);
   const int rounds = 400, batch_size = 50;
-  for (int r = 0; r < rounds; ++r) {
-    buffer.sample(batch, batch_size, rng);
-    REQUIRE(batch.size() == batch_size);
-    for (Index b = 0; b < batch_size; ++b) {
-      const int t = number_of<float>(batch, b);
-      REQUIRE(t >= 0);
-      REQUIRE(t < 5);
-      check_column<float>(batch, b, t);
-      ++counts[static_cast<std::size_t>(t)];
-    }
-  }
+  const std::vector<int> counts = sample_counts(buffer, rounds, batch_size, rng, 5);
   // χ²(4) with Laurent & Massart's bound at x = 14: a false failure has probability below 1e-6.
   const double expected = rounds * batch_size / 5.0;
   double chi2 = 0;
@@ -154,12 +162,7 @@ TEST_CASE("ReplayBuffer sample after wrap-around draws only live transitions", "
   ReplayBuffer<double> buffer(6, 1, 1);
   for (int t = 0; t < 20; ++t) push_numbered(buffer, t);
   Rng rng(23);
-  ReplayBuffer<double>::Batch batch;
-  std::vector<int> seen(20, 0);
-  for (int r = 0; r < 200; ++r) {
-    buffer.sample(batch, 16, rng);
-    for (Index b = 0; b < 16; ++b) ++seen[static_cast<std::size_t>(number_of<double>(batch, b))];
-  }
+  const std::vector<int> seen = sample_counts(buffer, 200, 16, rng, 20);
   for (int t = 0; t < 14; ++t) CHECK(seen[static_cast<std::size_t>(t)] == 0);
   for (int t = 14; t < 20; ++t) CHECK(seen[static_cast<std::size_t>(t)] > 0);
 }

@@ -10,6 +10,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "bounds_only_env.hpp"
+
 #include <cmath>
 #include <string_view>
 #include <type_traits>
@@ -20,16 +22,9 @@ namespace {
 using Vec = mapg::Vector<double>;
 using Mat = mapg::Matrix<double>;
 
-struct BoxEnv {
-  using Scalar = double;
-  Vec low = Vec::Constant(2, -1.0), high = Vec::Constant(2, 3.0);
-  std::string_view name() const { return "box"; }
-  mapg::Index observation_size() const { return 3; }
-  mapg::Index action_size() const { return 2; }
-  const Vec& action_low() const { return low; }
-  const Vec& action_high() const { return high; }
-  Vec reset(mapg::Rng&) { return Vec::Zero(3); }
-  mapg::Step<double> step(const Vec&) { return {Vec::Zero(3), 0.0, false, false}; }
+// A three-dimensional observation, two actions in [−1, 3]; only its sizes and bounds matter here.
+struct BoxEnv : BoundsOnlyEnv {
+  BoxEnv() : BoundsOnlyEnv{"box", 3, Vec::Constant(2, -1.0), Vec::Constant(2, 3.0)} {}
 };
 
 mapg::MapgConfig small(mapg::MapgConfig config) {
