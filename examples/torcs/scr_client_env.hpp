@@ -75,26 +75,20 @@ struct ScrClientConfig {
 /// sensors, judged by the same EpisodeRules as TorcsEnv (the step limit is one of them, as there).
 /// ***shutdown*** from the server truncates the episode; the next reset then fails (the race is over).
 template <Scalar S = float>
-class ScrClientCore {
+class ScrClientCore : public detail::RacingActions<S> {
 public:
   using Scalar = S;
 
-  explicit ScrClientCore(ScrClientConfig config) : config_(std::move(config)) {
+  explicit ScrClientCore(ScrClientConfig config)
+      : detail::RacingActions<S>(config.brake_action_low), config_(std::move(config)) {
     config_.validate();
     config_.rules.control_period = config_.control_period();
     server_ = UdpEndpoint::resolve(config_.host, config_.port);
     name_ = "torcs-scr:" + config_.host + ":" + std::to_string(config_.port);
-    low_.resize(3);
-    high_.resize(3);
-    low_ << S(-1), S(0), static_cast<S>(config_.brake_action_low);
-    high_ << S(1), S(1), S(1);
   }
 
   [[nodiscard]] std::string_view name() const noexcept { return name_; }
   [[nodiscard]] Index observation_size() const noexcept { return torcs::observation_size; }
-  [[nodiscard]] Index action_size() const noexcept { return 3; }
-  [[nodiscard]] const Vector<S>& action_low() const noexcept { return low_; }
-  [[nodiscard]] const Vector<S>& action_high() const noexcept { return high_; }
   [[nodiscard]] const ScrClientConfig& config() const noexcept { return config_; }
 
   /// Starts an episode: restarts the running race, if any, then identifies and reads the first sensors.
@@ -173,7 +167,6 @@ private:
   UdpSocket socket_;
   UdpEndpoint server_;
   std::string name_;
-  Vector<S> low_, high_;
   Sensors sensors_{};
   int steps_ = 0, laps_ = 0;
   bool in_race_ = false, shut_down_ = false;

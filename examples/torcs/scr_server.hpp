@@ -66,7 +66,7 @@ struct ScrServerReport {
 class ScrServer {
 public:
   ScrServer(Track track, ScrServerConfig config = {})
-      : config_(checked(config)), sim_(std::move(track), config.simulation, config.car) {
+      : config_(detail::validated(config)), sim_(std::move(track), config.simulation, config.car) {
     socket_.bind(config_.address, config_.port);
   }
 
@@ -141,11 +141,6 @@ public:
   }
 
 private:
-  static const ScrServerConfig& checked(const ScrServerConfig& config) {
-    config.validate();
-    return config;
-  }
-
   ScrServerConfig config_;
   Simulation sim_;
   UdpSocket socket_;

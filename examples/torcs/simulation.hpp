@@ -190,6 +190,18 @@ private:
   int laps_ = 0;
 };
 
+namespace detail {
+
+/// `config` after its validate() has passed: for the constructors that build a Simulation from a config's parts
+/// (TorcsCore, ScrServer), so that a bad setting is reported by its name before the car or the track see it.
+template <class Config>
+const Config& validated(const Config& config) {
+  config.validate();
+  return config;
+}
+
+}  // namespace detail
+
 /// Progress along the track axis in km/h from SCR sensors: v·cos α with α the angle between the velocity
 /// and the axis (thesis §5.1.2). In the car frame the axis points at `angle`, so v·cos α = vx cos θ + vy sin θ.
 /// Not SCR's `angle`, which is the heading's angle to the axis; gym_torcs uses speedX·cos(angle).

@@ -95,6 +95,29 @@ inline EndReason judge(const EpisodeRules& rules, const Sensors& s, int steps) {
 /// Observation size: angle, 19 track, trackPos, speedX/Y/Z, 4 wheelSpinVel, rpm.
 inline constexpr Index observation_size = 29;
 
+namespace detail {
+
+/// The action space both racing envs have (TorcsCore, ScrClientCore): [steer, accel, brake] with steer in [−1, 1],
+/// accel in [0, 1] and brake in [brake_action_low, 1]. A base of each env, so that it answers the Env concept's
+/// action_size, action_low and action_high from one place.
+template <class S>
+class RacingActions {
+public:
+  explicit RacingActions(double brake_action_low) : low_(3), high_(3) {
+    low_ << S(-1), S(0), static_cast<S>(brake_action_low);
+    high_ << S(1), S(1), S(1);
+  }
+
+  [[nodiscard]] Index action_size() const noexcept { return 3; }
+  [[nodiscard]] const Vector<S>& action_low() const noexcept { return low_; }
+  [[nodiscard]] const Vector<S>& action_high() const noexcept { return high_; }
+
+private:
+  Vector<S> low_, high_;
+};
+
+}  // namespace detail
+
 /// The 29 observations, normalised as DDPG-Keras-Torcs does: angle/π, track/200, trackPos, speeds/300,
 /// wheelSpinVel/100, rpm/10000.
 template <class S>
@@ -146,23 +169,19 @@ struct TorcsEnvConfig {
 /// Its episodes end by EpisodeRules (`judge`), the step limit included: the limit is one of the end reasons
 /// the episode log records, shared with the SCR client, so it stays a rule here rather than a TimeLimit.
 template <Scalar S = float>
-class TorcsCore {
+class TorcsCore : public detail::RacingActions<S> {
 public:
   using Scalar = S;
 
-  TorcsCore(Track track, TorcsEnvConfig config) : config_(checked(config)), sim_(std::move(track), config.simulation, config.car) {
+  TorcsCore(Track track, TorcsEnvConfig config)
+      : detail::RacingActions<S>(config.brake_action_low),
+        config_(detail::validated(config)),
+        sim_(std::move(track), config.simulation, config.car) {
     name_ = "torcs:" + sim_.track().name();
-    low_.resize(3);
-    high_.resize(3);
-    low_ << S(-1), S(0), static_cast<S>(config_.brake_action_low);
-    high_ << S(1), S(1), S(1);
   }
 
   [[nodiscard]] std::string_view name() const noexcept { return name_; }
   [[nodiscard]] Index observation_size() const noexcept { return torcs::observation_size; }
-  [[nodiscard]] Index action_size() const noexcept { return 3; }
-  [[nodiscard]] const Vector<S>& action_low() const noexcept { return low_; }
-  [[nodiscard]] const Vector<S>& action_high() const noexcept { return high_; }
   [[nodiscard]] const TorcsEnvConfig& config() const noexcept { return config_; }
 
   Vector<S> reset(Rng& rng) {
@@ -200,15 +219,9 @@ public:
   void clear_episode_log() { log_.clear(); }
 
 private:
-  static const TorcsEnvConfig& checked(const TorcsEnvConfig& config) {
-    config.validate();
-    return config;
-  }
-
   TorcsEnvConfig config_;
   Simulation sim_;
   std::string name_;
-  Vector<S> low_, high_;
   Sensors sensors_{};
   int steps_ = 0;
   EndReason last_reason_ = EndReason::running;

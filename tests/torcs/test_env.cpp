@@ -26,6 +26,18 @@ mapg::Vector<double> scripted(const ScriptedDriver& d, const Sensors& s) {
   const CarControl c = d.drive(s);
   return action(c.steer, c.accel, c.brake);
 }
+
+// Holds the same action from a fresh episode until the episode ends, or for 1000 steps; returns the last step.
+mapg::Step<double> hold_until_done(TorcsEnv<double>& env, mapg::Rng& rng, const mapg::Vector<double>& held) {
+  env.reset(rng);
+  mapg::Step<double> r;
+  int steps = 0;
+  do {
+    r = env.step(held);
+  } while (!r.done() && ++steps < 1000);
+  return r;
+}
+
 }  // namespace
 
 TEST_CASE("TorcsEnv and ScrClientEnv model mapg::Env", "[torcs][env]") {
@@ -104,12 +116,7 @@ TEST_CASE("episodes end off track, backwards and stuck", "[torcs][env]") {
   mapg::Rng rng(5);
   SECTION("off track") {
     TorcsEnv<double> env(oval(), {.random_start = false});
-    env.reset(rng);
-    mapg::Step<double> r;
-    int steps = 0;
-    do {
-      r = env.step(action(1.0, 1.0, 0.0));
-    } while (!r.done() && ++steps < 1000);
+    const mapg::Step<double> r = hold_until_done(env, rng, action(1.0, 1.0, 0.0));
     CHECK(r.terminated);
     CHECK(env.last_reason() == EndReason::off_track);
     REQUIRE(env.episode_log().size() == 1);
@@ -118,12 +125,7 @@ TEST_CASE("episodes end off track, backwards and stuck", "[torcs][env]") {
   }
   SECTION("stuck: standing on the brake past the start phase") {
     TorcsEnv<double> env(oval(), {.rules = {.start_phase = 2.0}, .random_start = false});
-    env.reset(rng);
-    mapg::Step<double> r;
-    int steps = 0;
-    do {
-      r = env.step(action(0.0, 0.0, 1.0));
-    } while (!r.done() && ++steps < 1000);
+    const mapg::Step<double> r = hold_until_done(env, rng, action(0.0, 0.0, 1.0));
     CHECK(r.terminated);
     CHECK(env.last_reason() == EndReason::stuck);
     CHECK(env.episode_step() == 51);  // the first step after 2 s at 0.04 s
