@@ -19,6 +19,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace mapg {
@@ -263,15 +264,22 @@ private:
 
 namespace detail {
 
+/// The headers that say what a checkpoint is for (agent kind, env, scalar, head count, sizes), as key and value in
+/// file order: save_checkpoint writes them, and load_checkpoint refuses a file in which one differs.
+template <class Agent>
+std::array<std::pair<std::string, std::string>, 6> checkpoint_identity(const Agent& agent, std::string_view env_name) {
+  return {{{"agent", std::string(Agent::checkpoint_kind)},
+           {"env", std::string(env_name)},
+           {"scalar", std::is_same_v<typename Agent::Scalar, float> ? "float" : "double"},
+           {"heads", std::to_string(agent.heads())},
+           {"observation_size", std::to_string(agent.observation_size())},
+           {"action_size", std::to_string(agent.action_size())}}};
+}
+
 template <class Agent>
 void write_checkpoint_header(CheckpointWriter& writer, const Agent& agent, std::string_view env_name,
                              const CheckpointOptions& options) {
-  writer.header("agent", Agent::checkpoint_kind);
-  writer.header("env", env_name);
-  writer.header("scalar", std::is_same_v<typename Agent::Scalar, float> ? "float" : "double");
-  writer.header("heads", std::to_string(agent.heads()));
-  writer.header("observation_size", std::to_string(agent.observation_size()));
-  writer.header("action_size", std::to_string(agent.action_size()));
+  for (const auto& [key, value] : checkpoint_identity(agent, env_name)) writer.header(key, value);
   writer.header("replay", options.include_replay ? "1" : "0");
 }
 
@@ -304,12 +312,7 @@ template <class Agent>
 bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, std::string_view env_name,
                      TrainPosition* position = nullptr) {
   CheckpointReader reader(path);
-  reader.expect("agent", Agent::checkpoint_kind);
-  reader.expect("env", env_name);
-  reader.expect("scalar", std::is_same_v<typename Agent::Scalar, float> ? "float" : "double");
-  reader.expect("heads", std::to_string(agent.heads()));
-  reader.expect("observation_size", std::to_string(agent.observation_size()));
-  reader.expect("action_size", std::to_string(agent.action_size()));
+  for (const auto& [key, value] : detail::checkpoint_identity(agent, env_name)) reader.expect(key, value);
   const bool with_replay = reader.header("replay") == "1";
   std::array<std::uint64_t, 4> words{};
   TrainPosition saved;
