@@ -1,7 +1,7 @@
 #pragma once
 // The end of a CLI11 parse as the example programs report it: `--help` prints the help and ends with status 0;
 // a bad command line (an unknown flag, a bad value, a value out of bounds) prints "PROGRAM: message" naming the flag
-// and the value, and ends with status 2. Plus the check of a count flag in the settings' words.
+// and the value, and ends with status 2. Plus the check of a count flag in the settings' words, and such a flag.
 
 #include <mapg/core/settings.hpp>
 
@@ -37,6 +37,14 @@ inline CLI::Validator at_least(long long low) {
         return value < low ? "must be >= " + std::to_string(low) + " (got " + text + ")" : std::string();
       },
       "");
+}
+
+/// Adds a count option (`--episodes`, `--steps`, ...) to `app`: an integer of at least `low`, refused by at_least,
+/// with its default in --help.
+template <class Count>
+CLI::Option* add_count_option(CLI::App& app, const std::string& name, Count& count, const std::string& doc,
+                              long long low) {
+  return app.add_option(name, count, doc)->check(at_least(low))->capture_default_str();
 }
 
 }  // namespace mapg::examples

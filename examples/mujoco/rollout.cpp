@@ -62,6 +62,7 @@ const std::vector<std::string> task_names{"hopper", "walker2d", "halfcheetah", "
 
 // The flags of rollout but the task's settings.
 void add_flags(CLI::App& app, Options& o, bool& list_settings) {
+  using mapg::examples::add_count_option;
   app.add_option("--env", o.env, "the task: hopper, walker2d, halfcheetah, swimmer or humanoid")
       ->check(CLI::IsMember(task_names))
       ->capture_default_str();
@@ -71,15 +72,9 @@ void add_flags(CLI::App& app, Options& o, bool& list_settings) {
   app.add_option("--algo", o.algo, "for --policy trained: mapg or ddpg")
       ->check(CLI::IsMember({"mapg", "ddpg"}))
       ->capture_default_str();
-  app.add_option("--heads", o.heads, "for --policy trained with mapg: action heads")
-      ->check(mapg::examples::at_least(1))
-      ->capture_default_str();
-  app.add_option("--train-steps", o.train_steps, "for --policy trained: training steps first")
-      ->check(mapg::examples::at_least(0))
-      ->capture_default_str();
-  app.add_option("--episodes", o.episodes, "episodes to roll out")
-      ->check(mapg::examples::at_least(1))
-      ->capture_default_str();
+  add_count_option(app, "--heads", o.heads, "for --policy trained with mapg: action heads", 1);
+  add_count_option(app, "--train-steps", o.train_steps, "for --policy trained: training steps first", 0);
+  add_count_option(app, "--episodes", o.episodes, "episodes to roll out", 1);
   app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
   app.add_option("--out", o.out, "the CSV file")
       ->check([](const std::string& out) { return out.empty() ? std::string("needs a file name") : std::string(); })

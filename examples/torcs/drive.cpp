@@ -55,20 +55,15 @@ struct Options {
 
 // The flags of drive; `o` receives the values.
 void add_flags(CLI::App& app, Options& o, bool& list_settings) {
+  using mapg::examples::add_count_option;
   app.add_option("--driver", o.driver, "scripted, ddpg or mapg (trained first, then evaluated)")
       ->check(CLI::IsMember({"scripted", "ddpg", "mapg"}))
       ->capture_default_str();
   app.add_option("--validation", o.validation, "for a trained driver: the validation track (name or .trk file)")
       ->capture_default_str();
-  app.add_option("--steps", o.steps, "for a trained driver: training steps")
-      ->check(mapg::examples::at_least(1))
-      ->capture_default_str();
-  app.add_option("--warmup", o.warmup, "for a trained driver: steps of random actions first")
-      ->check(mapg::examples::at_least(0))
-      ->capture_default_str();
-  app.add_option("--eval-episodes", o.eval_episodes, "for a trained driver: evaluation episodes per track")
-      ->check(mapg::examples::at_least(1))
-      ->capture_default_str();
+  add_count_option(app, "--steps", o.steps, "for a trained driver: training steps", 1);
+  add_count_option(app, "--warmup", o.warmup, "for a trained driver: steps of random actions first", 0);
+  add_count_option(app, "--eval-episodes", o.eval_episodes, "for a trained driver: evaluation episodes per track", 1);
   app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
   app.add_option("--out", o.out, "directory of the CSV files and pictures")->capture_default_str();
   app.add_option_function<std::string>(
