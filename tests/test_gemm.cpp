@@ -83,6 +83,21 @@ TEMPLATE_TEST_CASE("products packed into a network's scratch are bit-identical t
   }
 }
 
+TEST_CASE("an outer product of a row block is left to Eigen and is exact", "[nn][gemm]") {
+  // A row of a column-major matrix is a strided vector: Eigen runs (n x 1)(1 x m) as an outer product, whatever
+  // the sizes, and the GEMM kernel must not see it (a user's critic input `heads.row(j)` is one).
+  const mapg::Matrix<double> column = random_matrix<double>(64, 1, 5);
+  const mapg::Matrix<double> heads = random_matrix<double>(3, 200, 6);
+  mapg::detail::GemmScratch<double> scratch;
+  mapg::Matrix<double> got(64, 200), want(64, 200);
+  want.noalias() = column * heads.row(1);
+  mapg::detail::multiply(got, column, heads.row(1), scratch);
+  CHECK(got == want);
+  want.noalias() += column * heads.row(2);
+  mapg::detail::multiply_add(got, column, heads.row(2), scratch);
+  CHECK(got == want);
+}
+
 TEST_CASE("a product's scratch grows once and is reused, and copies do not share it", "[nn][gemm]") {
   using mapg::Matrix;
   const Matrix<float> a = random_matrix<float>(256, 256, 1);

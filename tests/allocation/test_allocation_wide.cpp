@@ -84,7 +84,7 @@ mapg::MapgConfig wide_config(const WideShape& s) {
 template <class Agent>
 void fill_replay(Agent& agent, ShapeEnv& env, mapg::Rng& rng) {
   mapg::Vector<float> observation = env.reset(rng);
-  for (Index t = 0; t < agent.config().replay_capacity; ++t) {
+  for (Index t = 0; t < agent.actor_critic_config().replay_capacity; ++t) {
     const mapg::Vector<float> action = agent.explore(observation, rng);
     mapg::Step<float> step = env.step(action);
     agent.remember(observation, action, agent.last_head(), step.reward, step.observation, step.terminated);

@@ -94,6 +94,14 @@ inline bool takes_gemm_kernel(Index rows, Index cols, Index depth) {
   return gemm;
 }
 
+// True when Eigen's product dispatch picks its GEMM implementation for these operand types at compile time. A
+// product whose depth or size is 1 at compile time (an outer product of a row block, a matrix times a vector
+// block) is one of Eigen's other kinds whatever the run-time sizes, and its operands may have strides the GEMM
+// kernel does not take: it is left to Eigen.
+template <class Lhs, class Rhs>
+inline constexpr bool eigen_gemm_product =
+    int(Eigen::internal::product_type<Lhs, Rhs>::ret) == int(Eigen::GemmProduct);
+
 // dst += lhs · rhs through Eigen's GEMM kernel, packing into `scratch`. This is the GEMM branch of Eigen's
 // generic_product_impl::scaleAndAddTo with alpha = 1, only the blocking type differs.
 template <class Dst, class Lhs, class Rhs, class S>
@@ -135,10 +143,12 @@ void multiply(Dst&& dst, const Eigen::MatrixBase<Lhs>& lhs, const Eigen::MatrixB
               GemmScratch<S>& scratch) {
   check_product_shape(dst, lhs, rhs);
 #if MAPG_OWN_GEMM_SCRATCH
-  if (takes_gemm_kernel(dst.rows(), dst.cols(), lhs.cols())) {
-    dst.setZero();  // as Eigen's evalTo does before its kernel accumulates
-    gemm_kernel_add(dst, lhs.derived(), rhs.derived(), scratch);
-    return;
+  if constexpr (eigen_gemm_product<Lhs, Rhs>) {
+    if (takes_gemm_kernel(dst.rows(), dst.cols(), lhs.cols())) {
+      dst.setZero();  // as Eigen's evalTo does before its kernel accumulates
+      gemm_kernel_add(dst, lhs.derived(), rhs.derived(), scratch);
+      return;
+    }
   }
 #endif
   dst.noalias() = lhs * rhs;
@@ -150,9 +160,11 @@ void multiply_add(Dst&& dst, const Eigen::MatrixBase<Lhs>& lhs, const Eigen::Mat
                   GemmScratch<S>& scratch) {
   check_product_shape(dst, lhs, rhs);
 #if MAPG_OWN_GEMM_SCRATCH
-  if (takes_gemm_kernel(dst.rows(), dst.cols(), lhs.cols())) {
-    gemm_kernel_add(dst, lhs.derived(), rhs.derived(), scratch);
-    return;
+  if constexpr (eigen_gemm_product<Lhs, Rhs>) {
+    if (takes_gemm_kernel(dst.rows(), dst.cols(), lhs.cols())) {
+      gemm_kernel_add(dst, lhs.derived(), rhs.derived(), scratch);
+      return;
+    }
   }
 #endif
   dst.noalias() += lhs * rhs;
