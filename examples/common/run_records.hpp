@@ -34,7 +34,7 @@ inline constexpr int config_version = 2;
 inline constexpr std::array<std::string_view, 7> config_metadata{"format",  "version", "program", "mapg_version",
                                                                  "git_commit", "scalar", "env_info"};
 
-/// Writes `text` to `path` through a temporary file and a rename (a crash never leaves half a record).
+/// Writes `json` to `path` through a temporary file and a rename (a crash never leaves half a record).
 inline void save_json(const std::filesystem::path& path, const Json& json, const std::string& where) {
   write_file_atomically(path, json.dump(2) + "\n", where);
 }
@@ -48,13 +48,8 @@ inline Json load_json(const std::filesystem::path& path) {
   const std::string content = text.str();
   try {
     return Json::parse(content);
-  } catch (const Json::parse_error& e) {
-    std::size_t line = 1, column = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < content.size(); ++i) {
-      if (content[i] == '\n') line = 1 + line, column = 1;
-      else ++column;
-    }
-    fail(path.string() + ":" + std::to_string(line) + ":" + std::to_string(column), "not valid JSON: ", e.what());
+  } catch (const Json::parse_error& error) {
+    fail_on_syntax_error(error, content, path.string());
   }
 }
 

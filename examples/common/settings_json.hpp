@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -86,6 +87,28 @@ inline void collect_leaves(const Json& object, const std::string& prefix, std::v
 }
 
 }  // namespace detail
+
+/// Throws mapg::Error for a syntax error in the JSON `text` of `file`, at its line and column
+/// (`grid.json:3:17: syntax error ...`), with nlohmann's message without its own position prefix.
+[[noreturn]] inline void fail_on_syntax_error(const Json::parse_error& error, const std::string& text,
+                                              const std::string& file) {
+  std::size_t line = 1;
+  std::size_t column = 1;
+  const std::size_t end = std::min<std::size_t>(error.byte == 0 ? 0 : error.byte - 1, text.size());
+  for (std::size_t i = 0; i < end; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  std::string message = error.what();
+  if (const auto column_at = message.find("column "); column_at != std::string::npos) {
+    if (const auto colon = message.find(": ", column_at); colon != std::string::npos) message = message.substr(colon + 2);
+  }
+  fail(file + ":" + std::to_string(line) + ":" + std::to_string(column), message);
+}
 
 /// A setting's value as JSON; lists as arrays.
 template <SettingType T>

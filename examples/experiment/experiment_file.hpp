@@ -286,25 +286,7 @@ inline Json parse_document(const std::string& text, const std::string& file) {
   try {
     return Json::parse(text, no_duplicates);
   } catch (const Json::parse_error& error) {
-    std::size_t line = 1;
-    std::size_t column = 1;
-    const std::size_t end = std::min<std::size_t>(error.byte == 0 ? 0 : error.byte - 1, text.size());
-    for (std::size_t i = 0; i < end; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    // nlohmann's message, without its own "[json.exception.parse_error.101] parse error at line 3, column 17: ".
-    std::string message = error.what();
-    if (const auto column_at = message.find("column "); column_at != std::string::npos) {
-      if (const auto colon = message.find(": ", column_at); colon != std::string::npos) {
-        message = message.substr(colon + 2);
-      }
-    }
-    fail(file + ":" + std::to_string(line) + ":" + std::to_string(column), message);
+    mapg::examples::fail_on_syntax_error(error, text, file);
   }
 }
 
