@@ -8,7 +8,7 @@ int main() {
   Env env;
   mapg::Rng rng(1);  // every random draw comes from an engine you pass in
 
-  // The thesis's settings (§5.2.1): 64-64 ReLU networks, OU noise, actor lr 1e-4, critic lr 1e-3, τ 0.001.
+  // The defaults: the thesis's 64-64 ReLU networks and OU noise (§5.2.1), the DDPG paper's lr 1e-4 / 1e-3, τ 0.001.
   mapg::Mapg<Env, 10> agent(env, mapg::MapgConfig{}, rng);
 
   // The library prints nothing unless asked: here, the progress display on stderr.

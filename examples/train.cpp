@@ -13,6 +13,7 @@
 //   train --algo mapg --heads 10 --steps 30000 --seed 1
 //   train --env hopper --algo td3 --agent.actor_hidden 256,256 --agent.critic_hidden 256,256
 //   train --algo mapg --noise none --sampler uniform,greedy,fixed:0
+//   train --env hopper --algo ddpg --preset baselines2018 --seed 1
 //   train --config runs/pendulum-mapg-M10-s1/config.json --out runs/again
 //
 // Ctrl-C stops training cleanly: the agent trained so far is still evaluated and the records written (with
@@ -21,6 +22,7 @@
 #include "common/agent_registry.hpp"
 #include "common/command_line.hpp"
 #include "common/env_registry.hpp"
+#include "common/presets.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "common/settings_table.hpp"
@@ -82,6 +84,11 @@ std::string settings_doc() {
   doc += "\nTD3 starts with `train.uniform_warmup` true, A3C with `train.steps` 1000000.\n";
   doc += "\n## The evaluation\n\n";
   doc += settings_table(run.evaluation, "evaluation.");
+  doc += "\n## Presets (`--preset`)\n\n"
+         "A preset sets the settings below over the defaults; the flags given with it override it, and config.json "
+         "records the resolved values with the preset's name. An agent that does not explore with a preset's noise "
+         "type keeps its own noise; settings an agent does not have are left out.\n";
+  doc += presets_doc();
   return doc;
 }
 
@@ -100,6 +107,13 @@ int main(int argc, char** argv) {
       }
       if (arg == "--settings-doc") {
         std::printf("%s", settings_doc().c_str());
+        return 0;
+      }
+      if (arg == "--list-presets") {
+        for (const auto& preset : presets()) {
+          std::printf("%-14.*s %.*s\n", static_cast<int>(preset.name.size()), preset.name.data(),
+                      static_cast<int>(preset.description.size()), preset.description.data());
+        }
         return 0;
       }
       if (arg == "--list-agents") {

@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages that mapg's build, tests and examples need, and only those missing.
 # When everything is present it does nothing (no apt-get at all, so it also works offline).
 #
-#   scripts/install-deps.sh           compiler, CMake, Eigen, Catch2, matplotlib, ccache, MuJoCo, CLI11, nlohmann-json
+#   scripts/install-deps.sh           compiler, CMake, Eigen, Catch2, matplotlib, SciPy, ccache, MuJoCo, CLI11, nlohmann-json
 #   scripts/install-deps.sh --bench   also PyTorch, for the benchmark's reference implementation
 #
 # As root it runs apt-get; as anyone else it prints the command to run and exits non-zero if something is missing.
@@ -14,6 +14,7 @@ names=(
   libeigen3-dev
   catch2
   python3-matplotlib  # the plotting scripts
+  python3-scipy       # experiment_report.py: bootstrap confidence intervals
   ccache
   libmujoco-dev       # examples/mujoco
   libmujoco-samples   # examples/mujoco

@@ -31,8 +31,8 @@ inline constexpr std::string_view config_format = "mapg.train.config";
 inline constexpr int config_version = 2;
 
 /// The members of config.json that describe the record rather than the run's settings.
-inline constexpr std::array<std::string_view, 7> config_metadata{"format",  "version", "program", "mapg_version",
-                                                                 "git_commit", "scalar", "env_info"};
+inline constexpr std::array<std::string_view, 8> config_metadata{
+    "format", "version", "program", "mapg_version", "git_commit", "scalar", "preset", "env_info"};
 
 /// Writes `json` to `path` through a temporary file and a rename (a crash never leaves half a record).
 inline void save_json(const std::filesystem::path& path, const Json& json, const std::string& where) {
@@ -53,9 +53,11 @@ inline Json load_json(const std::filesystem::path& path) {
   }
 }
 
-/// config.json: the record's metadata, every setting of `settings` at its key path, and `env_info`.
+/// config.json: the record's metadata, every setting of `settings` at its key path, and `env_info`. `preset` names
+/// the preset the settings started from (empty: none); the settings hold its resolved values.
 template <class Settings>
-Json config_json(const Settings& settings, const Json& env_info, std::string_view git_commit) {
+Json config_json(const Settings& settings, const Json& env_info, std::string_view git_commit,
+                 std::string_view preset = {}) {
   Json json = Json::object();
   json["format"] = config_format;
   json["version"] = config_version;
@@ -63,6 +65,7 @@ Json config_json(const Settings& settings, const Json& env_info, std::string_vie
   json["mapg_version"] = MAPG_VERSION;
   json["git_commit"] = git_commit.empty() ? Json(nullptr) : Json(git_commit);
   json["scalar"] = "float";
+  json["preset"] = preset.empty() ? Json(nullptr) : Json(preset);
   const Json all = settings_to_json(settings);
   for (const auto& [key, value] : all.items()) json[key] = value;
   json["env_info"] = env_info;

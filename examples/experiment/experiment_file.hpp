@@ -37,6 +37,7 @@ struct AgentSpec {
   std::string name;   ///< agent.name: mapg | ddpg | td3 | svg0 | a3c (train checks it)
   std::int64_t heads = 1;  ///< agent.heads, or 10 for mapg and 1 for the others: the M the id and the report show
   bool noise_off = false;  ///< noise.type is "none"
+  std::string preset;      ///< the preset its runs start from (common/presets.hpp): its own, or the experiment's
   Json settings;           ///< the experiment's settings with this agent's merged over them
 };
 
@@ -50,6 +51,7 @@ struct Experiment {
   std::vector<std::string> envs;
   std::vector<AgentSpec> agents;
   std::vector<std::uint64_t> seeds;
+  std::string preset;                       ///< the preset of every agent that names none itself ("": none)
   Json settings = Json::object();           ///< the settings of every run (the size's merged over the file's)
   std::int64_t checkpoint_every = 100'000;  ///< steps between the periodic checkpoints of a run (0: only on stop)
   bool keep_checkpoints = false;            ///< keep a complete run's checkpoint (it holds the replay: large)
@@ -297,12 +299,25 @@ inline constexpr std::string_view version_1_note =
     "settings.noise.type, \"train\" members are train.* or agent.* settings): see \"Version 1 files\" in "
     "docs/experiments.md";
 
-inline AgentSpec parse_agent(const Reader& r, const Json& value, const KeyPath& path, const Json& common) {
+/// A `preset` member: the name of a preset (or "none", which is no preset).
+inline std::string parse_preset(const Reader& r, const Json& value, const KeyPath& path) {
+  const std::string name = r.text(value, path);
+  if (name == "none") return {};
+  if (std::none_of(examples::presets().begin(), examples::presets().end(),
+                   [&](const examples::Preset& p) { return p.name == name; })) {
+    r.fail_at(path, "names no preset: '", name, "' (the presets are ", examples::preset_names(), ", or none)");
+  }
+  return name;
+}
+
+inline AgentSpec parse_agent(const Reader& r, const Json& value, const KeyPath& path, const Json& common,
+                             const std::string& common_preset) {
   r.object(value, path);
-  r.check_keys(value, path, {"label", "id", "settings"});
+  r.check_keys(value, path, {"label", "id", "preset", "settings"});
   AgentSpec agent;
   agent.label = r.text(r.member(value, path, "label"), path / "label");
   if (agent.label.empty()) r.fail_at(path / "label", "must not be empty");
+  agent.preset = value.contains("preset") ? parse_preset(r, value.at("preset"), path / "preset") : common_preset;
   const Json own = value.contains("settings") ? value.at("settings") : Json::object();
   if (value.contains("settings")) r.settings(own, path / "settings");
   agent.settings = merged(common, own);
@@ -342,14 +357,15 @@ inline const std::vector<std::string_view> sized_keys = {
 
 inline Experiment parse_experiment(const Reader& r, const Json& root) {
   const KeyPath top;
-  r.check_keys(root, top, {"format", "version", "name", "title", "description", "envs", "agents", "seeds", "settings",
-                           "checkpoint_every", "keep_checkpoints", "reports", "sizes"});
+  r.check_keys(root, top, {"format", "version", "name", "title", "description", "envs", "agents", "seeds", "preset",
+                           "settings", "checkpoint_every", "keep_checkpoints", "reports", "sizes"});
   Experiment e;
   e.name = r.slug(r.member(root, top, "name"), top / "name");
   if (const auto it = root.find("title"); it != root.end()) e.title = r.text(*it, top / "title");
   if (const auto it = root.find("description"); it != root.end()) e.description = r.text(*it, top / "description");
   e.envs = r.text_list(r.member(root, top, "envs"), top / "envs");
 
+  if (const auto it = root.find("preset"); it != root.end()) e.preset = parse_preset(r, *it, top / "preset");
   if (const auto it = root.find("settings"); it != root.end()) {
     r.settings(*it, top / "settings");
     e.settings = *it;
@@ -359,7 +375,7 @@ inline Experiment parse_experiment(const Reader& r, const Json& root) {
   if (!agents.is_array()) r.fail_at(top / "agents", "must be an array, got ", shown(agents));
   if (agents.empty()) r.fail_at(top / "agents", "must list at least one agent");
   for (std::size_t i = 0; i < agents.size(); ++i) {
-    AgentSpec agent = parse_agent(r, agents[i], (top / "agents")[i], e.settings);
+    AgentSpec agent = parse_agent(r, agents[i], (top / "agents")[i], e.settings, e.preset);
     for (const auto& earlier : e.agents) {
       if (earlier.label == agent.label) {
         r.fail_at((top / "agents")[i], "label '", agent.label, "' is used by an earlier agent");
@@ -456,7 +472,7 @@ inline Experiment load_experiment(const std::filesystem::path& path, const std::
 }
 
 /// The grid of `experiment`, env by env, then agent by agent, then seed by seed. Each run's arguments are
-/// `--env.name=ENV --seed=SEED` and its agent's settings as flags.
+/// `--env.name=ENV --seed=SEED`, its agent's preset and its agent's settings as flags.
 inline std::vector<Run> expand(const Experiment& experiment) {
   std::vector<Run> runs;
   for (const auto& env : experiment.envs) {
@@ -466,6 +482,7 @@ inline std::vector<Run> expand(const Experiment& experiment) {
       for (const auto seed : experiment.seeds) {
         Run run{.id = detail::slug(env) + "-" + agent.id + "-s" + std::to_string(seed), .env = env, .agent = a,
                 .seed = seed, .args = {"--env.name=" + env, "--seed=" + std::to_string(seed)}};
+        if (!agent.preset.empty()) run.args.push_back("--preset=" + agent.preset);
         run.args.insert(run.args.end(), flags.begin(), flags.end());
         runs.push_back(std::move(run));
       }

@@ -134,6 +134,7 @@ inline Json experiment_record(const Experiment& e, const std::vector<Run>& runs,
                       {"algo", agent.name},
                       {"heads", agent.heads},
                       {"noise", agent.noise_off ? "none" : "default"},
+                      {"preset", agent.preset.empty() ? Json(nullptr) : Json(agent.preset)},
                       {"settings", agent.settings}});
   }
   Json run_list = Json::array();

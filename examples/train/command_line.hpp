@@ -4,6 +4,7 @@
 // path (`--agent.tau 0.01`, `--env.terminate_when_unhealthy=false`), with today's short flags as aliases.
 
 #include "common/command_line.hpp"
+#include "common/presets.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "common/settings_cli.hpp"
@@ -40,6 +41,7 @@ struct RunChoice {
   std::string agent = "mapg";
   std::optional<std::string> noise;   ///< a noise type, or "default" (the agent's)
   std::string config;                 ///< --config FILE
+  std::string preset;                 ///< --preset NAME (common/presets.hpp), applied before every other setting
   std::string env_list;               ///< the registry's env names, for --help
   Json recorded = Json::object();     ///< that record's settings
 };
@@ -65,8 +67,9 @@ inline std::optional<std::string> flag_value(int argc, char** argv, int& i, std:
 /// the command line's choices override the record's. A record's env and agent cannot change.
 inline RunChoice choose(int argc, char** argv) {
   RunChoice choice;
-  std::optional<std::string> config, env, agent;
-  const std::array<std::pair<std::string_view, std::optional<std::string>*>, 7> names{{{"--config", &config},
+  std::optional<std::string> config, env, agent, preset;
+  const std::array<std::pair<std::string_view, std::optional<std::string>*>, 8> names{{{"--config", &config},
+      {"--preset", &preset},
       {"--env", &env}, {"--env.name", &env}, {"--algo", &agent}, {"--agent.name", &agent},
       {"--noise", &choice.noise}, {"--noise.type", &choice.noise}}};
   for (int i = 1; i < argc; ++i) {
@@ -78,6 +81,14 @@ inline RunChoice choose(int argc, char** argv) {
     }
   }
   if (config) choice.config = *config;
+  if (preset) {
+    if (config) {
+      throw UsageError{"--preset with --config: the record holds every setting already (give single settings as "
+                       "flags instead)"};
+    }
+    find_preset(*preset, "--preset");
+    choice.preset = *preset;
+  }
   if (!choice.config.empty()) {
     choice.recorded = config_settings(load_json(choice.config), choice.config);
     const auto recorded_name = [&](const char* part) -> std::string {
@@ -138,6 +149,8 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
   app.add_option_function<std::string>("--algo", chosen, "alias of --agent.name: " + agent_list)->type_name("NAME");
   app.add_option_function<std::string>("--noise", chosen, "alias of --noise.type; default is the agent's own")
       ->type_name("TYPE");
+  app.add_option_function<std::string>("--preset", chosen, "start from a named set of settings, then apply the "
+                                       "flags: " + preset_names() + " (train --list-presets)")->type_name("NAME");
 
   // One --help section per part of the settings: "Settings: agent mapg", "Settings: env hopper", ...
   const std::string env_name = settings.env.name, agent_name = settings.agent.name;

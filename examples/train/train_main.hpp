@@ -44,6 +44,19 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
   if (const Json* type = find_path(choice.recorded, "noise.type"); type != nullptr && type->is_string()) {
     set_setting(settings, "noise.type", type->get<std::string>(), choice.config + ": noise.type");
   }
+  if (!choice.preset.empty()) {
+    const Preset& preset = find_preset(choice.preset, "--preset");
+    const auto left_out = apply_preset(preset, settings, AgentKind::name, AgentKind::noise_types);
+    if (!preset_applies(preset, AgentKind::name)) {
+      std::fprintf(stderr, "train: preset %s sets nothing of agent %s (it is for %s)\n", choice.preset.c_str(),
+                   settings.agent.name.c_str(), preset_agents(preset).c_str());
+    } else if (!left_out.empty()) {
+      std::string list;
+      for (const auto& path : left_out) list += (list.empty() ? "" : ", ") + path;
+      std::fprintf(stderr, "train: preset %s: agent %s has no %s; those keep the agent's own\n", choice.preset.c_str(),
+                   settings.agent.name.c_str(), list.c_str());
+    }
+  }
   settings_from_json(choice.recorded, settings, choice.config, "", &given);
   if (!choice.env_argument.empty()) {
     if constexpr (requires { EnvKind::argument; }) {
@@ -82,7 +95,7 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
                   std::to_string(settings.seed);
   }
 
-  const Json config = config_json(settings, EnvKind::info(settings.env.config), MAPG_GIT_COMMIT);
+  const Json config = config_json(settings, EnvKind::info(settings.env.config), MAPG_GIT_COMMIT, choice.preset);
   if (options.dry_run) {
     std::printf("%s\n", config.dump(2).c_str());
     return 0;

@@ -1,6 +1,7 @@
 # The programs' shared parts (examples/common/, examples/train/): settings on the command line and in config.json for
 # every env and agent of the registries. Their own binary: it needs the programs' header-only libraries and the envs.
-add_executable(mapg_program_tests ${CMAKE_CURRENT_SOURCE_DIR}/../main.cpp test_train_settings.cpp test_registry_entries.cpp)
+add_executable(mapg_program_tests ${CMAKE_CURRENT_SOURCE_DIR}/../main.cpp test_train_settings.cpp test_registry_entries.cpp
+  test_presets.cpp)
 target_link_libraries(mapg_program_tests PRIVATE mapg_programs Catch2::Catch2)
 target_include_directories(mapg_program_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 include(${PROJECT_SOURCE_DIR}/examples/mujoco/find_mujoco.cmake)

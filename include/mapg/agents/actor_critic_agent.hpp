@@ -45,8 +45,9 @@ public:
   /// exploration noise, kept within the bounds. The head is `last_head()`; pass both to `remember`.
   const Vector<S>& explore(const Eigen::Ref<const Vector<S>>& observation, Rng& rng) {
     core_.check_observation(observation.size(), name_, "explore");
-    const Matrix<S>& stacked = core_.propose(observation);
-    last_head_ = core_.choose(sampler_, observation, stacked, rng);
+    const Vector<S>& seen = core_.network_observation(observation);
+    const Matrix<S>& stacked = core_.propose(seen);
+    last_head_ = core_.choose(sampler_, seen, stacked, rng);
     return core_.head_action(stacked, last_head_, noise_.sample(rng).template cast<S>());
   }
 
@@ -54,10 +55,14 @@ public:
   template <Sampler Smp>
   const Vector<S>& act(const Eigen::Ref<const Vector<S>>& observation, Smp& sampler, Rng& rng) {
     core_.check_observation(observation.size(), name_, "act");
-    const Matrix<S>& stacked = core_.propose(observation);
-    last_head_ = core_.choose(sampler, observation, stacked, rng);
+    const Vector<S>& seen = core_.network_observation(observation);
+    const Matrix<S>& stacked = core_.propose(seen);
+    last_head_ = core_.choose(sampler, seen, stacked, rng);
     return core_.head_action(stacked, last_head_, Vector<S>::Zero(core_.action_size()));
   }
+
+  /// The actor's stacked outputs (`M·act x 1`, normalised, before noise) of the last `explore` or `act`.
+  [[nodiscard]] const Matrix<S>& last_actor_output() const noexcept { return core_.last_proposal(); }
 
   /// The head chosen by the last `explore` or `act`.
   [[nodiscard]] int last_head() const noexcept { return last_head_; }
@@ -65,13 +70,14 @@ public:
   /// All M proposals for `observation`, env-scale, as an `act x M` matrix (column m is head m).
   const Matrix<S>& proposals(const Eigen::Ref<const Vector<S>>& observation) {
     core_.check_observation(observation.size(), name_, "proposals");
-    return core_.env_proposals(core_.propose(observation));
+    return core_.env_proposals(core_.propose(core_.network_observation(observation)));
   }
 
   /// Q(s, ρ_m(s)) under the (first) critic for every head m of `observation`.
   const Vector<double>& head_values(const Eigen::Ref<const Vector<S>>& observation) {
     core_.check_observation(observation.size(), name_, "head_values");
-    return core_.head_values(observation, core_.propose(observation));
+    const Vector<S>& seen = core_.network_observation(observation);
+    return core_.head_values(seen, core_.propose(seen));
   }
 
   /// Stores a transition. `action` is env-scale and within the bounds, `head` the head that produced it
@@ -85,6 +91,9 @@ public:
 
   [[nodiscard]] Index replay_size() const noexcept { return core_.replay().size(); }
   [[nodiscard]] const ReplayBuffer<S>& replay() const noexcept { return core_.replay(); }
+  [[nodiscard]] const ObservationNormalizer<S>& observation_normalizer() const noexcept {
+    return core_.observation_normalizer();
+  }
   [[nodiscard]] long long updates() const noexcept { return core_.updates(); }
 
   // Parts, for analyses, checkpoints and tests.

@@ -1,11 +1,13 @@
 #pragma once
-// MapgConfig: every tunable number of the MAPG/DDPG agent, with the thesis's defaults (§5.2.1).
+// MapgConfig: every tunable number of the MAPG/DDPG agent. The defaults are the DDPG paper's (Lillicrap et al.
+// 2016) with the thesis's networks (§5.2.1); the settings the thesis actually ran are the `baselines2018` preset.
 // Set fields with designated initialisers; the agent validates the whole aggregate on construction.
 
 #include "mapg/core/error.hpp"
 #include "mapg/core/settings.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/nn/adam.hpp"
+#include "mapg/nn/initialization.hpp"
 
 #include <array>
 #include <cmath>
@@ -34,8 +36,8 @@ constexpr std::array<std::pair<CriticTarget, std::string_view>, 2> setting_choic
 /// The M of `Mapg<E, dynamic_heads>`: the head count is read from `MapgConfig::heads` at run time.
 inline constexpr int dynamic_heads = 0;
 
-/// Hyper-parameters of Mapg (and so of Ddpg, and the actor-critic part of Td3 and Svg0). Defaults: thesis
-/// §5.2.1 and the DDPG paper. Each field is described once in `describe`; `validate` checks those bounds.
+/// Hyper-parameters of Mapg (and so of Ddpg, and the actor-critic part of Td3 and Svg0). Defaults: the networks
+/// of thesis §5.2.1, everything else the DDPG paper's. Each field is described once in `describe`; `validate` checks those bounds.
 struct MapgConfig {
   int heads = 0;  ///< M for `Mapg<E, dynamic_heads>` (>= 1); with a compile-time M leave 0 or give M itself
   std::vector<Index> actor_hidden{64, 64};     ///< actor hidden widths, ReLU; the output is M·act with tanh
@@ -49,6 +51,12 @@ struct MapgConfig {
   CriticTarget target = CriticTarget::mean_over_heads;
   AdamConfig adam{};                ///< the moments of both networks' Adam
   double output_init_scale = 3e-3;  ///< output layers start in U(±scale) (DDPG paper §7)
+  /// Hidden layers' initialisation: the DDPG paper's U(±1/√fan_in), or Glorot-uniform with zero biases.
+  Initialization initialization = Initialization::fan_in;
+  bool layer_norm = false;              ///< LayerNorm (learned gain and shift) in every hidden layer of both networks
+  double critic_l2 = 0;                 ///< critic loss + critic_l2 · ½‖W‖² over the critic's hidden weight matrices
+  bool normalize_observations = false;  ///< the networks see running-normalised observations (agents/observation_normalizer.hpp)
+  double observation_clip = 5;          ///< normalised observations are clipped to ±observation_clip
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {
@@ -70,6 +78,14 @@ struct MapgConfig {
     visit(group("adam", self.adam, "Adam's moments, for the actor and the critic"));
     visit(Setting("output_init_scale", self.output_init_scale, "output layers start in U(-scale, scale)")
               .at_least(0));
+    visit(Setting("initialization", self.initialization,
+                  "hidden layers: fan_in (U(+-1/sqrt(fan_in)), DDPG paper) or glorot (Glorot-uniform, zero biases)"));
+    visit(Setting("layer_norm", self.layer_norm, "LayerNorm in every hidden layer of the actor and the critic"));
+    visit(Setting("critic_l2", self.critic_l2, "L2 coefficient on the critic's hidden weight matrices").at_least(0));
+    visit(Setting("normalize_observations", self.normalize_observations,
+                  "feed the networks running-normalised observations (mean and std of the stored ones)"));
+    visit(Setting("observation_clip", self.observation_clip, "normalised observations are clipped to +-this")
+              .above(0));
   }
 
   /// Throws mapg::Error naming the first field that is out of range (as `name.field`), and its value.

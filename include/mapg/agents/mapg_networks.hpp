@@ -9,6 +9,7 @@
 #include "mapg/core/types.hpp"
 #include "mapg/nn/activation.hpp"
 #include "mapg/nn/critic.hpp"
+#include "mapg/nn/layer_norm.hpp"
 #include "mapg/nn/mlp.hpp"
 
 #include <vector>
@@ -17,7 +18,8 @@ namespace mapg {
 
 /// The thesis's actor and critic, built from MapgConfig: the actor `input → actor_hidden… → M·act` (ReLU, tanh
 /// out), the critic `obs → critic_hidden[0]`, the action joined to that layer's output, `→ critic_hidden[1] → 1`.
-/// Both start with the DDPG paper's initialisation (hidden U(±1/√fan_in), output U(±output_init_scale)).
+/// Both start with `initialization` (the DDPG paper's fan-in scheme, or Glorot-uniform) and U(±output_init_scale)
+/// output weights; with `layer_norm` every hidden layer of both is normalised (nn/layer_norm.hpp).
 /// Models ActorCriticNetworks<MapgConfig>; derive from it to replace one of the two networks only.
 template <Scalar S>
 struct MapgNetworks {
@@ -27,15 +29,19 @@ struct MapgNetworks {
   [[nodiscard]] Actor actor(const ActorShape& shape, const MapgConfig& config, Rng& rng) const {
     std::vector<Index> widths = config.actor_hidden;
     widths.push_back(shape.output());
-    Actor actor(shape.input, widths, Activation::relu, Activation::tanh);
-    actor.initialize(rng, config.output_init_scale);
+    Actor actor(shape.input, widths, Activation::relu, Activation::tanh, hidden_normalization(config));
+    actor.initialize(rng, config.output_init_scale, config.initialization);
     return actor;
   }
 
   [[nodiscard]] Critic critic(const CriticShape& shape, const MapgConfig& config, Rng& rng) const {
-    Critic critic(shape.observation, shape.action, config.critic_hidden);
-    critic.initialize(rng, config.output_init_scale);
+    Critic critic(shape.observation, shape.action, config.critic_hidden, hidden_normalization(config));
+    critic.initialize(rng, config.output_init_scale, config.initialization);
     return critic;
+  }
+
+  [[nodiscard]] static HiddenNormalization hidden_normalization(const MapgConfig& config) {
+    return config.layer_norm ? HiddenNormalization::layer_norm : HiddenNormalization::none;
   }
 };
 

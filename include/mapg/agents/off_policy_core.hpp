@@ -5,6 +5,7 @@
 
 #include "mapg/agents/action_box.hpp"
 #include "mapg/agents/mapg_config.hpp"
+#include "mapg/agents/observation_normalizer.hpp"
 #include "mapg/agents/observation_check.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
@@ -90,7 +91,14 @@ public:
         replay_(config_.replay_capacity, env.observation_size(), env.action_size()),
         actor_(build_actor(networks, {observation_size_ + extra_inputs, heads, action_size_}, config_, rng)),
         target_actor_(actor_),  // Algorithm 1: θ' ← θ
-        actor_optimizer_(actor_.parameter_count(), config_.actor_lr, config_.adam) {
+        actor_optimizer_(actor_.parameter_count(), config_.actor_lr, config_.adam),
+        normalizer_(observation_size_, config_.observation_clip) {
+    if constexpr (!requires(Critic& critic, S coefficient) { critic.add_weight_decay(coefficient); }) {
+      if (config_.critic_l2 > 0) {
+        fail("MapgConfig.critic_l2", "the networks' critic has no add_weight_decay(coefficient), so it must be 0 (got ",
+             config_.critic_l2, ")");
+      }
+    }
     critics_.reserve(static_cast<std::size_t>(critics));
     for (int k = 0; k < critics; ++k) {
       Critic critic = build_critic(networks, {observation_size_, action_size_}, config_, rng);
@@ -113,6 +121,8 @@ public:
   [[nodiscard]] Actor& target_actor() noexcept { return target_actor_; }
   [[nodiscard]] CriticSet<Critic>& critic(std::size_t k) noexcept { return critics_[k]; }
   [[nodiscard]] const ReplayBuffer<S>& replay() const noexcept { return replay_; }
+  /// The running observation statistics (updated and used only with `normalize_observations`).
+  [[nodiscard]] const ObservationNormalizer<S>& observation_normalizer() const noexcept { return normalizer_; }
   [[nodiscard]] const typename ReplayBuffer<S>::Batch& batch() const noexcept { return batch_; }
   [[nodiscard]] const Matrix<S>& last_targets() const noexcept { return targets_; }
   [[nodiscard]] long long updates() const noexcept { return updates_; }
@@ -125,11 +135,23 @@ public:
     check_observation_size(size, observation_size_, env_name_, agent, call, what);
   }
 
+  /// The observation as the networks see it: normalised by the running statistics with
+  /// `normalize_observations`, else as it is. A reference to the core's copy, valid until the next call.
+  const Vector<S>& network_observation(const Eigen::Ref<const Vector<S>>& observation) {
+    network_observation_ = observation;
+    if (config_.normalize_observations) normalizer_.normalize(network_observation_);
+    return network_observation_;
+  }
+
   /// The actor's stacked normalised outputs (`M·act x 1`) for one actor input.
   template <class Derived>
   const Matrix<S>& propose(const Eigen::MatrixBase<Derived>& actor_input) {
-    return actor_.predict(actor_input, act_workspace_);
+    last_proposal_ = actor_.predict(actor_input, act_workspace_);  // a copy: the agent stays copyable
+    return last_proposal_;
   }
+
+  /// The output of the last `propose` (empty before the first).
+  [[nodiscard]] const Matrix<S>& last_proposal() const noexcept { return last_proposal_; }
 
   /// Q(s, ρ_m(s)) under the first critic for every head of `stacked`.
   template <class Derived>
@@ -175,14 +197,20 @@ public:
     if (head < 0 || head >= heads()) fail(where, "head ", head, " is outside [0, ", heads(), ")");
     box_.to_normalized(action, normalized_, where);
     replay_.push(observation, normalized_, head, reward, next_observation, terminated);
+    if (config_.normalize_observations) normalizer_.update(observation);
   }
 
   // --- The steps of an update ----------------------------------------------------------------------------
 
-  /// Draws the update's batch from the replay.
+  /// Draws the update's batch from the replay; with `normalize_observations` its observations and next
+  /// observations are normalised by the current statistics (the replay keeps the raw ones).
   void sample_batch(Rng& rng, const char* where) {
     if (replay_.size() == 0) fail(where, "the replay buffer is empty; remember a transition first");
     replay_.sample(batch_, config_.batch_size, rng);
+    if (config_.normalize_observations) {
+      normalizer_.normalize(batch_.observation);
+      normalizer_.normalize(batch_.next_observation);
+    }
   }
 
   /// The target actor's stacked outputs for a batch of actor inputs.
@@ -226,8 +254,8 @@ public:
     targets_.array() = batch_.reward.array() + static_cast<S>(config_.gamma) * batch_.continuation.array() * targets_.array();
   }
 
-  /// One Adam step of critic k on (1/B) Σ (y − Q_k(s, a))²; returns that loss. Throws, changing nothing, if it
-  /// is not finite.
+  /// One Adam step of critic k on (1/B) Σ (y − Q_k(s, a))² + critic_l2 · ½‖W‖² (W: the critic's hidden weight
+  /// matrices); returns the squared-error part. Throws, changing nothing, if it is not finite.
   double critic_step(std::size_t k, const char* where) {
     auto& critic = critics_[k];
     const S inverse_batch = S(1) / static_cast<S>(config_.batch_size);
@@ -241,6 +269,9 @@ public:
     }
     residual_ *= S(2) * inverse_batch;
     critic.net.backward(residual_);
+    if constexpr (requires { critic.net.add_weight_decay(S(0)); }) {
+      if (config_.critic_l2 > 0) critic.net.add_weight_decay(static_cast<S>(config_.critic_l2));
+    }
     critic.optimizer.step(critic.net.parameters(), critic.net.gradients());
     return loss;
   }
@@ -280,7 +311,7 @@ public:
 
   /// Visits every piece of learning state with a CheckpointWriter or CheckpointReader (train/checkpoint.hpp):
   /// parameters of the actor, the critics and their targets, the Adam moments and step counts, the update
-  /// count and, if asked, the replay (by age, so sampling after a restore is the same as before).
+  /// count, the observation statistics and, if asked, the replay (by age, so sampling after a restore is the same as before).
   template <class Archive>
   void checkpoint_fields(Archive& archive, bool include_replay) {
     detail::archive_buffer<S>(archive, "actor", actor_.parameters());
@@ -293,6 +324,7 @@ public:
       detail::archive_adam(archive, name + ".adam", critics_[k].optimizer);
     }
     archive.field("updates", updates_);
+    normalizer_.checkpoint_fields(archive, "observation_statistics");
     if (include_replay) replay_fields(archive, archive_applies(archive));
   }
 
@@ -339,11 +371,13 @@ private:
   Actor actor_, target_actor_;
   Adam<S> actor_optimizer_;
   std::vector<CriticSet<Critic>> critics_;
+  ObservationNormalizer<S> normalizer_;
 
   // Preallocated working memory: acting, targets, the update.
   typename Actor::Workspace act_workspace_{}, target_actor_workspace_{};
   typename Critic::Workspace act_critic_workspace_{};
-  Vector<S> normalized_, action_;
+  Vector<S> normalized_, action_, network_observation_;
+  Matrix<S> last_proposal_;
   Matrix<S> proposals_;
   Vector<double> q_heads_;
   typename ReplayBuffer<S>::Batch batch_;

@@ -73,9 +73,10 @@ public:
   const Vector<Scalar>& explore(const Eigen::Ref<const Vector<Scalar>>& observation, Rng& rng) {
     auto& core = this->core_;
     core.check_observation(observation.size(), this->name_, "explore");
-    set_input(act_input_, observation, rng);
+    const Vector<Scalar>& seen = core.network_observation(observation);
+    set_input(act_input_, seen, rng);
     const Matrix<Scalar>& stacked = core.propose(act_input_);
-    this->last_head_ = core.choose(this->sampler_, observation, stacked, rng);
+    this->last_head_ = core.choose(this->sampler_, seen, stacked, rng);
     return core.head_action(stacked, this->last_head_, this->noise_.sample(rng).template cast<Scalar>());
   }
 
@@ -84,19 +85,23 @@ public:
   const Vector<Scalar>& act(const Eigen::Ref<const Vector<Scalar>>& observation, Smp& sampler, Rng& rng) {
     auto& core = this->core_;
     core.check_observation(observation.size(), this->name_, "act");
-    const Matrix<Scalar>& stacked = core.propose(centre_input(observation));
-    this->last_head_ = core.choose(sampler, observation, stacked, rng);
+    const Vector<Scalar>& seen = core.network_observation(observation);
+    const Matrix<Scalar>& stacked = core.propose(centre_input(seen));
+    this->last_head_ = core.choose(sampler, seen, stacked, rng);
     return core.head_action(stacked, this->last_head_, Vector<Scalar>::Zero(core.action_size()));
   }
 
   /// The M proposals at ε = 0, env-scale (`act x M`).
   const Matrix<Scalar>& proposals(const Eigen::Ref<const Vector<Scalar>>& observation) {
-    this->core_.check_observation(observation.size(), this->name_, "proposals");
-    return this->core_.env_proposals(this->core_.propose(centre_input(observation)));
+    auto& core = this->core_;
+    core.check_observation(observation.size(), this->name_, "proposals");
+    return core.env_proposals(core.propose(centre_input(core.network_observation(observation))));
   }
   const Vector<double>& head_values(const Eigen::Ref<const Vector<Scalar>>& observation) {
-    this->core_.check_observation(observation.size(), this->name_, "head_values");
-    return this->core_.head_values(observation, this->core_.propose(centre_input(observation)));
+    auto& core = this->core_;
+    core.check_observation(observation.size(), this->name_, "head_values");
+    const Vector<Scalar>& seen = core.network_observation(observation);
+    return core.head_values(seen, core.propose(centre_input(seen)));
   }
 
   /// Critic towards y = r + γ c · mean_m Q'(s', π'_m(s', ε')), then the actor along ∇θ Q(s, π_j(s, ε)) with

@@ -12,7 +12,8 @@
 
 namespace mapg {
 
-/// Parameters of the Ornstein–Uhlenbeck process; the defaults are the thesis's (§5.2.1) with dt = 1.
+/// Parameters of the Ornstein–Uhlenbeck process; μ, σ and θ are the thesis's (§5.2.1), dt = 1 the DDPG
+/// paper's discretisation (baselines 2018, which the thesis ran, used dt = 0.01).
 /// Use designated initialisers, e.g. `OrnsteinUhlenbeck noise({.sigma = 0.3, .theta = 0.6});`.
 struct OrnsteinUhlenbeckConfig {
   double mu = 0.0;      ///< the mean the process reverts to (finite)

@@ -28,8 +28,8 @@ namespace mapg {
 ///   "MAPGCKPT" · u32 version · u32 header bytes · header (`key=value\n` lines: agent, env, scalar, heads,
 ///   observation_size, action_size, replay) · u32 field count · fields · u64 FNV-1a of everything before.
 /// A field is u32 name length · name · u8 kind (1 = float, 2 = double, 3 = int64, 4 = uint64) · u64 rows ·
-/// u64 cols · the values, column-major.
-inline constexpr std::uint32_t checkpoint_version = 1;
+/// u64 cols · the values, column-major. Version 2 added the off-policy agents' observation statistics.
+inline constexpr std::uint32_t checkpoint_version = 2;
 
 struct CheckpointOptions {
   bool include_replay = false;  ///< the replay can be large (obs·capacity); without it, training resumes empty

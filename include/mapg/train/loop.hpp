@@ -41,7 +41,14 @@ struct EpisodeRecord {
   /// mean_action_std, Fig. 5.4) and of Eq. 5.1's relative Q deviation (steps where it is defined); else NaN.
   double mean_head_std = std::numeric_limits<double>::quiet_NaN();
   double mean_q_deviation = std::numeric_limits<double>::quiet_NaN();
+  /// The share of the actor's outputs (every head and action dimension, before noise) with |output| >
+  /// `saturation_threshold` over its policy steps: a saturated tanh passes almost no gradient. NaN for an agent
+  /// without `last_actor_output()` or an episode of uniform warm-up actions only.
+  double actor_saturation = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// |tanh| above this counts as saturated in EpisodeRecord::actor_saturation (its derivative is below 0.02).
+inline constexpr double saturation_threshold = 0.99;
 
 /// What `mapg::train` returns.
 struct TrainSummary {
@@ -130,8 +137,8 @@ struct SpreadSums {
 /// Each episode starts with `env.reset(rng)` and `agent.begin_episode()`. Each step executes
 /// `agent.explore(obs, rng)` (or, with `uniform_warmup`, a uniform action during warm-up), stores the
 /// transition with the executed head and the `terminated` flag only — a truncation ends the episode
-/// but the critic target still bootstraps from the next state — and runs updates on the schedule of
-/// `TrainConfig`. All randomness comes from `rng`, so a seed reproduces the run.
+/// but the critic target still bootstraps from the next state (unless `time_limit_terminal`) — and runs
+/// updates on the schedule of `TrainConfig`. All randomness comes from `rng`, so a seed reproduces the run.
 template <Env E, OffPolicyAgent<E> A>
 TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const TrainHooks& hooks = {}) {
   using S = typename E::Scalar;
@@ -167,6 +174,7 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
   double q_sum = 0.0;
   std::int64_t q_count = 0;  // updates that measured Q (TD3's delayed actor leaves the others NaN)
   detail::SpreadSums spread;
+  std::int64_t saturated = 0, outputs = 0;  // the actor's outputs this episode, and those above the threshold
   constexpr bool can_measure_spread = HeadSpreadMeasurable<A, Vector<S>>;
   require(can_measure_spread || !config.measure_head_spread, "TrainConfig.measure_head_spread",
           "needs an agent with proposals() and head_values(); got", config.measure_head_spread);
@@ -203,10 +211,16 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
     } else {
       action = &agent.explore(obs, rng);
       head = static_cast<int>(agent.last_head());
+      if constexpr (requires { agent.last_actor_output(); }) {
+        const auto& output = agent.last_actor_output();
+        saturated += (output.array().abs() > static_cast<S>(saturation_threshold)).count();
+        outputs += output.size();
+      }
     }
 
     auto result = env.step(*action);
-    agent.remember(obs, *action, head, result.reward, result.observation, result.terminated);
+    const bool stored_terminal = result.terminated || (config.time_limit_terminal && result.truncated);
+    agent.remember(obs, *action, head, result.reward, result.observation, stored_terminal);
     episode.episode_return += static_cast<double>(result.reward);
     ++episode.length;
     summary.steps = t;
@@ -239,6 +253,7 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
         episode.mean_head_std = spread.mean_action_std();
         episode.mean_q_deviation = spread.mean_q_deviation();
       }
+      if (outputs > 0) episode.actor_saturation = static_cast<double>(saturated) / static_cast<double>(outputs);
       ++summary.episodes;
       recent.add(episode.episode_return);
       if (hooks.on_episode) hooks.on_episode(episode);
@@ -249,6 +264,7 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
       q_sum = 0.0;
       q_count = 0;
       spread = detail::SpreadSums{};
+      saturated = outputs = 0;
       need_reset = true;
     } else {
       obs = std::move(result.observation);

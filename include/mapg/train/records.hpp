@@ -21,7 +21,8 @@ enum class WallClock { included, excluded };
 inline std::vector<std::string> episode_csv_header(WallClock wall_clock = WallClock::included) {
   std::vector<std::string> header{"episode", "end_step", "length", "return", "terminated", "truncated"};
   if (wall_clock == WallClock::included) header.insert(header.end(), {"seconds", "elapsed_seconds"});
-  header.insert(header.end(), {"updates", "mean_critic_loss", "mean_q", "mean_head_std", "mean_q_deviation"});
+  header.insert(header.end(),
+                {"updates", "mean_critic_loss", "mean_q", "mean_head_std", "mean_q_deviation", "actor_saturation"});
   return header;
 }
 
@@ -38,10 +39,11 @@ public:
   void write(const EpisodeRecord& r) {
     if (wall_clock_ == WallClock::included) {
       csv_.write_row(r.episode, r.end_step, r.length, r.episode_return, r.terminated, r.truncated, r.seconds,
-                     r.elapsed_seconds, r.updates, r.mean_critic_loss, r.mean_q, r.mean_head_std, r.mean_q_deviation);
+                     r.elapsed_seconds, r.updates, r.mean_critic_loss, r.mean_q, r.mean_head_std, r.mean_q_deviation,
+                     r.actor_saturation);
     } else {
       csv_.write_row(r.episode, r.end_step, r.length, r.episode_return, r.terminated, r.truncated, r.updates,
-                     r.mean_critic_loss, r.mean_q, r.mean_head_std, r.mean_q_deviation);
+                     r.mean_critic_loss, r.mean_q, r.mean_head_std, r.mean_q_deviation, r.actor_saturation);
     }
   }
 

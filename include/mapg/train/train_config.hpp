@@ -27,6 +27,9 @@ struct TrainConfig {
   /// episode means in EpisodeRecord::mean_head_std and mean_q_deviation. It costs one more actor pass and M
   /// critic evaluations per step, and changes nothing else: the run is the same with or without it.
   bool measure_head_spread = false;
+  /// true: a time-limit end is stored as terminal (no bootstrap), as baselines' 2018 DDPG stored gym's `done`.
+  /// A known flaw, offered only to replay that code faithfully; the default bootstraps through truncations.
+  bool time_limit_terminal = false;
   ProgressOptions progress{};  ///< the progress display (default: off; `{.stream = stderr}` turns it on); not a setting
 
   template <class Self, class Visit>
@@ -39,6 +42,8 @@ struct TrainConfig {
                   "during warm-up act uniformly in the bounds (true) or by the policy with noise (false)"));
     visit(Setting("measure_head_spread", self.measure_head_spread,
                   "log the heads' action sigma and Eq. 5.1 Q deviation per episode (changes nothing else)"));
+    visit(Setting("time_limit_terminal", self.time_limit_terminal,
+                  "store a time-limit end as terminal, without bootstrap (baselines 2018's flaw; default false)"));
   }
 };
 

@@ -1,0 +1,103 @@
+#pragma once
+// ObservationNormalizer: the running observation statistics of OpenAI baselines' 2018 DDPG. Every stored
+// observation updates a running mean and standard deviation; the networks see (obs − mean)/std clipped to ±clip.
+
+#include "mapg/core/error.hpp"
+#include "mapg/core/types.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace mapg {
+
+/// The running mean and standard deviation of a stream of observations, per component, and the normalisation
+/// they define. The sums start as baselines' RunningMeanStd starts them: a count and a sum of squares of
+/// `prior`, a sum of 0, so an empty normaliser has mean 0 and std 1. The variance is floored at `variance_floor`
+/// (std ≥ 0.1), so a constant component is not divided by zero. Sums are kept in double.
+template <Scalar S>
+class ObservationNormalizer {
+public:
+  static constexpr double prior = 1e-2;
+  static constexpr double variance_floor = 1e-2;
+
+  ObservationNormalizer() = default;
+
+  /// Statistics of `size` components; normalized values are clipped to [−clip, clip].
+  ObservationNormalizer(Index size, double clip)
+      : clip_(clip),
+        sum_(Vector<double>::Zero(size)),
+        sum_squares_(Vector<double>::Constant(size, prior)),
+        mean_(Vector<S>::Zero(size)),
+        inverse_std_(Vector<S>::Ones(size)) {
+    require(size > 0, "ObservationNormalizer", "size must be positive", size);
+    require(clip > 0, "ObservationNormalizer", "clip must be positive", clip);
+  }
+
+  [[nodiscard]] Index size() const noexcept { return sum_.size(); }
+  [[nodiscard]] double clip() const noexcept { return clip_; }
+  [[nodiscard]] double count() const noexcept { return count_; }
+  /// The current mean and standard deviation, per component.
+  [[nodiscard]] const Vector<S>& mean() const noexcept { return mean_; }
+  [[nodiscard]] Vector<S> std() const { return inverse_std_.cwiseInverse(); }
+
+  /// Adds one observation to the statistics. The caller has checked its size and that it is finite.
+  template <class Derived>
+  void update(const Eigen::MatrixBase<Derived>& observation) {
+    for (Index i = 0; i < size(); ++i) {
+      const double x = static_cast<double>(observation(i));
+      sum_[i] += x;
+      sum_squares_[i] += x * x;
+    }
+    count_ += 1;
+    refresh();
+  }
+
+  /// (x − mean)/std clipped to ±clip, in place, for every column of x (`size() x n`).
+  template <class Derived>
+  void normalize(Eigen::MatrixBase<Derived>& x) const {
+    const S bound = static_cast<S>(clip_);
+    for (Index j = 0; j < x.cols(); ++j) {
+      x.col(j) = ((x.col(j) - mean_).cwiseProduct(inverse_std_)).cwiseMax(-bound).cwiseMin(bound);
+    }
+  }
+
+  /// The sums as checkpoint fields `name.sum`, `name.sum_squares`, `name.count` (train/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint_fields(Archive& archive, const std::string& name) {
+    Vector<double> sum = sum_, sum_squares = sum_squares_;
+    double count = count_;
+    archive.field(name + ".sum", sum);
+    archive.field(name + ".sum_squares", sum_squares);
+    archive.field(name + ".count", count);
+    if constexpr (Archive::reading) {
+      if (archive.checking()) return;
+      if (sum.size() != size() || sum_squares.size() != size() || !(count >= prior)) {
+        fail("load_checkpoint", name, " holds statistics of ", sum.size(), " components and count ", count,
+             "; the agent normalises ", size());
+      }
+      sum_ = sum;
+      sum_squares_ = sum_squares;
+      count_ = count;
+      refresh();
+    }
+  }
+
+private:
+  // The mean and 1/std from the sums, component by component (no allocation: update runs every env step).
+  void refresh() {
+    for (Index i = 0; i < size(); ++i) {
+      const double mean = sum_[i] / count_;
+      const double variance = std::max(sum_squares_[i] / count_ - mean * mean, variance_floor);
+      mean_[i] = static_cast<S>(mean);
+      inverse_std_[i] = static_cast<S>(1 / std::sqrt(variance));
+    }
+  }
+
+  double clip_ = 5;
+  Vector<double> sum_, sum_squares_;
+  double count_ = prior;
+  Vector<S> mean_, inverse_std_;
+};
+
+}  // namespace mapg
