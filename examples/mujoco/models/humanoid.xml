@@ -53,14 +53,16 @@
           </body>
         </body>
       </body>
+      <!-- Each upper arm runs outwards, forwards and down from the shoulder to the elbow; the forearm runs forwards,
+           up and back inwards, so the hand ends at the shoulder's y (right -0.17, left +0.17 at the reference pose). -->
       <body name="right_upper_arm" pos="0 -0.17 0.06">
         <joint name="right_shoulder1" type="hinge" axis="2 1 1" range="-85 60" stiffness="1" damping="1" armature="0.0068"/>
         <joint name="right_shoulder2" type="hinge" axis="0 -1 1" range="-85 60" stiffness="1" damping="1" armature="0.0051"/>
         <geom name="right_uarm1" type="capsule" fromto="0 0 0 0.16 -0.16 -0.16" size="0.04"/>
         <body name="right_lower_arm" pos="0.18 -0.18 -0.18">
           <joint name="right_elbow" type="hinge" axis="0 -1 1" range="-90 50" stiffness="0" damping="1" armature="0.0028"/>
-          <geom name="right_larm" type="capsule" fromto="0.01 -0.01 0.01 0.17 -0.17 0.17" size="0.031"/>
-          <geom name="right_hand" type="sphere" pos="0.18 -0.18 0.18" size="0.04"/>
+          <geom name="right_larm" type="capsule" fromto="0.01 0.01 0.01 0.17 0.17 0.17" size="0.031"/>
+          <geom name="right_hand" type="sphere" pos="0.18 0.18 0.18" size="0.04"/>
         </body>
       </body>
       <body name="left_upper_arm" pos="0 0.17 0.06">
@@ -69,8 +71,8 @@
         <geom name="left_uarm1" type="capsule" fromto="0 0 0 0.16 0.16 -0.16" size="0.04"/>
         <body name="left_lower_arm" pos="0.18 0.18 -0.18">
           <joint name="left_elbow" type="hinge" axis="0 -1 -1" range="-90 50" stiffness="0" damping="1" armature="0.0028"/>
-          <geom name="left_larm" type="capsule" fromto="0.01 0.01 0.01 0.17 0.17 0.17" size="0.031"/>
-          <geom name="left_hand" type="sphere" pos="0.18 0.18 0.18" size="0.04"/>
+          <geom name="left_larm" type="capsule" fromto="0.01 -0.01 0.01 0.17 -0.17 0.17" size="0.031"/>
+          <geom name="left_hand" type="sphere" pos="0.18 -0.18 0.18" size="0.04"/>
         </body>
       </body>
     </body>

@@ -12,7 +12,7 @@
   </default>
   <worldbody>
     <light directional="true" pos="0 0 3" dir="0 0 -1"/>
-    <geom name="floor" type="plane" size="40 40 0.1" pos="0 0 -0.1"/>
+    <geom name="floor" type="plane" size="40 40 0.1" pos="0 0 -0.1" condim="3"/>
     <body name="torso" pos="0 0 0">
       <joint name="slider1" type="slide" axis="1 0 0" limited="false"/>
       <joint name="slider2" type="slide" axis="0 1 0" limited="false"/>
