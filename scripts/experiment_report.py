@@ -17,7 +17,18 @@ two decimals, head standard deviations with three significant digits. Runs witho
 listed as missing and their cells say "(n of N seeds)"; a malformed file is an error (exit status 1).
 Figures are named figures/<experiment name>-<box|curves|trace|spread>.png (a repeated kind adds -2, -3).
 
-Tables need only the standard library; figures need matplotlib (Debian's python3-matplotlib, hence
+Statistics over runs (rl_stats.py, after Agarwal et al. 2021): a score_table also gives, per env and
+agent, the mean and the interquartile mean (IQM) of the runs' scores (a run's score: the mean of its
+evaluation episodes), each with a 95 % percentile bootstrap interval, printed "estimate [low, high]"
+("estimate (1 run)" when there is no interval), and the probability of improvement P(X > Y) of the
+MAPG agents (or the report's "compare" agents) over DDPG (or the report's "baseline"), per env and
+averaged over the envs, with a stratified bootstrap interval. With "normalization": {env: [low, high]}
+it adds the mean and IQM of the normalised scores over all envs. Learning curves have bootstrap
+bands (of the mean, or with "statistic": "iqm" the IQM, over seeds). The intervals use a fixed seed
+(--bootstrap-seed) and --resamples resamples, so a report is reproducible.
+
+Tables need only the standard library, the statistics over runs numpy (Debian's python3-numpy; without
+it they are left out with a note); figures need matplotlib (Debian's python3-matplotlib, hence
 /usr/bin/python3), imported only when figures are drawn.
 """
 
@@ -99,6 +110,51 @@ def format_percent(fraction):
 
 def finite(values):
     return [v for v in values if not math.isnan(v)]
+
+
+def format_interval(interval, note, digits=None):
+    """"estimate [low, high]" of an rl_stats.Interval, or "estimate (note)" when it has no interval (fewer than 2
+    runs); `digits` decimals, by default those of the estimate (decimals_for)."""
+    digits = decimals_for(interval.estimate) if digits is None else digits
+    text = _fixed(interval.estimate, digits)
+    if interval.low is None:
+        return f"{text} ({note})"
+    return f"{text} [{_fixed(interval.low, digits)}, {_fixed(interval.high, digits)}]"
+
+
+def runs_phrase(count):
+    return f"{count} run" + ("" if count == 1 else "s")
+
+
+class Statistics:
+    """rl_stats (it needs numpy) and the bootstrap's settings; without numpy, one warning and a note in each section
+    that would have shown statistics."""
+
+    def __init__(self):
+        try:
+            import rl_stats
+            self.module = rl_stats
+            self.resamples, self.seed = rl_stats.BOOTSTRAP_RESAMPLES, rl_stats.BOOTSTRAP_SEED
+            self.error = None
+        except ImportError as error:
+            self.module, self.resamples, self.seed, self.error = None, None, None, error
+        self.warned = False
+
+    def options(self):
+        return {"resamples": self.resamples, "seed": self.seed}
+
+    def available(self):
+        if self.module is None and not self.warned:
+            self.warned = True
+            warn(f"numpy is not available to {sys.executable} ({self.error}); the statistics over runs are left out "
+                 "(on Debian: apt-get install python3-numpy)")
+        return self.module is not None
+
+    def for_section(self, section):
+        """rl_stats, or None after saying in the section why there are no statistics."""
+        if not self.available():
+            section.text("*(statistics over runs not computed: numpy is not available)*")
+        return self.module
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -263,6 +319,26 @@ def check_report(report, i, path, labels, seeds, envs):
         for env, name in names.items():
             if not isinstance(name, str):
                 fail(f"{path}: field \"{where}.thesis_env_names.{env}\" must be a string (got {describe(name)})")
+        baseline = get(report, "baseline", "str", path, f"{where}.baseline", required=False)
+        if baseline is not None and baseline not in labels:
+            fail(f"{path}: field \"{where}.baseline\" is {baseline!r}, which is not an agent label {labels}")
+        compare = get(report, "compare", "list", path, f"{where}.compare", required=False)
+        if compare is not None:
+            for label in string_list(compare, path, f"{where}.compare"):
+                if label not in labels:
+                    fail(f"{path}: field \"{where}.compare\" names {label!r}, which is not an agent label {labels}")
+        normalization = get(report, "normalization", "object", path, f"{where}.normalization", required=False,
+                            default={})
+        for env, bounds in normalization.items():
+            ok = isinstance(bounds, list) and len(bounds) == 2 and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) for x in bounds) and bounds[0] != bounds[1]
+            if not ok:
+                fail(f"{path}: field \"{where}.normalization.{env}\" must be [low, high], two different numbers "
+                     f"(got {describe(bounds)})")
+    if kind == "learning_curves":
+        statistic = get(report, "statistic", "str", path, f"{where}.statistic", required=False, default="mean")
+        if statistic not in ("mean", "iqm"):
+            fail(f"{path}: field \"{where}.statistic\" must be \"mean\" or \"iqm\" (got {statistic!r})")
     if kind in ("trace", "spread_curve"):
         label = get(report, "agent", "str", path, f"{where}.agent")
         if label not in labels:
@@ -283,10 +359,11 @@ def check_report(report, i, path, labels, seeds, envs):
 class Data:
     """The runs' files, read on demand and cached; records missing runs and missing files."""
 
-    def __init__(self, exp):
+    def __init__(self, exp, stats):
         self.exp = exp
         self.csv_cache = {}
         self.problems = []  # (run id, text) of files that are absent but not required to be
+        self.stats = stats
         for run in exp["runs"]:
             self.load_summary(run)
 
@@ -384,6 +461,17 @@ class Data:
                 values.extend(run_values)
                 used += 1
         return values, used, expected
+
+    def run_scores(self, env, agent, sampler, column):
+        """(scores, runs expected) of one cell: a run's score is the mean of its finite per-episode values of
+        `column`; runs without any are left out."""
+        expected = len(self.runs(env, agent, complete=False))
+        scores = []
+        for run in self.runs(env, agent):
+            values = self.eval_column(run, sampler, column)
+            if values:
+                scores.append(mean_sigma(values)[0])
+        return scores, expected
 
     def episodes(self, run, columns):
         path = os.path.join(run["dir"], "episodes.csv")
@@ -514,13 +602,14 @@ def grid(plt, panels, width=5.0, height=3.6):
     return figure, flat[:panels]
 
 
-def binned(series, bins=CURVE_BINS):
-    """Seed-averaged curve: `series` is a list (one per seed) of (steps, values). The step axis is cut into
-    at most `bins` equal bins (fewer when a seed has fewer points); each seed's mean per bin is taken, then
-    the mean, min and max over the seeds with a value in that bin. Returns (x, mean, low, high, seeds)."""
+def binned_runs(series, bins=CURVE_BINS):
+    """Per-seed curves on common bins: `series` is a list (one per seed) of (steps, values). The step axis is cut
+    into at most `bins` equal bins (fewer when a seed has fewer points) and each seed's mean per bin is taken.
+    Returns (x, columns): the bins' centres and, for each, every seed's mean (None where a seed has no value);
+    bins without any value are left out."""
     series = [(s, v) for s, v in series if s]
     if not series:
-        return [], [], [], [], []
+        return [], []
     top = max(max(steps) for steps, _ in series)
     count = max(1, min(bins, min(len(steps) for steps, _ in series)))
     width = top / count if top > 0 else 1.0
@@ -534,15 +623,26 @@ def binned(series, bins=CURVE_BINS):
             sums[index] += value
             counts[index] += 1
         per_seed.append([s / c if c else None for s, c in zip(sums, counts)])
-    x, mean, low, high, seeds = [], [], [], [], []
+    x, columns = [], []
     for index in range(count):
-        values = [seed[index] for seed in per_seed if seed[index] is not None]
-        if values:
+        column = [seed[index] for seed in per_seed]
+        if any(value is not None for value in column):
             x.append((index + 0.5) * width)
-            mean.append(math.fsum(values) / len(values))
-            low.append(min(values))
-            high.append(max(values))
-            seeds.append(len(values))
+            columns.append(column)
+    return x, columns
+
+
+def binned(series, bins=CURVE_BINS):
+    """Seed-averaged curve (binned_runs): the mean, min and max over the seeds with a value in each bin.
+    Returns (x, mean, low, high, seeds)."""
+    x, columns = binned_runs(series, bins)
+    mean, low, high, seeds = [], [], [], []
+    for column in columns:
+        values = [value for value in column if value is not None]
+        mean.append(math.fsum(values) / len(values))
+        low.append(min(values))
+        high.append(max(values))
+        seeds.append(len(values))
     return x, mean, low, high, seeds
 
 
@@ -579,16 +679,8 @@ def score_table(report, data, figures):
         rows.append(row)
         if thesis:
             published = thesis.get(env, {})
-            thesis_row = [f"{env_names.get(env, env)} (thesis)"]
-            for label in labels:
-                cell = published.get(label)
-                if cell is None:
-                    thesis_row.append(DASH)
-                elif len(cell) == 1:  # published without a spread (the TORCS distances, §5.3.2)
-                    thesis_row.append(format_given(cell[0]))
-                else:
-                    thesis_row.append(f"{format_given(cell[0])} {PM} {format_given(cell[1])}")
-            rows.append(thesis_row)
+            rows.append([f"{env_names.get(env, env)} (thesis)"] + [thesis_text(published.get(label))
+                                                                    for label in labels])
     section.table(["Environment"] + labels, rows)
 
     section.text(f"Per seed: the mean {what} of each seed's evaluation episodes.")
@@ -603,7 +695,154 @@ def score_table(report, data, figures):
             seed_rows.append(row)
     section.table(["Environment", "Agent"] + [f"seed {s}" for s in exp["seeds"]], seed_rows,
                   caption=section.title + " \u2014 per seed")
+
+    stats = data.stats.for_section(section)
+    if stats is not None:
+        scores = {(env, label): data.run_scores(env, label, primary, metric)
+                  for env in exp["envs"] for label in labels}
+        if not any(values for values, _ in scores.values()):
+            section.text(f"*(no statistics over runs: no run has a value of the {what})*")
+            return section
+        run_statistics(report, data, section, stats, scores, what)
+        improvement(report, data, section, stats, scores)
+        normalized_statistics(report, data, section, stats, scores)
     return section
+
+
+def thesis_text(cell):
+    """A thesis cell, [mean, 3σ] or [mean] (published without a spread, the TORCS distances of §5.3.2), or None."""
+    if cell is None:
+        return DASH
+    if len(cell) == 1:
+        return format_given(cell[0])
+    return f"{format_given(cell[0])} {PM} {format_given(cell[1])}"
+
+
+def runs_text(count, expected):
+    return str(count) if count == expected else f"{count} of {expected}"
+
+
+def run_statistics(report, data, section, stats, scores, what):
+    """The mean and IQM over runs, each with its bootstrap interval, beside the thesis's mean ± 3σ."""
+    exp = data.exp
+    labels = [a["label"] for a in exp["agents"]]
+    thesis = report.get("thesis", {})
+    options = data.stats.options()
+    section.text(f"Over runs: a run's score is the mean {what} of its evaluation episodes. The mean and the "
+                 "interquartile mean (IQM, the mean of the middle 50 % of the runs' scores) of the scores, each with "
+                 f"a 95 % percentile bootstrap confidence interval over the runs ({data.stats.resamples} resamples), "
+                 "printed as estimate [low, high]; with 1 run there is no interval"
+                 + (f". The last column is the thesis's mean {PM} 3\u03c3 of the per-episode {what}, for comparison"
+                    if thesis else "") + ".")
+    rows = []
+    for env in exp["envs"]:
+        for label in labels:
+            values, expected = scores[(env, label)]
+            row = [env, label, runs_text(len(values), expected)]
+            if values:
+                note = runs_phrase(len(values))
+                row += [format_interval(stats.mean_ci(values, **options), note),
+                        format_interval(stats.iqm_ci(values, **options), note)]
+            else:
+                row += [DASH, DASH]
+            if thesis:
+                row.append(thesis_text(thesis.get(env, {}).get(label)))
+            rows.append(row)
+    section.table(["Environment", "Agent", "Runs", "Mean [95 % CI]", "IQM [95 % CI]"]
+                  + ([f"Thesis mean {PM} 3\u03c3"] if thesis else []), rows,
+                  caption=section.title + " \u2014 mean and IQM over runs")
+
+
+def improvement_agents(report, exp):
+    """(baseline, compared): the report's "baseline" or the first DDPG agent, and the report's "compare" or the
+    MAPG agents, without the baseline."""
+    baseline = report.get("baseline")
+    if baseline is None:
+        baseline = next((a["label"] for a in exp["agents"] if a["algo"] == "ddpg"), None)
+    compared = report.get("compare")
+    if compared is None:
+        compared = [a["label"] for a in exp["agents"] if a["algo"] == "mapg"]
+    return baseline, [label for label in compared if label != baseline]
+
+
+def improvement(report, data, section, stats, scores):
+    """P(X > Y) of each compared agent over the baseline, per env and averaged over the envs."""
+    exp = data.exp
+    envs = exp["envs"]
+    baseline, compared = improvement_agents(report, exp)
+    if baseline is None or not compared:
+        section.text("*(no probability of improvement: " + ("no DDPG agent to compare with; name one with "
+                     "\"baseline\"" if baseline is None else "no agent to compare with the baseline; name them "
+                     "with \"compare\"") + ")*")
+        return
+    options = data.stats.options()
+    section.text(f"Probability of improvement over {baseline}: P(X > Y) is the probability that a run of the agent "
+                 f"scores higher than a run of {baseline} on the same environment (the Mann\u2013Whitney U statistic "
+                 "divided by n\u00b7m, ties counting \u00bd), per environment and averaged over the environments, "
+                 "with a 95 % stratified bootstrap interval (each agent's runs resampled within each environment). "
+                 "0.5 means neither is ahead; an interval above 0.5 says the agent's runs beat the baseline's more "
+                 "often than not.")
+    rows = []
+    for label in compared:
+        row, xs, ys, single = [label], [], [], []
+        for env in envs:
+            x, y = scores[(env, label)][0], scores[(env, baseline)][0]
+            if not x or not y:
+                row.append(DASH)
+                continue
+            xs.append(x)
+            ys.append(y)
+            if min(len(x), len(y)) < 2:
+                single.append(env)
+            interval = stats.probability_of_improvement_ci([x], [y], **options)
+            row.append(format_interval(interval, f"{len(x)} vs {runs_phrase(len(y))}", digits=2))
+        if xs:
+            interval = stats.probability_of_improvement_ci(xs, ys, **options)
+            text = format_interval(interval, "no interval: 1 run on " + ", ".join(single), digits=2)
+            row.append(text + ("" if len(xs) == len(envs) else f" ({len(xs)} of {len(envs)} environments)"))
+        else:
+            row.append(DASH)
+        rows.append(row)
+    section.table([f"P(X > {baseline})"] + envs + ["Mean over environments"], rows,
+                  caption=section.title + f" \u2014 probability of improvement over {baseline}")
+
+
+def normalized_statistics(report, data, section, stats, scores):
+    """With "normalization": the mean and IQM of the normalised scores pooled over the envs (stratified bootstrap)."""
+    bounds = report.get("normalization")
+    if not bounds:
+        return
+    exp = data.exp
+    envs = [env for env in exp["envs"] if env in bounds]
+    if not envs:
+        section.text("*(\"normalization\" names none of the experiment's environments)*")
+        return
+    options = data.stats.options()
+    section.text("Over environments: each run's score normalised as (score \u2212 low) / (high \u2212 low) with the "
+                 "report's \"normalization\" [low, high] of its environment (" + ", ".join(envs) + "), then the mean "
+                 "and the IQM of all the runs' normalised scores, with a 95 % stratified bootstrap interval (the runs "
+                 "resampled within each environment).")
+    rows = []
+    for agent in exp["agents"]:
+        label = agent["label"]
+        normalized, single = [], []
+        for env in envs:
+            low, high = bounds[env]
+            values = scores[(env, label)][0]
+            if values:
+                normalized.append([(v - low) / (high - low) for v in values])
+                if len(values) < 2:
+                    single.append(env)
+        row = [label, runs_text(len(normalized), len(envs))]
+        if normalized:
+            note = "no interval: 1 run on " + ", ".join(single)
+            row += [format_interval(stats.pooled_ci(normalized, stats.mean, **options), note, digits=2),
+                    format_interval(stats.pooled_ci(normalized, stats.iqm, **options), note, digits=2)]
+        else:
+            row += [DASH, DASH]
+        rows.append(row)
+    section.table(["Agent", "Environments", "Normalised mean [95 % CI]", "Normalised IQM [95 % CI]"], rows,
+                  caption=section.title + " \u2014 normalised scores over environments")
 
 
 def box_plot(report, data, figures):
@@ -635,44 +874,83 @@ def box_plot(report, data, figures):
     return section
 
 
-def agent_curve(data, env, label, column):
+def agent_series(data, env, label, column):
+    """(end steps, values of `column`) of episodes.csv, for each complete run of the agent on the env."""
     series = []
     for run in data.runs(env, label):
         table = data.episodes(run, [column])
         if table is not None:
             series.append((table["end_step"], table[column]))
-    return binned(series)
+    return series
+
+
+def agent_curve(data, env, label, column):
+    return binned(agent_series(data, env, label, column))
 
 
 def learning_curves(report, data, figures):
     exp = data.exp
     section = Section(report.get("title") or "Learning curves")
     labels = [a["label"] for a in exp["agents"]]
-    curves = {(env, label): agent_curve(data, env, label, "return") for env in exp["envs"] for label in labels}
+    statistic = report.get("statistic", "mean")
+    stats = data.stats.module if data.stats.available() else None
+    curves = {}
+    for env in exp["envs"]:
+        for label in labels:
+            x, columns = binned_runs(agent_series(data, env, label, "return"))
+            seeds = [sum(value is not None for value in column) for column in columns]
+            estimate = [math.fsum(v for v in column if v is not None) / count for column, count in zip(columns, seeds)]
+            low = high = None
+            if stats is not None and x:
+                runs = [[math.nan if v is None else v for v in run] for run in zip(*columns)]
+                bands = stats.curve_bands(runs, statistic, **data.stats.options())
+                if statistic != "mean":
+                    estimate = [float(v) for v in bands[0]]
+                low, high = [float(v) for v in bands[1]], [float(v) for v in bands[2]]
+            curves[(env, label)] = (x, estimate, low, high, seeds)
+    name = "IQM" if statistic == "iqm" and stats is not None else "mean"
+    if stats is not None:
+        band = (f"the band is the 95 % percentile bootstrap interval of the {name} over the seeds in each bin "
+                f"({data.stats.resamples} resamples; with 2 or more seeds)")
+    else:
+        band = "no band (numpy is not available for the bootstrap)"
     section.text("Training-episode return against environment step, in bins of the episodes' end step; "
-                 "the mean over seeds, the band spans the seeds' min..max (with 2 or more seeds). "
-                 "The table gives the last bin.")
+                 f"the {name} over seeds, {band}. The " + ("tables give" if stats is not None else "table gives")
+                 + " the last bin.")
     rows = []
     for env in exp["envs"]:
         rows.append([env] + [format_value(curves[(env, label)][1][-1]) if curves[(env, label)][1] else DASH
                              for label in labels])
     section.table(["Environment"] + labels, rows, caption=section.title + " \u2014 return in the last bin")
+    if stats is not None:
+        rows = []
+        for env in exp["envs"]:
+            for label in labels:
+                x, estimate, low, high, seeds = curves[(env, label)]
+                if not x:
+                    rows.append([env, label, "0", DASH])
+                    continue
+                interval = stats.Interval(estimate[-1], None if math.isnan(low[-1]) else low[-1],
+                                          None if math.isnan(high[-1]) else high[-1])
+                rows.append([env, label, str(seeds[-1]), format_interval(interval, runs_phrase(seeds[-1]))])
+        section.table(["Environment", "Agent", "Seeds in the last bin", f"Return, last bin, {name} [95 % CI]"], rows,
+                      caption=section.title + " \u2014 last bin with its interval")
     plt = figures.pyplot_for(section)
     if plt is None:
         return section
     figure, axes = grid(plt, len(exp["envs"]))
     for ax, env in zip(axes, exp["envs"]):
         for index, label in enumerate(labels):
-            x, mean, low, high, seeds = curves[(env, label)]
+            x, estimate, low, high, seeds = curves[(env, label)]
             if not x:
                 continue
             color = f"C{index % 10}"
-            ax.plot(x, mean, color=color, linewidth=1.6, label=label)
-            if max(seeds) >= 2:
+            ax.plot(x, estimate, color=color, linewidth=1.6, label=label)
+            if low is not None and max(seeds) >= 2:
                 ax.fill_between(x, low, high, color=color, alpha=0.2, linewidth=0)
         ax.set_title(env)
         ax.set_xlabel("environment step")
-        ax.set_ylabel("training return")
+        ax.set_ylabel(f"training return ({name} over seeds)")
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize="small")
@@ -876,8 +1154,15 @@ def header(exp, data):
               f"samplers {samplers}",
               f"- Runs complete: {complete} of {len(exp['runs'])}",
               f"- Numbers: mean {PM} 3\u03c3 (population \u03c3) of per-episode values pooled over seeds; integers "
-              f"when |mean| \u2265 100, else one decimal; {DASH} where there is no value", ""]
-    return lines
+              f"when |mean| \u2265 100, else one decimal; {DASH} where there is no value"]
+    if any(report["kind"] in ("score_table", "learning_curves") for report in exp["reports"]):
+        if data.stats.module is not None:
+            lines.append(f"- Statistics over runs: estimate [95 % CI], percentile bootstrap over runs "
+                         f"({data.stats.resamples} resamples, seed {data.stats.seed}); (1 run) where there is no "
+                         "interval")
+        else:
+            lines.append("- Statistics over runs: not computed (numpy is not available)")
+    return lines + [""]
 
 
 def missing_section(exp, data):
@@ -902,12 +1187,27 @@ def main(argv=None):
     parser.add_argument("--out", metavar="FILE",
                         help="where to write the report (default DIR/report.md); figures go to figures/ beside it")
     parser.add_argument("--no-figures", action="store_true", help="write the tables only (no matplotlib needed)")
+    stats = Statistics()
+    resamples = stats.resamples if stats.module is not None else "rl_stats.BOOTSTRAP_RESAMPLES"
+    seed = stats.seed if stats.module is not None else "rl_stats.BOOTSTRAP_SEED"
+    parser.add_argument("--resamples", metavar="N", type=int,
+                        help=f"bootstrap resamples of each confidence interval (default {resamples})")
+    parser.add_argument("--bootstrap-seed", metavar="S", type=int,
+                        help=f"the seed of the bootstrap's random numbers (default {seed})")
     args = parser.parse_args(argv)
+    if args.resamples is not None:
+        if args.resamples < 1:
+            fail(f"--resamples must be >= 1 (got {args.resamples})")
+        stats.resamples = args.resamples
+    if args.bootstrap_seed is not None:
+        if args.bootstrap_seed < 0:
+            fail(f"--bootstrap-seed must be >= 0 (got {args.bootstrap_seed})")
+        stats.seed = args.bootstrap_seed
     if not os.path.isdir(args.directory):
         fail(f"{args.directory} is not a directory")
 
     exp = load_experiment(args.directory)
-    data = Data(exp)
+    data = Data(exp, stats)
     output = args.out or os.path.join(args.directory, "report.md")
     figures = Figures(os.path.join(os.path.dirname(os.path.abspath(output)), "figures"), exp["name"],
                       not args.no_figures)

@@ -36,6 +36,12 @@ add_test(NAME example.experiment_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py
     ${PROJECT_SOURCE_DIR}/scripts/experiment_report.py ${CMAKE_CURRENT_BINARY_DIR}/experiment_report)
 set_tests_properties(example.experiment_report PROPERTIES LABELS "examples")
+# The report's statistics over runs (scripts/rl_stats.py): its unit tests, and the report's tables of them on a
+# synthetic experiment. Both need numpy (Debian's python3-numpy) and are skipped without it.
+foreach(script rl_stats report_statistics)
+  add_test(NAME example.${script} COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/scripts/test_${script}.py)
+  set_tests_properties(example.${script} PROPERTIES LABELS "examples" SKIP_RETURN_CODE 77)
+endforeach()
 if(MAPG_BUILD_EXAMPLES)
   add_test(NAME example.quickstart COMMAND quickstart)
   add_test(NAME example.train_resume
