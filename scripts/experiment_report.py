@@ -7,7 +7,8 @@ DIR/report.md (Markdown) and DIR/figures/*.png, one section per entry of the exp
 list. The tables are also printed to stdout, followed by the path of report.md.
 
 Report kinds: score_table (Tables 5.2/5.3), box_plot (Fig. 5.2), learning_curves (Figs. 5.5/5.6),
-sampler_table (Sec. 5.5, Eq. 5.1), trace (Fig. 5.3), spread_curve (Fig. 5.4), wall_clock.
+sampler_table (Sec. 5.5, Eq. 5.1), trace (Fig. 5.3), spread_curve (Fig. 5.4), wall_clock, saturation_table
+(the share of the actor's outputs with |tanh| > 0.99 at given training steps, beside each run's final score).
 
 Numbers: a cell is the mean and the population standard deviation (divide by n) of the per-episode
 values pooled over all seeds, printed as "mean ± 3σ" (the thesis's measure). Both numbers are
@@ -45,7 +46,8 @@ from mapg_figures import save_figure
 PROGRAM = "experiment_report"
 DASH = "\u2014"
 PM = "\u00b1"
-KINDS = ("score_table", "box_plot", "learning_curves", "sampler_table", "trace", "spread_curve", "wall_clock")
+KINDS = ("score_table", "box_plot", "learning_curves", "sampler_table", "trace", "spread_curve", "wall_clock",
+         "saturation_table")
 EVAL_COLUMNS = ("episode", "return", "length", "head_std", "q_deviation", "distance")
 CURVE_BINS = 50
 
@@ -346,6 +348,11 @@ def check_report(report, i, path, labels, seeds, envs):
         env = get(report, "env", "str", path, f"{where}.env", required=False)
         if env is not None and env not in envs:
             fail(f"{path}: field \"{where}.env\" is {env!r}, which is not in \"envs\" {envs}")
+    if kind == "saturation_table":
+        steps = get(report, "steps", "list", path, f"{where}.steps")
+        if not steps or not all(isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in steps):
+            fail(f"{path}: field \"{where}.steps\" must be a non-empty list of positive step counts "
+                 f"(got {describe(steps)})")
     if kind == "trace":
         seed = get(report, "seed", "int", path, f"{where}.seed", required=False, default=seeds[0])
         if seed not in seeds:
@@ -960,6 +967,58 @@ def learning_curves(report, data, figures):
     return section
 
 
+def saturation_at(table, step):
+    """The actor_saturation of the episode of episodes.csv that was running at `step` (the first to end at or
+    after it), or None if the run ended before or that episode measured none."""
+    for end, value in zip(table["end_step"], table["actor_saturation"]):
+        if end >= step:
+            return value if math.isfinite(value) else None
+    return None
+
+
+def saturation_table(report, data, figures):
+    """Per env and agent: the mean over runs of the share of saturated actor outputs at each of `steps`, and the
+    runs' final scores, seed by seed."""
+    exp = data.exp
+    steps = report["steps"]
+    metric, primary, labels = primary_evaluation(report, data)
+    section = Section(report.get("title") or "Actor saturation")
+    section.text("Saturation: the share of the actor's outputs (every head and action dimension, before noise) with "
+                 "|tanh| > 0.99 over the training episode running at that step, in percent, the mean over runs "
+                 "(min–max in brackets). Score: each run's mean return over its evaluation episodes, seed by "
+                 "seed.")
+    header = ["Environment", "Agent"] + [f"saturated at {s:,} steps" for s in steps] + ["Score per seed", "Mean"]
+    rows = []
+    for env in exp["envs"]:
+        for label in labels:
+            row = [env, label]
+            runs = data.runs(env, label)
+            for step in steps:
+                values = []
+                for run in runs:
+                    table = data.episodes(run, ["actor_saturation"])
+                    value = saturation_at(table, step) if table is not None else None
+                    if value is not None:
+                        values.append(100.0 * value)
+                if values:
+                    row.append(f"{sum(values) / len(values):.1f} ({min(values):.1f}–{max(values):.1f})")
+                else:
+                    row.append(DASH)
+            scores = []
+            for seed in exp["seeds"]:
+                seed_runs = data.runs(env, label, seed)
+                values = data.eval_column(seed_runs[0], primary, metric) if seed_runs else None
+                scores.append(format_value(mean_sigma(values)[0]) if values else DASH)
+                if values:
+                    scores[-1] = f"{seed}: {scores[-1]}"
+            finals = [mean_sigma(v)[0] for v in (data.eval_column(r, primary, metric) for r in runs) if v]
+            row.append(", ".join(scores))
+            row.append(format_value(sum(finals) / len(finals)) if finals else DASH)
+            rows.append(row)
+    section.table(header, rows)
+    return section
+
+
 def sampler_table(report, data, figures):
     exp = data.exp
     primary = exp["samplers"][0]
@@ -1134,7 +1193,8 @@ def wall_clock(report, data, figures):
 
 
 BUILDERS = {"score_table": score_table, "box_plot": box_plot, "learning_curves": learning_curves,
-            "sampler_table": sampler_table, "trace": trace, "spread_curve": spread_curve, "wall_clock": wall_clock}
+            "sampler_table": sampler_table, "trace": trace, "spread_curve": spread_curve, "wall_clock": wall_clock,
+            "saturation_table": saturation_table}
 
 
 # ---------------------------------------------------------------------------------------------------------

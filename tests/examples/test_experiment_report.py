@@ -97,12 +97,12 @@ def build(directory):
                                         "mean_distance": None})
                 header = ["episode", "end_step", "length", "return", "terminated", "truncated", "seconds",
                           "elapsed_seconds", "updates", "mean_critic_loss", "mean_q", "mean_head_std",
-                          "mean_q_deviation"]
+                          "mean_q_deviation", "actor_saturation"]
                 rows = []
                 for e in range(40):
                     spread = float("nan") if agent["heads"] == 1 else 0.5 / (1 + e) + 0.01 * seed
                     rows.append([e, 25 * (e + 1), 25, train_return(e, seed, a), 0, 1, 0.01, 0.01 * e,
-                                 25 * e, 0.5, -3.0, spread, float("nan")])
+                                 25 * e, 0.5, -3.0, spread, float("nan"), 0.01 * e + 0.1 * seed])
                 write_csv(os.path.join(run_dir, "episodes.csv"), header, rows)
                 if env == "pendulum" and label == "M = 10, no noise" and seed == 1:
                     trace_rows = []
@@ -133,7 +133,8 @@ def build(directory):
             {"kind": "sampler_table"},
             {"kind": "trace", "agent": "M = 10, no noise", "seed": 1},
             {"kind": "spread_curve", "agent": "M = 10, no noise"},
-            {"kind": "wall_clock"}],
+            {"kind": "wall_clock"},
+            {"kind": "saturation_table", "steps": [100, 990]}],
         "runs": runs}
     with open(os.path.join(directory, "experiment.json"), "w", encoding="utf-8") as handle:
         json.dump(experiment, handle, indent=1)
@@ -276,6 +277,16 @@ class ExperimentReport(unittest.TestCase):
             seeds = [s for s in SEEDS if run_id("hopper", agent["label"], s) != MISSING]
             mean = sum(train_return(39, s, a) for s in seeds) / len(seeds)
             self.assertEqual(cell(table, ["hopper"], agent["label"]), f"{mean:.{0 if abs(mean) >= 100 else 1}f}")
+
+    def test_saturation_table(self):
+        # Episode e ends at step 25 (e + 1) with saturation 0.01 e + 0.1 seed: step 100 is in episode 3, 990 in 39.
+        table = find_table(self.report, ["Environment", "Agent", "saturated at 100 steps"])
+        self.assertEqual(cell(table, ["hopper", "DDPG"], "saturated at 100 steps"), "18.0 (13.0\u201323.0)")
+        self.assertEqual(cell(table, ["hopper", "DDPG"], "saturated at 990 steps"), "54.0 (49.0\u201359.0)")
+        seeds = [s for s in SEEDS if run_id("hopper", "M = 5", s) != MISSING]
+        self.assertEqual(len(seeds), 1)
+        self.assertEqual(cell(table, ["hopper", "M = 5"], "saturated at 100 steps"),
+                         f"{3 + 10 * seeds[0]:.1f} ({3 + 10 * seeds[0]:.1f}\u2013{3 + 10 * seeds[0]:.1f})")
 
     def test_sampler_table(self):
         table = find_table(self.report, ["Environment", "Agent", "M"])
