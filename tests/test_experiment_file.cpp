@@ -127,6 +127,28 @@ TEST_CASE("an experiment expands to env x agent x seed runs with train's dotted 
                                 "--evaluation.samplers=uniform,fixed:0", "--agent.name=ddpg"});
 }
 
+TEST_CASE("a preset is passed to train before the settings; an agent's own preset replaces the experiment's",
+          "[experiment]") {
+  const std::string agents = R"([{"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
+                                 {"label": "paper", "preset": "ddpg_paper", "settings": {"agent": {"name": "ddpg", "tau": 0.1}}},
+                                 {"label": "own", "id": "own", "preset": "none", "settings": {"agent": {"name": "ddpg"}}}])";
+  const auto path = write_file("presets.json", experiment_text(agents, R"(, "preset": "baselines2018")"));
+  const auto experiment = mapg::experiment::load_experiment(path);
+  CHECK(experiment.preset == "baselines2018");
+  const auto runs = mapg::experiment::expand(experiment);
+  REQUIRE(runs.size() == 12);
+  CHECK(runs[0].args == Strings{"--env.name=pendulum", "--seed=1", "--preset=baselines2018", "--train.steps=5000",
+                                "--train.warmup_steps=500", "--agent.name=ddpg"});
+  CHECK(runs[2].args == Strings{"--env.name=pendulum", "--seed=1", "--preset=ddpg_paper", "--train.steps=5000",
+                                "--train.warmup_steps=500", "--agent.name=ddpg", "--agent.tau=0.1"});
+  CHECK(runs[4].args == Strings{"--env.name=pendulum", "--seed=1", "--train.steps=5000", "--train.warmup_steps=500",
+                                "--agent.name=ddpg"});
+
+  const auto bad = write_file("bad_preset.json", experiment_text(two_agents, R"(, "preset": "baselines")"));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(bad); }),
+             Contains("preset: names no preset: 'baselines'") && Contains("baselines2018, ddpg_paper, td3_modern"));
+}
+
 TEST_CASE("an agent's settings merge over the experiment's, a size's over the file's", "[experiment]") {
   const auto path = write_file("sized.json", experiment_text(R"([
       {"label": "A", "settings": {"agent": {"name": "mapg", "heads": 2, "tau": 0.01}, "noise": {"type": "none"},
@@ -185,7 +207,7 @@ TEST_CASE("a malformed experiment file is refused with the file and the key path
   };
   // Unknown keys, with the ones that belong there.
   refuse("typo.json", experiment_text(R"([{"label": "X", "setings": {}}])"), "agents[0].setings",
-         "unknown key 'setings' (the keys here are: label, id, settings)");
+         "unknown key 'setings' (the keys here are: label, id, preset, settings)");
   refuse("top-typo.json", experiment_text(two_agents, R"(, "steps": 100)"), "steps", "unknown key 'steps'");
   refuse("size-key.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"step": 10}})"), "sizes.quick.step",
          "unknown key 'step'");
@@ -287,11 +309,14 @@ TEST_CASE("the shipped experiment files load in every size they offer, with thei
     if (entry.path().extension() == ".json") files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
-  REQUIRE(files.size() == 5);  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study
+  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study; the Hopper ablation, TD3 modern.
+  REQUIRE(files.size() == 7);
   for (const auto& file : files) {
     const auto full = mapg::experiment::load_experiment(file);
-    CHECK(full.settings["train"]["steps"] == 2'000'000);  // the thesis's budget (§5.2.1)
-    CHECK(full.settings["evaluation"]["episodes"] == 100);
+    if (full.preset == "baselines2018") {  // the thesis's own experiments, at its budget (§5.2.1)
+      CHECK(full.settings["train"]["steps"] == 2'000'000);
+      CHECK(full.settings["evaluation"]["episodes"] == 100);
+    }
     CHECK(std::find(full.size_names.begin(), full.size_names.end(), "quick") != full.size_names.end());
     for (const auto& size : full.size_names) {
       INFO(file.filename().string() << " size " << size);
@@ -312,7 +337,8 @@ TEST_CASE("the shipped experiment files load in every size they offer, with thei
   for (const auto& run : table) ids.push_back(run.id);
   CHECK(Strings(ids.begin(), ids.begin() + 4) ==
         Strings{"hopper-ddpg-s1", "hopper-a3c-s1", "hopper-svg0-s1", "hopper-mapg-M10-s1"});
-  CHECK(table[1].args == Strings{"--env.name=hopper", "--seed=1", "--train.steps=20000", "--evaluation.episodes=10",
+  CHECK(table[1].args == Strings{"--env.name=hopper", "--seed=1", "--preset=baselines2018", "--train.steps=20000",
+                                 "--evaluation.episodes=10",
                                  "--evaluation.samplers=uniform", "--evaluation.trace_episodes=0",
                                  "--agent.name=a3c", "--agent.threads=4"});
   const auto exploration = mapg::experiment::expand(

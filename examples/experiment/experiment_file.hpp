@@ -9,6 +9,7 @@
 // `table-5.2.json: agents[1].settings: must be an object, got 5`; whether a setting exists and its value is
 // valid is train's to say (the runner asks it with `train --dry-run`). The format is in docs/experiments.md.
 
+#include "common/presets.hpp"
 #include "common/settings_json.hpp"
 
 #include <mapg/core/error.hpp>

@@ -2,6 +2,7 @@
 // ObservationNormalizer: the running observation statistics of OpenAI baselines' 2018 DDPG. Every stored
 // observation updates a running mean and standard deviation; the networks see (obs − mean)/std clipped to ±clip.
 
+#include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/types.hpp"
 
@@ -66,19 +67,15 @@ public:
   template <class Archive>
   void checkpoint_fields(Archive& archive, const std::string& name) {
     Vector<double> sum = sum_, sum_squares = sum_squares_;
-    double count = count_;
+    Vector<double> count = Vector<double>::Constant(1, count_);
     archive.field(name + ".sum", sum);
     archive.field(name + ".sum_squares", sum_squares);
     archive.field(name + ".count", count);
     if constexpr (Archive::reading) {
-      if (archive.checking()) return;
-      if (sum.size() != size() || sum_squares.size() != size() || !(count >= prior)) {
-        fail("load_checkpoint", name, " holds statistics of ", sum.size(), " components and count ", count,
-             "; the agent normalises ", size());
-      }
+      if (archive.checking()) return;  // that pass has checked the shapes; the checksum covers the values
       sum_ = sum;
       sum_squares_ = sum_squares;
-      count_ = count;
+      count_ = count[0];
       refresh();
     }
   }
