@@ -1,17 +1,21 @@
 // Networks: finite-difference gradient checks (double) for every layer kind, the MLP, the critic's
-// parameter and action gradients and the multi-head mask; Adam and the soft target update by hand.
+// parameter and action gradients, its weight decay and the multi-head mask; the initialisation schemes against
+// the engine's draws; Adam and the soft target update by hand. Layer norm: test_layer_norm.cpp.
 
 #include <mapg/nn/adam.hpp>
 #include <mapg/nn/critic.hpp>
+#include <mapg/nn/initialization.hpp>
 #include <mapg/nn/mlp.hpp>
 #include <mapg/nn/multi_head.hpp>
 
 #include <catch2/catch.hpp>
 
+#include "finite_differences.hpp"
 #include "random_matrix.hpp"
 
 #include <cmath>
 #include <functional>
+#include <span>
 #include <vector>
 
 namespace {
@@ -57,7 +61,157 @@ Vec check_mlp_gradients(mapg::Mlp<double>& net, Mat& x, const Mat& weights, doub
   return param_grad;
 }
 
+// The DDPG paper's initialisation drawn straight from the engine: per layer, W in storage order then b, each
+// U(±1/√fan_in) in hidden layers and U(±output_scale) in the last; layer norms at gain 1, shift 0.
+Vec expected_fan_in(std::span<const mapg::DenseLayer> layers, mapg::Index count, double output_scale, mapg::Rng rng) {
+  Vec expected(count);
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const mapg::DenseLayer& layer = layers[l];
+    const double scale = l + 1 == layers.size() ? output_scale : 1 / std::sqrt(static_cast<double>(layer.inputs));
+    auto w = layer.weights(expected.data());
+    for (mapg::Index i = 0; i < w.size(); ++i) w.data()[i] = mapg::uniform(rng, -scale, scale);
+    auto b = layer.bias(expected.data());
+    for (mapg::Index i = 0; i < b.size(); ++i) b[i] = mapg::uniform(rng, -scale, scale);
+    if (layer.layer_norm) {
+      layer.gain(expected.data()).setOnes();
+      layer.shift(expected.data()).setZero();
+    }
+  }
+  return expected;
+}
+
+// Glorot initialisation's shape: hidden weights within ±√(6/(fan_in + fan_out)) and spreading over most of it,
+// output weights within ±output_scale likewise, every bias 0, layer norms at gain 1, shift 0.
+void check_glorot(std::span<const mapg::DenseLayer> layers, const double* params, double output_scale) {
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const mapg::DenseLayer& layer = layers[l];
+    INFO("layer " << l);
+    const bool output = l + 1 == layers.size();
+    const double bound = output ? output_scale : std::sqrt(6.0 / static_cast<double>(layer.inputs + layer.outputs));
+    const double largest = layer.weights(params).cwiseAbs().maxCoeff();
+    CHECK(largest <= bound);
+    CHECK(largest > 0.8 * bound);
+    CHECK(layer.bias(params).cwiseAbs().maxCoeff() == 0.0);
+    if (layer.layer_norm) {
+      CHECK(layer.gain(params) == Vec::Ones(layer.outputs));
+      CHECK(layer.shift(params) == Vec::Zero(layer.outputs));
+    }
+  }
+}
+
 }  // namespace
+
+TEST_CASE("Initialization's setting names", "[nn]") {
+  constexpr auto choices = setting_choices(mapg::Initialization{});
+  STATIC_REQUIRE(choices[0].first == mapg::Initialization::fan_in);
+  STATIC_REQUIRE(choices[0].second == "fan_in");
+  STATIC_REQUIRE(choices[1].first == mapg::Initialization::glorot);
+  STATIC_REQUIRE(choices[1].second == "glorot");
+  STATIC_REQUIRE(mapg::NamedEnum<mapg::Initialization>);
+  CHECK(mapg::to_string(mapg::Initialization::glorot) == "glorot");
+}
+
+TEST_CASE("the default initialisation is the DDPG paper's, drawn as before", "[nn]") {
+  const auto normalization = GENERATE(mapg::HiddenNormalization::none, mapg::HiddenNormalization::layer_norm);
+  INFO("normalization " << mapg::to_string(normalization));
+  SECTION("MLP") {
+    mapg::Mlp<double> net(5, {8, 7, 3}, mapg::Activation::relu, mapg::Activation::tanh, normalization);
+    mapg::Rng rng(31);
+    const Vec expected = expected_fan_in(net.layers(), net.parameter_count(), 0.25, rng);
+    net.initialize(rng, 0.25);
+    CHECK(Vec(net.parameters()) == expected);
+    // The same draws as a network built and initialised without the new arguments, engine state included.
+    mapg::Mlp<double> plain(5, {8, 7, 3}, mapg::Activation::relu, mapg::Activation::tanh);
+    mapg::Rng plain_rng(31);
+    plain.initialize(plain_rng, 0.25);
+    CHECK(plain_rng == rng);
+    for (std::size_t l = 0; l < 3; ++l) {
+      CHECK(net.weights(l) == plain.weights(l));
+      CHECK(net.bias(l) == plain.bias(l));
+    }
+    if (normalization == mapg::HiddenNormalization::none) {
+      CHECK(Vec(net.parameters()) == Vec(plain.parameters()));
+    }
+  }
+  SECTION("critic: the second layer's fan-in counts the action") {
+    mapg::Critic<double> critic(4, 2, {6, 5}, normalization);
+    mapg::Rng rng(32);
+    const Vec expected = expected_fan_in(critic.layers(), critic.parameter_count(), 0.25, rng);
+    critic.initialize(rng, 0.25, mapg::Initialization::fan_in);
+    CHECK(Vec(critic.parameters()) == expected);
+    CHECK(critic.layers()[1].inputs == 6 + 2);
+    mapg::Critic<double> plain(4, 2, {6, 5});
+    mapg::Rng plain_rng(32);
+    plain.initialize(plain_rng, 0.25);
+    CHECK(plain_rng == rng);
+    const auto layers = critic.layers(), old = plain.layers();
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+      CHECK(layers[l].weights(critic.parameters().data()) == old[l].weights(plain.parameters().data()));
+      CHECK(layers[l].bias(critic.parameters().data()) == old[l].bias(plain.parameters().data()));
+    }
+  }
+}
+
+TEST_CASE("Glorot initialisation: hidden weights within sqrt(6/(fan_in+fan_out)), every bias zero",
+          "[nn]") {
+  const auto normalization = GENERATE(mapg::HiddenNormalization::none, mapg::HiddenNormalization::layer_norm);
+  INFO("normalization " << mapg::to_string(normalization));
+  mapg::Rng rng(33);
+  SECTION("MLP") {
+    mapg::Mlp<double> net(10, {40, 30, 6}, mapg::Activation::relu, mapg::Activation::tanh, normalization);
+    net.initialize(rng, 3e-3, mapg::Initialization::glorot);
+    check_glorot(net.layers(), net.parameters().data(), 3e-3);
+  }
+  SECTION("critic: the second layer's fan-in counts the action") {
+    mapg::Critic<double> critic(10, 4, {40, 30}, normalization);
+    critic.initialize(rng, 3e-3, mapg::Initialization::glorot);
+    const auto layers = critic.layers();
+    check_glorot(layers, critic.parameters().data(), 3e-3);
+    // W2 acts on [features; action]: its bound is √(6/(40 + 4 + 30)).
+    const double largest = layers[1].weights(critic.parameters().data()).cwiseAbs().maxCoeff();
+    CHECK(largest <= std::sqrt(6.0 / 74));
+  }
+}
+
+TEST_CASE("critic weight decay is the gradient of coefficient times weight_penalty", "[nn]") {
+  const auto normalization = GENERATE(mapg::HiddenNormalization::none, mapg::HiddenNormalization::layer_norm);
+  INFO("normalization " << mapg::to_string(normalization));
+  mapg::Rng rng(34);
+  mapg::Critic<double> critic(4, 2, {6, 5}, normalization);
+  critic.initialize(rng, 0.7);
+  const auto layers = critic.layers();
+  const double* params = critic.parameters().data();
+  const double by_hand = 0.5 * (layers[0].weights(params).squaredNorm() + layers[1].weights(params).squaredNorm());
+  CHECK(critic.weight_penalty() == Approx(by_hand).epsilon(1e-15));
+  CHECK(by_hand > 0.0);
+
+  const double coefficient = 0.01;
+  critic.zero_gradients();
+  critic.add_weight_decay(coefficient);
+  const Vec decay = critic.gradients();
+  check_gradients(critic.parameters(), decay, [&] { return coefficient * critic.weight_penalty(); });
+  // Only W1 and both blocks of W2: the biases, the layer norms and the output layer get nothing.
+  double* gradients = critic.gradients().data();
+  for (const mapg::DenseLayer& layer : layers) {
+    CHECK(layer.bias(gradients).cwiseAbs().maxCoeff() == 0.0);
+    if (layer.layer_norm) {
+      CHECK(layer.gain(gradients).cwiseAbs().maxCoeff() == 0.0);
+      CHECK(layer.shift(gradients).cwiseAbs().maxCoeff() == 0.0);
+    }
+  }
+  CHECK(layers[2].weights(gradients).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(layers[1].weights(gradients).rightCols(2) == coefficient * layers[1].weights(params).rightCols(2));
+
+  SECTION("it adds to what backward left") {
+    Mat s = random_matrix(4, 3, rng, 1.0), a = random_matrix(2, 3, rng, 1.0);
+    critic.zero_gradients();
+    critic.forward(s, a);
+    critic.backward(Mat::Ones(1, 3));
+    const Vec backward = critic.gradients();
+    critic.add_weight_decay(coefficient);
+    CHECK(relative_error(Vec(critic.gradients()), backward + decay) < 1e-15);
+  }
+}
 
 TEST_CASE("each dense layer kind matches finite differences", "[nn]") {
   const auto activation = GENERATE(mapg::Activation::linear, mapg::Activation::relu, mapg::Activation::tanh);

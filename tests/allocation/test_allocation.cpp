@@ -8,6 +8,7 @@
 
 #include <vector>
 
+#include "../layer_norm_networks.hpp"
 #include "allocation_counter.hpp"
 
 using mapg_test::allocations;
@@ -77,5 +78,41 @@ TEST_CASE("updates allocate nothing after the first one", "[agent][allocation]")
     before = allocations();
     std::vector<int> v(100);
     CHECK(allocations() - before >= 1);
+  }
+}
+
+TEST_CASE("updates with layer-norm networks allocate nothing after the first one", "[agent][allocation][layer_norm]") {
+  mapg::Pendulum<float> env;
+  mapg::Rng rng(2);
+  mapg::MapgConfig config;
+  config.replay_capacity = 5000;
+  SECTION("MAPG, mean-over-heads target (the critic's layer norm over every head's column)") {
+    mapg::Mapg<mapg::Pendulum<float>, 5, mapg::OrnsteinUhlenbeck, mapg::UniformHead, LayerNormNetworks<float>> agent(
+        env, config, rng);
+    fill_replay(agent, env, rng, 500);
+    agent.update(rng);
+    CHECK(allocations_during_updates(agent, rng, 100) == 0);
+  }
+  SECTION("DDPG, with acting interleaved") {
+    mapg::Ddpg<mapg::Pendulum<float>, mapg::OrnsteinUhlenbeck, LayerNormNetworks<float>> agent(env, config, rng);
+    fill_replay(agent, env, rng, 500);
+    agent.update(rng);
+    mapg::Vector<float> observation = env.reset(rng);
+    agent.explore(observation, rng);
+    const long before = allocations();
+    for (int i = 0; i < 50; ++i) {
+      agent.explore(observation, rng);
+      agent.update(rng);
+    }
+    CHECK(allocations() - before == 0);
+  }
+  SECTION("the critic's weight decay") {
+    mapg::Critic<float> critic(3, 1, {64, 64}, mapg::HiddenNormalization::layer_norm);
+    critic.initialize(rng);
+    const long before = allocations();
+    critic.add_weight_decay(1e-2f);
+    const double penalty = critic.weight_penalty();
+    CHECK(allocations() - before == 0);
+    CHECK(penalty > 0.0);
   }
 }

@@ -1,6 +1,7 @@
 #pragma once
 // The action-value network Q(s, a) of thesis §5.2.1: the state passes one dense layer, the action is
 // concatenated to that layer's output, then one more hidden layer and a linear output. One flat buffer.
+// Options: layer norm in both hidden layers, Glorot initialisation, and L2 weight decay of the hidden weights.
 
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
@@ -9,6 +10,8 @@
 #include "mapg/nn/activation.hpp"
 #include "mapg/nn/dense.hpp"
 #include "mapg/nn/gemm.hpp"
+#include "mapg/nn/initialization.hpp"
+#include "mapg/nn/layer_norm.hpp"
 
 #include <array>
 #include <string>
@@ -18,6 +21,8 @@ namespace mapg {
 /// Q(s, a) = w3ᵀ relu(W2 [relu(W1 s + b1); a] + b2) + b3, over batches (columns are samples).
 /// W2 is stored as one `hidden2 x (hidden1 + act)` matrix whose first hidden1 columns act on the state
 /// features and whose last act columns act on the action, so the concatenation is never materialised.
+/// With HiddenNormalization::layer_norm both hidden layers are relu(LN(·)), the second normalising the whole
+/// W2 [f; a] + b2 of each column (baselines' DDPG critic).
 template <Scalar S>
 class Critic {
 public:
@@ -31,35 +36,57 @@ public:
   };
 
   Critic() = default;
-  Critic(Index observation_size, Index action_size, std::array<Index, 2> hidden = {64, 64})
-      : observation_size_(observation_size), action_size_(action_size) {
+  Critic(Index observation_size, Index action_size, std::array<Index, 2> hidden = {64, 64},
+         HiddenNormalization normalization = HiddenNormalization::none)
+      : observation_size_(observation_size), action_size_(action_size), normalization_(normalization) {
     require(observation_size > 0, "Critic", "observation size must be positive", observation_size);
     require(action_size > 0, "Critic", "action size must be positive", action_size);
     require(hidden[0] > 0 && hidden[1] > 0, "Critic", "hidden widths must be positive",
             std::to_string(hidden[0]) + "," + std::to_string(hidden[1]));
-    first_ = DenseLayer{observation_size, hidden[0], 0, Activation::relu};
-    second_ = DenseLayer{hidden[0] + action_size, hidden[1], first_.parameter_count(), Activation::relu};
+    const bool norm = normalization == HiddenNormalization::layer_norm;
+    first_ = DenseLayer{observation_size, hidden[0], 0, Activation::relu, norm};
+    second_ = DenseLayer{hidden[0] + action_size, hidden[1], first_.parameter_count(), Activation::relu, norm};
     output_ = DenseLayer{hidden[1], 1, second_.offset + second_.parameter_count(), Activation::linear};
     const Index count = output_.offset + output_.parameter_count();
     parameters_ = Vector<S>::Zero(count);
     gradients_ = Vector<S>::Zero(count);
+    detail::reset_layer_norm(first_, parameters_.data());
+    detail::reset_layer_norm(second_, parameters_.data());
   }
 
-  /// DDPG initialisation: hidden layers U(±1/√fan_in), the output layer U(±output_scale).
-  void initialize(Rng& rng, double output_scale = 3e-3) {
-    detail::dense_initialize(first_, parameters_.data(), detail::fan_in_scale(first_), rng);
-    detail::dense_initialize(second_, parameters_.data(), detail::fan_in_scale(second_), rng);
-    detail::dense_initialize(output_, parameters_.data(), output_scale, rng);
+  /// Draws the parameters under `scheme` (nn/initialization.hpp); the default is the DDPG paper's: hidden layers
+  /// U(±1/√fan_in), the output layer U(±output_scale). The second layer's fan-in is hidden[0] + action size.
+  void initialize(Rng& rng, double output_scale = 3e-3, Initialization scheme = Initialization::fan_in) {
+    detail::initialize_layer(first_, parameters_.data(), false, output_scale, scheme, rng);
+    detail::initialize_layer(second_, parameters_.data(), false, output_scale, scheme, rng);
+    detail::initialize_layer(output_, parameters_.data(), true, output_scale, scheme, rng);
   }
 
   [[nodiscard]] Index observation_size() const noexcept { return observation_size_; }
   [[nodiscard]] Index action_size() const noexcept { return action_size_; }
   [[nodiscard]] Index parameter_count() const noexcept { return parameters_.size(); }
+  [[nodiscard]] HiddenNormalization normalization() const noexcept { return normalization_; }
+  /// The layers in buffer order: the state's layer, the joint layer (W2 acting on [features; action]), the output.
+  [[nodiscard]] std::array<DenseLayer, 3> layers() const noexcept { return {first_, second_, output_}; }
   [[nodiscard]] VectorMap<S> parameters() noexcept { return {parameters_.data(), parameters_.size()}; }
   [[nodiscard]] ConstVectorMap<S> parameters() const noexcept { return {parameters_.data(), parameters_.size()}; }
   [[nodiscard]] VectorMap<S> gradients() noexcept { return {gradients_.data(), gradients_.size()}; }
   [[nodiscard]] ConstVectorMap<S> gradients() const noexcept { return {gradients_.data(), gradients_.size()}; }
   void zero_gradients() noexcept { gradients_.setZero(); }
+
+  /// L2 weight decay (baselines' critic_l2_reg): adds coefficient · W to the gradients of the two hidden
+  /// layers' weights, W1 and all of W2 (state and action columns); biases, layer norms and the output layer are
+  /// not decayed. It is the gradient of coefficient · weight_penalty().
+  void add_weight_decay(S coefficient) {
+    first_.weights(g()) += coefficient * first_.weights(p());
+    second_.weights(g()) += coefficient * second_.weights(p());
+  }
+
+  /// ½ (‖W1‖² + ‖W2‖²), the penalty whose gradient add_weight_decay adds (scaled by its coefficient).
+  [[nodiscard]] double weight_penalty() const {
+    return 0.5 * (first_.weights(p()).template cast<double>().squaredNorm() +
+                  second_.weights(p()).template cast<double>().squaredNorm());
+  }
 
   /// Training forward pass: Q for each column of (observations, actions), as a `1 x batch` matrix.
   template <class DerivedS, class DerivedA>
@@ -69,11 +96,12 @@ public:
     observations_ = observations;
     actions_ = actions;
     features_.resize(first_.outputs, observations.cols());
-    detail::dense_forward(first_, p(), observations_, features_, scratch_);
+    detail::dense_forward(first_, p(), observations_, features_, scratch_, first_.layer_norm ? &first_norm_ : nullptr);
     hidden_.resize(second_.outputs, observations.cols());
     detail::multiply(hidden_, state_weights(), features_, scratch_);
     detail::multiply_add(hidden_, action_weights(), actions_, scratch_);
     hidden_.colwise() += second_.bias(p());
+    if (second_.layer_norm) detail::layer_norm_forward(hidden_, second_.gain(p()), second_.shift(p()), &second_norm_);
     detail::activate(Activation::relu, hidden_);
     q_.resize(1, observations.cols());
     detail::dense_forward(output_, p(), hidden_, q_, scratch_);
@@ -83,7 +111,7 @@ public:
   /// Backward for the last forward with dq = dL/dQ (`1 x batch`): adds dL/dθ to gradients().
   template <class Derived>
   void backward(const Eigen::MatrixBase<Derived>& dq) {
-    hidden_delta(dq);
+    hidden_delta(dq, true);
     const Index batch = q_.cols();
     detail::multiply_add(output_.weights(g()), dq, hidden_.transpose(), scratch_);
     output_.bias(g())(0) += dq.sum();
@@ -94,6 +122,10 @@ public:
     features_delta_.resize(first_.outputs, batch);
     detail::multiply(features_delta_, state_weights().transpose(), hidden_delta_, scratch_);
     detail::multiply_derivative(Activation::relu, features_delta_, features_);
+    if (first_.layer_norm) {
+      detail::layer_norm_parameter_gradients(features_delta_, first_norm_, first_.gain(g()), first_.shift(g()));
+      detail::layer_norm_input_gradient(features_delta_, first_norm_, first_.gain(p()));
+    }
     detail::multiply_add(first_.weights(g()), features_delta_, observations_.transpose(), scratch_);
     first_.bias(g()).noalias() += features_delta_.rowwise().sum();
   }
@@ -102,7 +134,7 @@ public:
   /// the actor update needs only this (thesis Algorithm 1: ∇_a Q(s, a)).
   template <class Derived>
   const Matrix<S>& action_gradient(const Eigen::MatrixBase<Derived>& dq) {
-    hidden_delta(dq);
+    hidden_delta(dq, false);
     action_gradient_.resize(action_size_, q_.cols());
     detail::multiply(action_gradient_, action_weights().transpose(), hidden_delta_, scratch_);
     return action_gradient_;
@@ -135,6 +167,8 @@ public:
     for (Index i = 0; i < batch; ++i) {
       workspace.hidden.middleCols(i * heads, heads).colwise() += workspace.base.col(i);
     }
+    // Each column of hidden is now the whole W2 [f_i; a] + b2 of one (state, head) pair: normalise it as forward does.
+    if (second_.layer_norm) detail::layer_norm_forward(workspace.hidden, second_.gain(p()), second_.shift(p()));
     detail::activate(Activation::relu, workspace.hidden);
     workspace.q.resize(1, batch * heads);
     detail::dense_forward(output_, p(), workspace.hidden, workspace.q, workspace.scratch);
@@ -161,24 +195,33 @@ private:
     }
   }
 
+  // hidden_delta_ ← dL/d(W2 [f; a] + b2) for dq; with `parameters`, also adds the second layer norm's gradients.
   template <class Derived>
-  void hidden_delta(const Eigen::MatrixBase<Derived>& dq) {
+  void hidden_delta(const Eigen::MatrixBase<Derived>& dq, bool parameters) {
     if (dq.rows() != 1 || dq.cols() != q_.cols()) {
       fail("Critic::backward", "dq is ", dq.rows(), "x", dq.cols(), ", the last forward gave 1x", q_.cols());
     }
     hidden_delta_.resize(second_.outputs, q_.cols());
     detail::multiply(hidden_delta_, output_.weights(p()).transpose(), dq, scratch_);
     detail::multiply_derivative(Activation::relu, hidden_delta_, hidden_);
+    if (second_.layer_norm) {
+      if (parameters) {
+        detail::layer_norm_parameter_gradients(hidden_delta_, second_norm_, second_.gain(g()), second_.shift(g()));
+      }
+      detail::layer_norm_input_gradient(hidden_delta_, second_norm_, second_.gain(p()));
+    }
   }
 
   Index observation_size_ = 0;
   Index action_size_ = 0;
+  HiddenNormalization normalization_ = HiddenNormalization::none;
   DenseLayer first_, second_, output_;
   Vector<S> parameters_;
   Vector<S> gradients_;
   // Training tape of the last forward.
   Matrix<S> observations_, actions_, features_, hidden_, q_;
   Matrix<S> hidden_delta_, features_delta_, action_gradient_;
+  detail::LayerNormTape<S> first_norm_, second_norm_;  // ẑ and 1/σ of the hidden layer norms (when on)
   detail::GemmScratch<S> scratch_;  // packing memory of the training products (nn/gemm.hpp)
 };
 
