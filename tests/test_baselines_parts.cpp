@@ -76,9 +76,9 @@ TEST_CASE("the observation normaliser keeps baselines' running statistics", "[ba
   CHECK(normalizer.std()[0] == Approx(std::sqrt(var0)).epsilon(1e-12));
   CHECK(normalizer.std()[1] == Approx(std::sqrt(var1)).epsilon(1e-12));
 
-  // (x − mean)/std, clipped to ±5: the second component's std is the floor 0.1, so 11 is 1/0.1 ≈ 10 σ away.
+  // (x − mean)/std, clipped to ±5: 100 is far more than 5 σ from the second component's mean of about 10.
   Mat x(2, 2);
-  x << 2.0, 0.0, 11.0, 10.0;
+  x << 2.0, 0.0, 100.0, 10.0;
   normalizer.normalize(x);
   CHECK(x(0, 0) == Approx((2 - mean0) / std::sqrt(var0)).epsilon(1e-12));
   CHECK(x(0, 1) == Approx((0 - mean0) / std::sqrt(var0)).epsilon(1e-12));
@@ -182,7 +182,7 @@ TEST_CASE("critic_l2 adds critic_l2 times the hidden weight matrices to the crit
         Approx(c * std::sqrt(2 * before.weight_penalty())).epsilon(1e-12));
 }
 
-TEST_CASE("time_limit_terminal stores a time-limit end as terminal; by default it bootstraps", "[baselines][train]") {
+TEST_CASE("time_limit_terminal stores a time-limit end as terminal, by default it bootstraps", "[baselines][train]") {
   Env env;  // 200 steps, never terminated by the task
   const bool flawed = GENERATE(false, true);
   mapg::Rng rng(8);

@@ -127,10 +127,10 @@ TEST_CASE("an experiment expands to env x agent x seed runs with train's dotted 
                                 "--evaluation.samplers=uniform,fixed:0", "--agent.name=ddpg"});
 }
 
-TEST_CASE("a preset is passed to train before the settings; an agent's own preset replaces the experiment's",
+TEST_CASE("a preset is passed to train before the settings, and an agent's own preset replaces the experiment's",
           "[experiment]") {
   const std::string agents = R"([{"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
-                                 {"label": "paper", "preset": "ddpg_paper", "settings": {"agent": {"name": "ddpg", "tau": 0.1}}},
+                                 {"label": "paper", "id": "paper", "preset": "ddpg_paper", "settings": {"agent": {"name": "ddpg", "tau": 0.1}}},
                                  {"label": "own", "id": "own", "preset": "none", "settings": {"agent": {"name": "ddpg"}}}])";
   const auto path = write_file("presets.json", experiment_text(agents, R"(, "preset": "baselines2018")"));
   const auto experiment = mapg::experiment::load_experiment(path);
@@ -400,7 +400,7 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   CHECK(record["steps"] == 5000);
   CHECK(record["evaluation"]["samplers"] == Json::parse(R"(["uniform", "greedy"])"));
   CHECK(record["agents"][1] == Json::parse(R"({"label": "M = 4", "id": "mapg-M4", "algo": "mapg", "heads": 4,
-      "noise": "default", "settings": {"train": {"steps": 5000, "warmup_steps": 500},
+      "noise": "default", "preset": null, "settings": {"train": {"steps": 5000, "warmup_steps": 500},
       "agent": {"name": "mapg", "heads": 4}}})"));
   CHECK(record["runs"].size() == runs.size());
   CHECK(record["runs"][3]["dir"] == "runs/pendulum-mapg-M4-s2");

@@ -3,7 +3,6 @@
 // training pass, and checkpoints of agents whose networks have it.
 
 #include "finite_differences.hpp"
-#include "layer_norm_networks.hpp"
 #include "random_matrix.hpp"
 
 #include <mapg/agents/mapg.hpp>
@@ -282,13 +281,15 @@ TEST_CASE("critic with layer norm evaluates M actions per state exactly as M sep
 
 TEST_CASE("a checkpoint keeps the layer norms' gains and shifts", "[nn][layer_norm][checkpoint]") {
   using Env = mapg::Pendulum<float>;
-  using Agent = mapg::Ddpg<Env, mapg::OrnsteinUhlenbeck, LayerNormNetworks<float>>;
+  using Agent = mapg::Ddpg<Env>;
   const auto path = scratch("layer_norm.ckpt");
   Env env;
   mapg::Rng rng(27);
   mapg::MapgConfig config;
   config.replay_capacity = 1000;
   config.batch_size = 32;
+  config.layer_norm = true;
+  config.initialization = mapg::Initialization::glorot;
   Agent agent(env, config, rng);
   mapg::Vector<float> observation = env.reset(rng);
   for (int t = 0; t < 120; ++t) {
@@ -313,7 +314,9 @@ TEST_CASE("a checkpoint keeps the layer norms' gains and shifts", "[nn][layer_no
   CHECK(other == rng);
 
   SECTION("an agent without layer norm refuses the file") {
-    mapg::Ddpg<Env> plain(env, config, other);
+    auto without = config;
+    without.layer_norm = false;
+    mapg::Ddpg<Env> plain(env, without, other);
     CHECK_THROWS_WITH(mapg::load_checkpoint(path, plain, other, env.name()), Catch::Contains("field 'actor'"));
   }
   std::filesystem::remove_all(path.parent_path());

@@ -619,9 +619,9 @@ TEST_CASE("CsvWriter flushes each row and the run records round-trip", "[train]"
     // Flushed: readable while the writer is still open.
     const std::string text = read_text(path);
     CHECK(text.rfind("episode,end_step,length,return,terminated,truncated,seconds,elapsed_seconds,updates,"
-                     "mean_critic_loss,mean_q,mean_head_std,mean_q_deviation\r\n",
+                     "mean_critic_loss,mean_q,mean_head_std,mean_q_deviation,actor_saturation\r\n",
                      0) == 0);
-    CHECK_THAT(text, Contains("3,800,200,-1234.5678901234567,false,true,0,0,0,nan,nan,nan,nan\r\n"));
+    CHECK_THAT(text, Contains("3,800,200,-1234.5678901234567,false,true,0,0,0,nan,nan,nan,nan,nan\r\n"));
     log.close();
   }
   const auto e = mapg::make_evaluation({-1.5, 2.25}, {200, 199});

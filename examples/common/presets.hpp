@@ -10,6 +10,7 @@
 #include <mapg/core/settings.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <span>
 #include <string>
 #include <string_view>
@@ -129,8 +130,10 @@ inline std::string preset_agents(const Preset& preset) {
 inline std::string presets_doc() {
   std::string doc;
   for (const auto& preset : presets()) {
-    doc += "\n### " + std::string(preset.name) + "\n\n" + std::string(preset.description) + ". For " +
-           preset_agents(preset) + ".\n\n| setting | value |\n|---|---|\n";
+    std::string description(preset.description);
+    description[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(description[0])));
+    doc += "\n### " + std::string(preset.name) + "\n\n" + description + ". For " + preset_agents(preset) +
+           ".\n\n| setting | value |\n|---|---|\n";
     std::vector<std::string> leaves;
     detail::collect_leaves(preset.settings, "", leaves);
     for (const auto& leaf : leaves) {
@@ -151,7 +154,7 @@ inline std::string presets_doc() {
 /// noise and its settings. Nothing is set for an agent the preset is not for.
 template <Described Settings>
 std::vector<std::string> apply_preset(const Preset& preset, Settings& settings, std::string_view agent,
-                                      std::span<const std::string_view> noise_types) {
+                                      std::span<const std::string_view> agent_noise_types) {
   std::vector<std::string> leaves;
   detail::collect_leaves(preset.settings, "", leaves);
   if (!preset_applies(preset, agent)) return leaves;
@@ -160,7 +163,7 @@ std::vector<std::string> apply_preset(const Preset& preset, Settings& settings, 
   Json chosen = preset.settings;
   if (const Json* type = detail::find_path(chosen, "noise.type"); type != nullptr) {
     const std::string name = type->get<std::string>();
-    if (std::find(noise_types.begin(), noise_types.end(), name) != noise_types.end()) {
+    if (std::find(agent_noise_types.begin(), agent_noise_types.end(), name) != agent_noise_types.end()) {
       set_setting(result, "noise.type", name, where);
     } else {
       chosen.erase("noise");

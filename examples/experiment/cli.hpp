@@ -24,7 +24,8 @@ inline constexpr const char* runner_description =
     "by train itself (train --dry-run) before any run starts. Run it again after a stop (Ctrl-C, SIGTERM, a kill)\n"
     "and it resumes: complete runs are skipped, unfinished ones continue from their last checkpoint.\n"
     "\n"
-    "Shipped experiments (examples/experiments/): table-5.2, table-5.3, torcs, pendulum-analysis, exploration;\n"
+    "Shipped experiments (examples/experiments/): table-5.2, table-5.3, torcs, pendulum-analysis, exploration,\n"
+    "hopper-ablation, td3-modern;\n"
     "each has a quick size that finishes in minutes on 2 cores.";
 
 /// The train program beside this one (both are built into the same directory).

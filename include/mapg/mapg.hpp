@@ -16,6 +16,8 @@
 #include "mapg/nn/activation.hpp"
 #include "mapg/nn/adam.hpp"
 #include "mapg/nn/critic.hpp"
+#include "mapg/nn/initialization.hpp"
+#include "mapg/nn/layer_norm.hpp"
 #include "mapg/nn/dense.hpp"
 #include "mapg/nn/gaussian.hpp"
 #include "mapg/nn/mlp.hpp"
@@ -39,6 +41,7 @@
 #include "mapg/agents/mapg.hpp"
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/agents/mapg_networks.hpp"
+#include "mapg/agents/observation_normalizer.hpp"
 #include "mapg/agents/svg0.hpp"
 #include "mapg/agents/td3.hpp"
 

@@ -8,7 +8,6 @@
 
 #include <vector>
 
-#include "../layer_norm_networks.hpp"
 #include "allocation_counter.hpp"
 
 using mapg_test::allocations;
@@ -81,27 +80,31 @@ TEST_CASE("updates allocate nothing after the first one", "[agent][allocation]")
   }
 }
 
-TEST_CASE("updates with layer-norm networks allocate nothing after the first one", "[agent][allocation][layer_norm]") {
+TEST_CASE("updates with baselines' parts allocate nothing after the first one", "[agent][allocation][layer_norm]") {
   mapg::Pendulum<float> env;
   mapg::Rng rng(2);
   mapg::MapgConfig config;
   config.replay_capacity = 5000;
+  config.layer_norm = true;
+  config.initialization = mapg::Initialization::glorot;
+  config.critic_l2 = 1e-2;
+  config.normalize_observations = true;
   SECTION("MAPG, mean-over-heads target (the critic's layer norm over every head's column)") {
-    mapg::Mapg<mapg::Pendulum<float>, 5, mapg::OrnsteinUhlenbeck, mapg::UniformHead, LayerNormNetworks<float>> agent(
-        env, config, rng);
+    mapg::Mapg<mapg::Pendulum<float>, 5> agent(env, config, rng);
     fill_replay(agent, env, rng, 500);
     agent.update(rng);
     CHECK(allocations_during_updates(agent, rng, 100) == 0);
   }
-  SECTION("DDPG, with acting interleaved") {
-    mapg::Ddpg<mapg::Pendulum<float>, mapg::OrnsteinUhlenbeck, LayerNormNetworks<float>> agent(env, config, rng);
+  SECTION("DDPG, with acting and remembering interleaved (the observation statistics' update)") {
+    mapg::Ddpg<mapg::Pendulum<float>> agent(env, config, rng);
     fill_replay(agent, env, rng, 500);
     agent.update(rng);
     mapg::Vector<float> observation = env.reset(rng);
     agent.explore(observation, rng);
     const long before = allocations();
     for (int i = 0; i < 50; ++i) {
-      agent.explore(observation, rng);
+      const auto& action = agent.explore(observation, rng);
+      agent.remember(observation, action, 0, -1.0f, observation, false);
       agent.update(rng);
     }
     CHECK(allocations() - before == 0);
