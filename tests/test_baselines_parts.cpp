@@ -146,10 +146,12 @@ TEST_CASE("without normalize_observations the statistics stay empty and the acto
   CHECK(agent.proposals(observation)(0, 0) == Approx(2.0 * agent.actor().predict(observation, workspace)(0, 0)));
 }
 
-TEST_CASE("critic_l2 adds critic_l2 times the hidden weight matrices to the critic's gradient", "[baselines]") {
+TEST_CASE("critic_l2 adds critic_l2 times the decayed weight matrices to the critic's gradient", "[baselines]") {
   Env env;
   auto config = baselines_config();
   const double c = GENERATE(1e-2, 0.5);
+  const bool output = GENERATE(false, true);
+  config.critic_l2_output = output;
   mapg::Rng rng_a(5), rng_b(5);
   config.critic_l2 = 0;
   mapg::Ddpg<Env, mapg::NoNoise> plain(env, config, rng_a);
@@ -172,14 +174,18 @@ TEST_CASE("critic_l2 adds critic_l2 times the hidden weight matrices to the crit
   plain.update(update_a);
   decayed.update(update_b);
 
-  // The expected difference: c · W on the hidden weight matrices, nothing on biases, gains and the output layer.
+  // The expected difference: c · W on the hidden weight matrices (and the output weights with critic_l2_output),
+  // nothing on biases and gains.
   before.zero_gradients();
-  before.add_weight_decay(c);
+  before.add_weight_decay(c, output);
   const Vec difference = Vec(decayed.critic().gradients()) - Vec(plain.critic().gradients());
   CHECK((difference - Vec(before.gradients())).norm() < 1e-12);
   CHECK(Vec(before.gradients()).norm() > 0);
   CHECK(Vec(before.gradients()).norm() ==
-        Approx(c * std::sqrt(2 * before.weight_penalty())).epsilon(1e-12));
+        Approx(c * std::sqrt(2 * before.weight_penalty(output))).epsilon(1e-12));
+  // The output layer's weights are the 8 entries before the buffer's last (its bias).
+  const mapg::Index count = before.parameter_count();
+  CHECK((Vec(before.gradients()).segment(count - 9, 8).norm() > 0) == output);
 }
 
 TEST_CASE("time_limit_terminal stores a time-limit end as terminal, by default it bootstraps", "[baselines][train]") {

@@ -211,6 +211,16 @@ TEST_CASE("critic weight decay is the gradient of coefficient times weight_penal
     critic.add_weight_decay(coefficient);
     CHECK(relative_error(Vec(critic.gradients()), backward + decay) < 1e-15);
   }
+  SECTION("with include_output, the output layer's weights too (not its bias)") {
+    const double with_output = by_hand + 0.5 * layers[2].weights(params).squaredNorm();
+    CHECK(critic.weight_penalty(true) == Approx(with_output).epsilon(1e-15));
+    critic.zero_gradients();
+    critic.add_weight_decay(coefficient, true);
+    const Vec all = critic.gradients();
+    check_gradients(critic.parameters(), all, [&] { return coefficient * critic.weight_penalty(true); });
+    CHECK(layers[2].weights(critic.gradients().data()) == coefficient * layers[2].weights(params));
+    CHECK(layers[2].bias(critic.gradients().data()).cwiseAbs().maxCoeff() == 0.0);
+  }
 }
 
 TEST_CASE("each dense layer kind matches finite differences", "[nn]") {

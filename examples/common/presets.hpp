@@ -46,6 +46,7 @@ inline const std::vector<Preset>& presets() {
               {"initialization", "glorot"},
               {"layer_norm", true},
               {"critic_l2", 1e-2},
+              {"critic_l2_output", true},  // its filter 'output' not in name matched no layer: all kernels decayed
               {"normalize_observations", true},
               {"observation_clip", 5.0}}},
             {"noise", {{"type", "ornstein_uhlenbeck"}, {"mu", 0.0}, {"sigma", 0.2}, {"theta", 0.15}, {"dt", 0.01}}},
@@ -73,6 +74,7 @@ inline const std::vector<Preset>& presets() {
               {"initialization", "fan_in"},
               {"layer_norm", false},
               {"critic_l2", 0.0},
+              {"critic_l2_output", false},
               {"normalize_observations", false}}},
             {"noise", {{"type", "ornstein_uhlenbeck"}, {"mu", 0.0}, {"sigma", 0.2}, {"theta", 0.15}, {"dt", 1.0}}},
             {"train", {{"warmup_steps", 1000}, {"train_every", 1}, {"updates_per_step", 1}, {"uniform_warmup", false}}}}},
@@ -94,6 +96,7 @@ inline const std::vector<Preset>& presets() {
               {"initialization", "fan_in"},
               {"layer_norm", false},
               {"critic_l2", 0.0},
+              {"critic_l2_output", false},
               {"normalize_observations", false},
               {"target_noise", 0.2},
               {"target_noise_clip", 0.5},

@@ -55,6 +55,7 @@ struct MapgConfig {
   Initialization initialization = Initialization::fan_in;
   bool layer_norm = false;              ///< LayerNorm (learned gain and shift) in every hidden layer of both networks
   double critic_l2 = 0;                 ///< critic loss + critic_l2 · ½‖W‖² over the critic's hidden weight matrices
+  bool critic_l2_output = false;        ///< the output layer's weights are decayed too (baselines 2018 did)
   bool normalize_observations = false;  ///< the networks see running-normalised observations (agents/observation_normalizer.hpp)
   double observation_clip = 5;          ///< normalised observations are clipped to ±observation_clip
 
@@ -82,6 +83,7 @@ struct MapgConfig {
                   "hidden layers: fan_in (U(+-1/sqrt(fan_in)), DDPG paper) or glorot (Glorot-uniform, zero biases)"));
     visit(Setting("layer_norm", self.layer_norm, "LayerNorm in every hidden layer of the actor and the critic"));
     visit(Setting("critic_l2", self.critic_l2, "L2 coefficient on the critic's hidden weight matrices").at_least(0));
+    visit(Setting("critic_l2_output", self.critic_l2_output, "critic_l2 decays the output layer's weights too"));
     visit(Setting("normalize_observations", self.normalize_observations,
                   "feed the networks running-normalised observations (mean and std of the stored ones)"));
     visit(Setting("observation_clip", self.observation_clip, "normalised observations are clipped to +-this")

@@ -93,10 +93,10 @@ public:
         target_actor_(actor_),  // Algorithm 1: θ' ← θ
         actor_optimizer_(actor_.parameter_count(), config_.actor_lr, config_.adam),
         normalizer_(observation_size_, config_.observation_clip) {
-    if constexpr (!requires(Critic& critic, S coefficient) { critic.add_weight_decay(coefficient); }) {
+    if constexpr (!requires(Critic& critic, S coefficient) { critic.add_weight_decay(coefficient, true); }) {
       if (config_.critic_l2 > 0) {
-        fail("MapgConfig.critic_l2", "the networks' critic has no add_weight_decay(coefficient), so it must be 0 (got ",
-             config_.critic_l2, ")");
+        fail("MapgConfig.critic_l2", "the networks' critic has no add_weight_decay(coefficient, include_output), so "
+             "it must be 0 (got ", config_.critic_l2, ")");
       }
     }
     critics_.reserve(static_cast<std::size_t>(critics));
@@ -255,7 +255,7 @@ public:
   }
 
   /// One Adam step of critic k on (1/B) Σ (y − Q_k(s, a))² + critic_l2 · ½‖W‖² (W: the critic's hidden weight
-  /// matrices); returns the squared-error part. Throws, changing nothing, if it is not finite.
+  /// matrices, and its output weights with critic_l2_output); returns the squared-error part. Throws, changing nothing, if it is not finite.
   double critic_step(std::size_t k, const char* where) {
     auto& critic = critics_[k];
     const S inverse_batch = S(1) / static_cast<S>(config_.batch_size);
@@ -269,8 +269,8 @@ public:
     }
     residual_ *= S(2) * inverse_batch;
     critic.net.backward(residual_);
-    if constexpr (requires { critic.net.add_weight_decay(S(0)); }) {
-      if (config_.critic_l2 > 0) critic.net.add_weight_decay(static_cast<S>(config_.critic_l2));
+    if constexpr (requires { critic.net.add_weight_decay(S(0), true); }) {
+      if (config_.critic_l2 > 0) critic.net.add_weight_decay(static_cast<S>(config_.critic_l2), config_.critic_l2_output);
     }
     critic.optimizer.step(critic.net.parameters(), critic.net.gradients());
     return loss;

@@ -75,17 +75,21 @@ public:
   void zero_gradients() noexcept { gradients_.setZero(); }
 
   /// L2 weight decay (baselines' critic_l2_reg): adds coefficient · W to the gradients of the two hidden
-  /// layers' weights, W1 and all of W2 (state and action columns); biases, layer norms and the output layer are
-  /// not decayed. It is the gradient of coefficient · weight_penalty().
-  void add_weight_decay(S coefficient) {
+  /// layers' weights, W1 and all of W2 (state and action columns), and with `include_output` of the output
+  /// layer's weights w3 too; biases and layer norms are not decayed. It is the gradient of
+  /// coefficient · weight_penalty(include_output).
+  void add_weight_decay(S coefficient, bool include_output = false) {
     first_.weights(g()) += coefficient * first_.weights(p());
     second_.weights(g()) += coefficient * second_.weights(p());
+    if (include_output) output_.weights(g()) += coefficient * output_.weights(p());
   }
 
-  /// ½ (‖W1‖² + ‖W2‖²), the penalty whose gradient add_weight_decay adds (scaled by its coefficient).
-  [[nodiscard]] double weight_penalty() const {
-    return 0.5 * (first_.weights(p()).template cast<double>().squaredNorm() +
-                  second_.weights(p()).template cast<double>().squaredNorm());
+  /// ½ (‖W1‖² + ‖W2‖²) (+ ½‖w3‖² with `include_output`), the penalty whose gradient add_weight_decay adds.
+  [[nodiscard]] double weight_penalty(bool include_output = false) const {
+    double penalty = first_.weights(p()).template cast<double>().squaredNorm() +
+                     second_.weights(p()).template cast<double>().squaredNorm();
+    if (include_output) penalty += output_.weights(p()).template cast<double>().squaredNorm();
+    return 0.5 * penalty;
   }
 
   /// Training forward pass: Q for each column of (observations, actions), as a `1 x batch` matrix.
