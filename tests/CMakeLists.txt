@@ -63,6 +63,12 @@ if(MAPG_BUILD_EXAMPLES)
     "--agent\\.replay_capacity: must hold at least one batch")
   mapg_command_line_test(example.train_bad_name train "--algo ppo" 2 "--agent\\.name: must be one of mapg, ddpg")
   mapg_settings_table_test(docs.train_settings train "--settings-doc" docs/settings.md)
+  # Presets: the resolved values in config.json with the preset's name; a flag after it wins; unknown names refused.
+  mapg_command_line_test(example.train_preset train "--algo ddpg --preset baselines2018 --agent.critic_l2 0.5 --dry-run" 0
+    "\"preset\": \"baselines2018\".*\"tau\": 0\\.01.*\"layer_norm\": true.*\"critic_l2\": 0\\.5.*\"dt\": 0\\.01.*\"updates_per_step\": 50")
+  mapg_command_line_test(example.train_bad_preset train "--preset baselines" 2
+    "train: --preset: no preset is called 'baselines'; the presets are baselines2018, ddpg_paper, td3_modern")
+  mapg_command_line_test(example.train_list_presets train "--list-presets" 0 "baselines2018 .*ddpg_paper .*td3_modern ")
   add_test(NAME example.experiment_runner
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/experiment_runner.sh $<TARGET_FILE:mapg-experiment>
       $<TARGET_FILE:train> ${CMAKE_CURRENT_SOURCE_DIR}/examples/tiny-experiment.json

@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <map>
@@ -86,7 +87,10 @@ inline RunChoice choose(int argc, char** argv) {
       throw UsageError{"--preset with --config: the record holds every setting already (give single settings as "
                        "flags instead)"};
     }
-    find_preset(*preset, "--preset");
+    const auto& all = presets();
+    if (std::none_of(all.begin(), all.end(), [&](const Preset& p) { return p.name == *preset; })) {
+      throw UsageError{"--preset: no preset is called '" + *preset + "'; the presets are " + preset_names()};
+    }
     choice.preset = *preset;
   }
   if (!choice.config.empty()) {

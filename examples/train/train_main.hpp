@@ -44,8 +44,10 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
   if (const Json* type = find_path(choice.recorded, "noise.type"); type != nullptr && type->is_string()) {
     set_setting(settings, "noise.type", type->get<std::string>(), choice.config + ": noise.type");
   }
+  std::string preset_used;  // config.json's "preset": the one given, if it set anything of this agent
   if (!choice.preset.empty()) {
     const Preset& preset = find_preset(choice.preset, "--preset");
+    if (preset_applies(preset, AgentKind::name)) preset_used = choice.preset;
     const auto left_out = apply_preset(preset, settings, AgentKind::name, AgentKind::noise_types);
     if (!preset_applies(preset, AgentKind::name)) {
       std::fprintf(stderr, "train: preset %s sets nothing of agent %s (it is for %s)\n", choice.preset.c_str(),
@@ -95,7 +97,7 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
                   std::to_string(settings.seed);
   }
 
-  const Json config = config_json(settings, EnvKind::info(settings.env.config), MAPG_GIT_COMMIT, choice.preset);
+  const Json config = config_json(settings, EnvKind::info(settings.env.config), MAPG_GIT_COMMIT, preset_used);
   if (options.dry_run) {
     std::printf("%s\n", config.dump(2).c_str());
     return 0;
