@@ -43,6 +43,13 @@ TEST_CASE("updates allocate nothing after the first one", "[agent][allocation]")
   mapg::Rng rng(1);
   mapg::MapgConfig config;
   config.replay_capacity = 5000;
+  // baselines' parts: layer norm in every hidden layer, critic L2 and the observation statistics.
+  const bool baselines = GENERATE(false, true);
+  INFO("baselines' parts " << baselines);
+  config.layer_norm = baselines;
+  config.critic_l2 = baselines ? 1e-2 : 0.0;
+  config.critic_l2_output = baselines;
+  config.normalize_observations = baselines;
   SECTION("MAPG, mean-over-heads target") {
     mapg::Mapg<mapg::Pendulum<float>, 10> agent(env, config, rng);
     fill_replay(agent, env, rng, 500);
@@ -51,45 +58,6 @@ TEST_CASE("updates allocate nothing after the first one", "[agent][allocation]")
   }
   SECTION("MAPG, sampled-head target") {
     config.target = mapg::CriticTarget::sampled_head;
-    mapg::Mapg<mapg::Pendulum<float>, 5> agent(env, config, rng);
-    fill_replay(agent, env, rng, 500);
-    agent.update(rng);
-    CHECK(allocations_during_updates(agent, rng, 100) == 0);
-  }
-  SECTION("DDPG, with acting interleaved") {
-    mapg::Ddpg<mapg::Pendulum<float>> agent(env, config, rng);
-    fill_replay(agent, env, rng, 500);
-    agent.update(rng);
-    mapg::Vector<float> observation = env.reset(rng);
-    agent.explore(observation, rng);
-    const long before = allocations();
-    for (int i = 0; i < 50; ++i) {
-      agent.explore(observation, rng);
-      agent.update(rng);
-    }
-    CHECK(allocations() - before == 0);
-  }
-  SECTION("the counter sees Eigen's and the standard library's heap allocations") {
-    long before = allocations();
-    mapg::Matrix<float> m(64, 64);
-    m.setZero();
-    CHECK(allocations() - before >= 1);
-    before = allocations();
-    std::vector<int> v(100);
-    CHECK(allocations() - before >= 1);
-  }
-}
-
-TEST_CASE("updates with baselines' parts allocate nothing after the first one", "[agent][allocation][layer_norm]") {
-  mapg::Pendulum<float> env;
-  mapg::Rng rng(2);
-  mapg::MapgConfig config;
-  config.replay_capacity = 5000;
-  config.layer_norm = true;
-  config.initialization = mapg::Initialization::glorot;
-  config.critic_l2 = 1e-2;
-  config.normalize_observations = true;
-  SECTION("MAPG, mean-over-heads target (the critic's layer norm over every head's column)") {
     mapg::Mapg<mapg::Pendulum<float>, 5> agent(env, config, rng);
     fill_replay(agent, env, rng, 500);
     agent.update(rng);
@@ -109,13 +77,24 @@ TEST_CASE("updates with baselines' parts allocate nothing after the first one", 
     }
     CHECK(allocations() - before == 0);
   }
-  SECTION("the critic's weight decay") {
-    mapg::Critic<float> critic(3, 1, {64, 64}, mapg::HiddenNormalization::layer_norm);
-    critic.initialize(rng);
-    const long before = allocations();
-    critic.add_weight_decay(1e-2f);
-    const double penalty = critic.weight_penalty();
-    CHECK(allocations() - before == 0);
-    CHECK(penalty > 0.0);
+  SECTION("the counter sees Eigen's and the standard library's heap allocations") {
+    long before = allocations();
+    mapg::Matrix<float> m(64, 64);
+    m.setZero();
+    CHECK(allocations() - before >= 1);
+    before = allocations();
+    std::vector<int> v(100);
+    CHECK(allocations() - before >= 1);
   }
+}
+
+TEST_CASE("the critic's weight decay allocates nothing", "[nn][allocation][layer_norm]") {
+  mapg::Rng rng(2);
+  mapg::Critic<float> critic(3, 1, {64, 64}, mapg::HiddenNormalization::layer_norm);
+  critic.initialize(rng);
+  const long before = allocations();
+  critic.add_weight_decay(1e-2f, true);
+  const double penalty = critic.weight_penalty(true);
+  CHECK(allocations() - before == 0);
+  CHECK(penalty > 0.0);
 }
