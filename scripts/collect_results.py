@@ -3,9 +3,9 @@
 
     scripts/collect_results.py EXPERIMENT_DIR RESULTS_DIR
 
-For every run whose summary.json says "complete": config.json, summary.json, the eval CSVs, episodes.csv,
-episode_times.csv and trace.csv, into RESULTS_DIR/runs/<run>/. Also the experiment's experiment.json, report.md
-and figures/. Checkpoints, replays and logs are never copied. A run copied before is copied again only if its
+For every run whose summary.json says "complete": config.json, summary.json, the eval CSVs, episodes.csv and
+trace.csv, into RESULTS_DIR/runs/<run>/. Also the experiment's experiment.json, report.md and figures/.
+Checkpoints, replays, logs and the wall-clock episode_times.csv are never copied. A run copied before is copied again only if its
 summary changed. Prints how many runs were complete and how many were new.
 """
 
@@ -14,7 +14,7 @@ import os
 import shutil
 import sys
 
-RUN_FILES = ("config.json", "summary.json", "episodes.csv", "episode_times.csv", "trace.csv")
+RUN_FILES = ("config.json", "summary.json", "episodes.csv", "trace.csv")
 
 
 def complete(run_dir):
