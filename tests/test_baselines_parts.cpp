@@ -294,3 +294,37 @@ TEST_CASE("actor_saturation is the share of actor outputs beyond |0.99|, NaN wit
   REQUIRE(episodes.size() == 2);
   CHECK(std::isnan(episodes[0].actor_saturation));
 }
+
+namespace {
+
+// A user's critic without weight decay: the default critic with add_weight_decay deleted.
+struct CriticWithoutDecay : mapg::Critic<double> {
+  using mapg::Critic<double>::Critic;
+  void add_weight_decay(double, bool) = delete;
+};
+
+struct NoDecayNetworks : mapg::MapgNetworks<double> {
+  using Critic = CriticWithoutDecay;
+  [[nodiscard]] Critic critic(const mapg::CriticShape& shape, const mapg::MapgConfig& config, mapg::Rng& rng) const {
+    Critic critic(shape.observation, shape.action, config.critic_hidden);
+    critic.initialize(rng, config.output_init_scale);
+    return critic;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a critic without add_weight_decay refuses critic_l2 when the agent is made", "[baselines][errors]") {
+  Env env;
+  mapg::Rng rng(12);
+  auto config = baselines_config();
+  using Agent = mapg::Ddpg<Env, mapg::NoNoise, NoDecayNetworks>;
+  CHECK_THROWS_WITH(Agent(env, config, rng),
+                    Catch::Contains("MapgConfig.critic_l2") && Catch::Contains("no add_weight_decay") &&
+                        Catch::Contains("0.01"));
+  config.critic_l2 = 0;
+  Agent agent(env, config, rng);
+  Vec observation = env.reset(rng);
+  run(agent, env, observation, rng, 20);
+  CHECK(agent.updates() > 0);
+}
