@@ -4,6 +4,7 @@
 #include <mapg/agents/mapg.hpp>
 #include <mapg/agents/observation_normalizer.hpp>
 #include <mapg/agents/svg0.hpp>
+#include <mapg/core/flush_denormals.hpp>
 #include <mapg/envs/pendulum.hpp>
 #include <mapg/noise/no_noise.hpp>
 #include <mapg/train/checkpoint.hpp>
@@ -125,7 +126,9 @@ TEST_CASE("with normalize_observations the networks see normalised observations,
   normalizer.normalize(raw);
   for (mapg::Index j = 0; j < batch.observation.cols(); ++j) {
     double nearest = 1e9;
-    for (mapg::Index i = 0; i < raw.cols(); ++i) nearest = std::min(nearest, (raw.col(i) - batch.observation.col(j)).norm());
+    for (mapg::Index i = 0; i < raw.cols(); ++i) {
+      nearest = std::min(nearest, (raw.col(i) - batch.observation.col(j)).norm());
+    }
     CHECK(nearest < 1e-12);
   }
   CHECK(batch.observation.cwiseAbs().maxCoeff() <= 5.0);
@@ -327,4 +330,23 @@ TEST_CASE("a critic without add_weight_decay refuses critic_l2 when the agent is
   Vec observation = env.reset(rng);
   run(agent, env, observation, rng, 20);
   CHECK(agent.updates() > 0);
+}
+
+TEST_CASE("mapg::train flushes denormal floats while it runs and restores the mode after", "[train]") {
+  if (!mapg::FlushDenormals::active()) {
+    Env env;
+    mapg::Rng rng(13);
+    mapg::Ddpg<Env> agent(env, baselines_config(), rng);
+    bool inside = false;
+    mapg::train(env, agent, {.steps = 400, .warmup_steps = 100}, rng,
+                {.on_episode = [&](const mapg::EpisodeRecord&) { inside = mapg::FlushDenormals::active(); }});
+    CHECK(inside == (MAPG_HAS_MXCSR == 1));
+    CHECK_FALSE(mapg::FlushDenormals::active());
+  }
+  {
+    const mapg::FlushDenormals flush;
+    CHECK(mapg::FlushDenormals::active() == (MAPG_HAS_MXCSR == 1));
+    volatile float tiny = 1e-39f;  // a denormal
+    CHECK((MAPG_HAS_MXCSR == 0 || tiny * 1.0f == 0.0f));
+  }
 }

@@ -130,7 +130,8 @@ TEST_CASE("an experiment expands to env x agent x seed runs with train's dotted 
 TEST_CASE("a preset is passed to train before the settings, and an agent's own preset replaces the experiment's",
           "[experiment]") {
   const std::string agents = R"([{"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
-                                 {"label": "paper", "id": "paper", "preset": "ddpg_paper", "settings": {"agent": {"name": "ddpg", "tau": 0.1}}},
+                                 {"label": "paper", "id": "paper", "preset": "ddpg_paper",
+                                  "settings": {"agent": {"name": "ddpg", "tau": 0.1}}},
                                  {"label": "own", "id": "own", "preset": "none", "settings": {"agent": {"name": "ddpg"}}}])";
   const auto path = write_file("presets.json", experiment_text(agents, R"(, "preset": "baselines2018")"));
   const auto experiment = mapg::experiment::load_experiment(path);

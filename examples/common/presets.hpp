@@ -77,7 +77,8 @@ inline const std::vector<Preset>& presets() {
               {"critic_l2_output", false},
               {"normalize_observations", false}}},
             {"noise", {{"type", "ornstein_uhlenbeck"}, {"mu", 0.0}, {"sigma", 0.2}, {"theta", 0.15}, {"dt", 1.0}}},
-            {"train", {{"warmup_steps", 1000}, {"train_every", 1}, {"updates_per_step", 1}, {"uniform_warmup", false}}}}},
+            {"train",
+             {{"warmup_steps", 1000}, {"train_every", 1}, {"updates_per_step", 1}, {"uniform_warmup", false}}}}},
       {"td3_modern",
        "TD3 as its authors' current code and CleanRL run it: 256-256 networks, batch 256, lr 3e-4, tau 0.005, "
        "Gaussian exploration 0.1, 25k uniform start steps, PyTorch's default output initialisation",
@@ -102,7 +103,8 @@ inline const std::vector<Preset>& presets() {
               {"target_noise_clip", 0.5},
               {"policy_delay", 2}}},
             {"noise", {{"type", "gaussian"}, {"sigma", 0.1}}},
-            {"train", {{"warmup_steps", 25000}, {"train_every", 1}, {"updates_per_step", 1}, {"uniform_warmup", true}}}}},
+            {"train",
+             {{"warmup_steps", 25000}, {"train_every", 1}, {"updates_per_step", 1}, {"uniform_warmup", true}}}}},
   };
   return all;
 }

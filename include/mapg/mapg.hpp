@@ -8,6 +8,7 @@
 
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
+#include "mapg/core/flush_denormals.hpp"
 #include "mapg/core/network_shape.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/core/step.hpp"

@@ -56,7 +56,7 @@ struct MapgConfig {
   bool layer_norm = false;              ///< LayerNorm (learned gain and shift) in every hidden layer of both networks
   double critic_l2 = 0;                 ///< critic loss + critic_l2 · ½‖W‖² over the critic's hidden weight matrices
   bool critic_l2_output = false;        ///< the output layer's weights are decayed too (baselines 2018 did)
-  bool normalize_observations = false;  ///< the networks see running-normalised observations (agents/observation_normalizer.hpp)
+  bool normalize_observations = false;  ///< the networks see running-normalised observations (observation_normalizer.hpp)
   double observation_clip = 5;          ///< normalised observations are clipped to ±observation_clip
 
   template <class Self, class Visit>

@@ -255,7 +255,8 @@ public:
   }
 
   /// One Adam step of critic k on (1/B) Σ (y − Q_k(s, a))² + critic_l2 · ½‖W‖² (W: the critic's hidden weight
-  /// matrices, and its output weights with critic_l2_output); returns the squared-error part. Throws, changing nothing, if it is not finite.
+  /// matrices, and its output weights with critic_l2_output); returns the squared-error part. Throws, changing
+  /// nothing, if it is not finite.
   double critic_step(std::size_t k, const char* where) {
     auto& critic = critics_[k];
     const S inverse_batch = S(1) / static_cast<S>(config_.batch_size);
@@ -270,7 +271,9 @@ public:
     residual_ *= S(2) * inverse_batch;
     critic.net.backward(residual_);
     if constexpr (requires { critic.net.add_weight_decay(S(0), true); }) {
-      if (config_.critic_l2 > 0) critic.net.add_weight_decay(static_cast<S>(config_.critic_l2), config_.critic_l2_output);
+      if (config_.critic_l2 > 0) {
+        critic.net.add_weight_decay(static_cast<S>(config_.critic_l2), config_.critic_l2_output);
+      }
     }
     critic.optimizer.step(critic.net.parameters(), critic.net.gradients());
     return loss;
@@ -311,7 +314,8 @@ public:
 
   /// Visits every piece of learning state with a CheckpointWriter or CheckpointReader (train/checkpoint.hpp):
   /// parameters of the actor, the critics and their targets, the Adam moments and step counts, the update
-  /// count, the observation statistics and, if asked, the replay (by age, so sampling after a restore is the same as before).
+  /// count, the observation statistics and, if asked, the replay (by age, so sampling after a restore is the same
+  /// as before).
   template <class Archive>
   void checkpoint_fields(Archive& archive, bool include_replay) {
     detail::archive_buffer<S>(archive, "actor", actor_.parameters());

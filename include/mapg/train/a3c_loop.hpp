@@ -5,6 +5,7 @@
 #include "mapg/agents/a3c.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
+#include "mapg/core/flush_denormals.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/train/loop.hpp"
 #include "mapg/train/progress.hpp"
@@ -116,6 +117,7 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E, Networks>& agent, const A3cTra
   const auto steps_done = [&] { return std::min(claimed.load(std::memory_order_relaxed), config.steps); };
 
   const auto run_worker = [&](Worker& worker) {
+    const FlushDenormals flush_denormals;  // per thread: the mode is a thread's own
     try {
       EpisodeRecord record;
       auto episode_start = Clock::now();

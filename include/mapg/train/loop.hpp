@@ -5,6 +5,7 @@
 #include "mapg/analysis/head_spread.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
+#include "mapg/core/flush_denormals.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 #include "mapg/train/off_policy_agent.hpp"
@@ -139,12 +140,14 @@ struct SpreadSums {
 /// transition with the executed head and the `terminated` flag only — a truncation ends the episode
 /// but the critic target still bootstraps from the next state (unless `time_limit_terminal`) — and runs
 /// updates on the schedule of `TrainConfig`. All randomness comes from `rng`, so a seed reproduces the run.
+/// While it runs, the calling thread flushes denormal floats to zero (core/flush_denormals.hpp).
 template <Env E, OffPolicyAgent<E> A>
 TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const TrainHooks& hooks = {}) {
   using S = typename E::Scalar;
   using Clock = std::chrono::steady_clock;
   validate(config);
   detail::check_agent_fits(env, agent, "train");
+  const FlushDenormals flush_denormals;  // denormal floats slow an update a hundredfold (core/flush_denormals.hpp)
 
   const auto start = Clock::now();
   const auto seconds_since = [](Clock::time_point from) {
