@@ -47,8 +47,9 @@ PROGRAM = "experiment_report"
 DASH = "\u2014"
 PM = "\u00b1"
 KINDS = ("score_table", "box_plot", "learning_curves", "sampler_table", "trace", "spread_curve", "wall_clock",
-         "saturation_table")
-EVAL_COLUMNS = ("episode", "return", "length", "head_std", "q_deviation", "distance")
+         "saturation_table", "episode_ends")
+EVAL_COLUMNS = ("episode", "return", "length", "head_std", "q_deviation", "distance", "laps", "braking_share")
+END_REASONS = ("off_track", "backwards", "stuck", "time_limit")
 CURVE_BINS = 50
 
 
@@ -486,6 +487,58 @@ class Data:
         if table is None:
             self.note(run, "no episodes.csv")
         return table
+
+
+def run_samplers(runs):
+    """The samplers the runs were evaluated with, in the order of their summaries (agents may differ)."""
+    samplers = []
+    for run in runs:
+        for evaluation in run["summary"]["evaluations"]:
+            if evaluation["sampler"] not in samplers:
+                samplers.append(evaluation["sampler"])
+    return samplers
+
+
+def episode_ends(report, data, figures):
+    """Per env, agent and sampler: how the evaluation episodes ended (summary.json's end_reasons), with the
+    distance raced, the laps and the share of braking steps where eval*.csv has them."""
+    exp = data.exp
+    section = Section(report.get("title") or "How the evaluation episodes ended")
+    section.text("Every evaluation sampler of every agent, pooled over seeds: the distance raced (m, mean "
+                 f"{PM} 3\u03c3 over episodes), the laps completed and the share of steps with the brake pedal down "
+                 "(means over episodes), and the share of episodes that ended off the track, facing backwards, "
+                 "stuck or at the time limit.")
+    header = ["Environment", "Agent", "Sampler", "Episodes", "Distance", "Laps", "Braking", *END_REASONS]
+    rows = []
+    for env in exp["envs"]:
+        for agent in exp["agents"]:
+            runs = data.runs(env, agent["label"])
+            for sampler in run_samplers(runs):
+                counts = dict.fromkeys(END_REASONS, 0)
+                columns = {"distance": [], "laps": [], "braking_share": []}
+                for run in runs:
+                    for evaluation in run["summary"]["evaluations"]:
+                        if evaluation["sampler"] == sampler:
+                            for reason, count in evaluation.get("end_reasons", {}).items():
+                                counts[reason] = counts.get(reason, 0) + count
+                    path = data.eval_path(run, sampler)
+                    table = data.table(path, ["return"])
+                    if table is None:
+                        data.note(run, f"no {os.path.basename(path)} (evaluation with sampler {sampler})")
+                        continue
+                    for name, values in columns.items():
+                        values.extend(finite(table.get(name, [])))
+                total = sum(counts.values())
+                laps, braking = columns["laps"], columns["braking_share"]
+                rows.append([env, agent["label"], f"`{sampler}`", str(total), format_pm(columns["distance"]),
+                             format_value(math.fsum(laps) / len(laps)) if laps else DASH,
+                             format_percent(math.fsum(braking) / len(braking) if braking else None)]
+                            + [format_percent(counts[r] / total) if total else DASH for r in END_REASONS])
+    if not rows:
+        section.text("*(no complete run)*")
+        return section
+    section.table(header, rows)
+    return section
 
 
 def seeds_note(used, expected):
@@ -1033,7 +1086,11 @@ def sampler_table(report, data, figures):
             if agent["heads"] <= 1:
                 continue
             row = [env, agent["label"], str(agent["heads"])]
+            evaluated = run_samplers(data.runs(env, agent["label"]))
             for sampler in exp["samplers"]:
+                if sampler not in evaluated:  # the agent's own samplers differ from another agent's
+                    row.append(DASH)
+                    continue
                 values, used, expected = data.pooled(env, agent["label"], sampler, "return")
                 row.append(format_pm(values) + seeds_note(used, expected))
             deviations, _, _ = data.pooled(env, agent["label"], primary, "q_deviation")
@@ -1194,7 +1251,7 @@ def wall_clock(report, data, figures):
 
 BUILDERS = {"score_table": score_table, "box_plot": box_plot, "learning_curves": learning_curves,
             "sampler_table": sampler_table, "trace": trace, "spread_curve": spread_curve, "wall_clock": wall_clock,
-            "saturation_table": saturation_table}
+            "saturation_table": saturation_table, "episode_ends": episode_ends}
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# Runs the shipped experiments at full size, one after the other, and copies each finished run's small records
-# into results/ (scripts/collect_results.py). Stopped and started again, it resumes where it stopped: the runner
-# skips complete runs and continues unfinished ones from their checkpoints.
+# Runs the shipped experiments (at full size unless a size is named), one after the other, and copies each
+# finished run's small records into results/ (scripts/collect_results.py). Stopped and started again, it
+# resumes where it stopped: the runner skips complete runs and continues unfinished ones from their checkpoints.
 #
-#   scripts/reproduce.sh [--jobs N] [--runs DIR] [--bin DIR] [EXPERIMENT...]
+#   scripts/reproduce.sh [--jobs N] [--runs DIR] [--bin DIR] [EXPERIMENT[:SIZE]...]
 #
 #   --jobs N    runs at a time (default 1: one core stays free for other work)
 #   --runs DIR  where the runs, their checkpoints and replays go (default runs/)
 #   --bin DIR   where mapg-experiment and train are (default build/examples); a copy of them keeps a long
 #               grid on one build while the tree is rebuilt
-#   EXPERIMENT  names under examples/experiments/ (default: hopper-ablation table-5.2 table-5.3 torcs
-#               exploration pendulum-analysis td3-modern, in that order)
+#   EXPERIMENT  names under examples/experiments/, each at full size or at one of its sizes (td3-modern:seed1),
+#               into DIR/NAME and results/NAME (DIR/NAME-SIZE and results/NAME-SIZE for a size). Default:
+#               hopper-ablation torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2
+#               table-5.3 td3-modern:curves, in that order
 #
 # It expects a built tree in build/ (the README's commands). Run it in the background with
 #   nohup scripts/reproduce.sh > runs/reproduce.log 2>&1 &
@@ -26,13 +28,14 @@ while [[ $# -gt 0 ]]; do
     --jobs) jobs="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
-    -h | --help) sed -n '2,16s/^# \{0,1\}//p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,18s/^# \{0,1\}//p' "$0"; exit 0 ;;
     -*) echo "reproduce.sh: unknown option '$1'" >&2; exit 2 ;;
     *) experiments+=("$1"); shift ;;
   esac
 done
 if [[ ${#experiments[@]} -eq 0 ]]; then
-  experiments=(hopper-ablation table-5.2 table-5.3 torcs exploration pendulum-analysis td3-modern)
+  experiments=(hopper-ablation torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2 table-5.3
+               td3-modern:curves)
 fi
 
 runner="$bin/mapg-experiment"
@@ -41,14 +44,21 @@ if [[ ! -x "$runner" ]]; then
   exit 1
 fi
 
-for name in "${experiments[@]}"; do
+for entry in "${experiments[@]}"; do
+  name=${entry%%:*}
+  size=full
+  record=$name
+  if [[ $entry == *:* ]]; then
+    size=${entry#*:}
+    record="$name-$size"
+  fi
   file="$root/examples/experiments/$name.json"
   [[ -f "$file" ]] || { echo "reproduce.sh: no experiment file $file" >&2; exit 2; }
-  out="$runs/$name"
-  echo "reproduce.sh: $name -> $out ($(date -u +%FT%TZ))"
+  out="$runs/$record"
+  echo "reproduce.sh: $name (size $size) -> $out ($(date -u +%FT%TZ))"
   status=0
-  "$runner" "$file" --out "$out" --jobs "$jobs" || status=$?
-  /usr/bin/python3 "$root/scripts/collect_results.py" "$out" "$root/results/$name"
+  "$runner" "$file" --size "$size" --out "$out" --jobs "$jobs" || status=$?
+  /usr/bin/python3 "$root/scripts/collect_results.py" "$out" "$root/results/$record"
   if [[ $status -ne 0 ]]; then
     echo "reproduce.sh: $name stopped with status $status" >&2
     exit "$status"

@@ -52,6 +52,10 @@ if(MAPG_BUILD_EXAMPLES)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_config_rerun.sh $<TARGET_FILE:train>
       ${CMAKE_CURRENT_BINARY_DIR}/train_config_rerun)
   set_tests_properties(example.train_config_rerun PROPERTIES LABELS "examples")
+  add_test(NAME example.train_evaluation_protocol
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_evaluation_protocol.sh $<TARGET_FILE:train>
+      ${CMAKE_CURRENT_BINARY_DIR}/train_evaluation_protocol)
+  set_tests_properties(example.train_evaluation_protocol PROPERTIES LABELS "examples")
   # train's command line: every setting a flag, refusals that name the flag and the value, docs/settings.md.
   include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/command_line_tests.cmake)
   mapg_command_line_test(example.train_help train "--env pendulum --algo td3 --help" 0

@@ -355,12 +355,15 @@ TEST_CASE("train checks each env and agent once, and its refusal names the file,
   const auto calls = dir / "calls.txt";
   std::filesystem::remove(calls);
   const auto train = write_file("train", "#!/bin/sh\necho \"$*\" >> '" + calls.string() + "'\n" + R"sh(
+samplers='["uniform"]'
 for arg in "$@"; do
   case "$arg" in
     --agent.heads=5000) echo "train: --agent.heads: must be in [0, 1000] (got 5000)" >&2; echo "usage" >&2; exit 2;;
+    --agent.heads=4) samplers='["uniform", "fixed:3"]';;
+    --agent.heads=7) samplers='["greedy", "uniform"]';;
   esac
 done
-echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": ["uniform"]}}'
+echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": '"$samplers"'}}'
 )sh");
   ::chmod(train.c_str(), 0755);
 
@@ -370,6 +373,7 @@ echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": ["uni
   const auto configs = mapg::experiment::check_with_train(train.string(), experiment, runs);
   REQUIRE(configs.size() == runs.size());
   CHECK(configs[5]["train"]["steps"] == 5000);
+  CHECK(configs[5]["evaluation"]["samplers"] == Json::parse(R"(["uniform", "fixed:3"])"));  // samplers of its own
   std::ifstream in(calls);
   Strings lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
@@ -383,6 +387,13 @@ echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": ["uni
   CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), refused, expand(refused)); }),
              EndsWith(bad.string() + ": agents[1] ('M = 5000') on env 'pendulum': --agent.heads: must be in [0, 1000] "
                                      "(got 5000)"));
+  // An agent may add samplers, but the first, the one the report compares the agents on, must be the same.
+  const auto other_first = write_file("other-first.json", experiment_text(R"([
+      {"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
+      {"label": "M = 7", "settings": {"agent": {"name": "mapg", "heads": 7}}}])"));
+  const auto greedy_first = mapg::experiment::load_experiment(other_first);
+  CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), greedy_first, expand(greedy_first)); }),
+             Contains("agents[1] ('M = 7') is evaluated first with the sampler \"greedy\", agents[0] with \"uniform\""));
   const auto no_train = (dir / "no-train").string();
   CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(no_train, refused, expand(refused)); }),
              Contains("cannot run '" + no_train + "': No such file or directory"));
@@ -395,18 +406,21 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   // train's config.json of the first run, with the samplers as a comma list.
   const Json config = Json::parse(R"({"train": {"steps": 5000}, "evaluation": {"episodes": 3,
                                       "samplers": "uniform,greedy", "trace_episodes": 0, "head_spread": true}})");
-  const Json record = mapg::experiment::experiment_record(experiment, runs, config);
+  // Another run's, which adds a sampler of its own.
+  const Json other = Json::parse(R"({"train": {"steps": 5000}, "evaluation": {"episodes": 3,
+                                     "samplers": ["uniform", "fixed:1", "greedy"]}})");
+  const Json record = mapg::experiment::experiment_record(experiment, runs, {config, other});
   CHECK(record["format"] == "mapg.experiment");
   CHECK(record["version"] == 2);
   CHECK(record["steps"] == 5000);
-  CHECK(record["evaluation"]["samplers"] == Json::parse(R"(["uniform", "greedy"])"));
+  CHECK(record["evaluation"]["samplers"] == Json::parse(R"(["uniform", "greedy", "fixed:1"])"));
   CHECK(record["agents"][1] == Json::parse(R"({"label": "M = 4", "id": "mapg-M4", "algo": "mapg", "heads": 4,
       "noise": "default", "preset": null, "settings": {"train": {"steps": 5000, "warmup_steps": 500},
       "agent": {"name": "mapg", "heads": 4}}})"));
   CHECK(record["runs"].size() == runs.size());
   CHECK(record["runs"][3]["dir"] == "runs/pendulum-mapg-M4-s2");
   CHECK(record["runs"][3]["agent"] == "M = 4");
-  CHECK_THAT(error_of([&] { mapg::experiment::experiment_record(experiment, runs, Json::object()); }),
+  CHECK_THAT(error_of([&] { mapg::experiment::experiment_record(experiment, runs, {Json::object()}); }),
              Contains("train's config.json has no evaluation"));
 
   const auto dir = scratch() / "runs" / runs[3].id;

@@ -13,10 +13,13 @@
 #include <mapg/train/loop.hpp>
 #include <mapg/train/records.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -124,7 +127,9 @@ private:
   std::vector<double> row_;
 };
 
-/// A task's own per-episode metric for eval.csv: the distance raced on the racing tracks (thesis §5.3.2).
+/// A task's own per-episode metrics for eval.csv. On the racing tracks: the distance raced (thesis §5.3.2), the
+/// laps completed and the share of steps with the brake pedal down (the rest had the brake action in its dead
+/// zone, where it changes nothing).
 template <class Env>
 std::vector<EvaluationColumn> task_columns(const Env& env, int episodes) {
   if constexpr (requires { env.episode_log().back().distance_raced; }) {
@@ -133,11 +138,30 @@ std::vector<EvaluationColumn> task_columns(const Env& env, int episodes) {
       fail("train", "the env logged ", log.size(), " episodes, fewer than the ", episodes, " evaluated");
     }
     EvaluationColumn distance{.name = "distance", .values = {}};
-    for (auto e = log.end() - episodes; e != log.end(); ++e) distance.values.push_back(e->distance_raced);
-    return {distance};
+    EvaluationColumn laps{.name = "laps", .values = {}};
+    EvaluationColumn braking{.name = "braking_share", .values = {}};
+    for (auto e = log.end() - episodes; e != log.end(); ++e) {
+      distance.values.push_back(e->distance_raced);
+      laps.values.push_back(e->laps);
+      braking.values.push_back(static_cast<double>(e->braking_steps) / std::max(e->steps, 1));
+    }
+    return {distance, laps, braking};
   } else {
     return {};
   }
+}
+
+/// How a task's last `episodes` episodes ended, counted by reason, for tasks that record it (the racing ones:
+/// off_track, backwards, stuck, time_limit); empty for the others.
+template <class Env>
+std::map<std::string, int> end_reasons(const Env& env, int episodes) {
+  std::map<std::string, int> counts;
+  if constexpr (requires { to_string(env.episode_log().back().reason); }) {
+    const auto& log = env.episode_log();
+    const auto first = log.end() - std::min<std::ptrdiff_t>(episodes, std::ssize(log));
+    for (auto e = first; e != log.end(); ++e) ++counts[std::string(to_string(e->reason))];
+  }
+  return counts;
 }
 
 /// One sampler's evaluation, as eval*.csv and summary.json record it.
@@ -146,6 +170,7 @@ struct EvaluationRecord {
   std::string file;
   Evaluation evaluation;
   std::vector<EvaluationColumn> task;
+  std::map<std::string, int> end_reasons;  ///< episodes per end reason, for tasks that record one
 };
 
 /// Facts of the run for summary.json, beside the training summary and the evaluations.
@@ -194,6 +219,7 @@ inline void write_summary_json(const std::filesystem::path& path, const RunIdent
                     {"mean_head_std", finite_or_null(e.mean_head_std())},
                     {"mean_q_deviation", finite_or_null(e.mean_q_deviation())},
                     {"mean_distance", finite_or_null(distance)}});
+    if (!record.end_reasons.empty()) list.back()["end_reasons"] = record.end_reasons;
   }
   json["evaluations"] = list;
   save_json(path, json, "summary.json");

@@ -25,6 +25,7 @@ struct EvaluationSettings {
   std::vector<std::string> samplers{"uniform"};  ///< uniform | greedy | fixed | fixed:k; the first is the run's
   int trace_episodes = 1;                        ///< episodes of the first sampler written step by step (Fig. 5.3)
   bool head_spread = true;                       ///< measure the heads' action σ and Eq. 5.1 deviation (§5.4–5.5)
+  int max_episode_steps = 0;                     ///< the evaluation env's time limit; 0: the env's own
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {
@@ -35,6 +36,9 @@ struct EvaluationSettings {
     visit(Setting("trace_episodes", self.trace_episodes, "evaluation episodes written step by step to trace.csv")
               .at_least(0));
     visit(Setting("head_spread", self.head_spread, "measure the heads' action sigma and Eq. 5.1 Q deviation"));
+    visit(Setting("max_episode_steps", self.max_episode_steps,
+                  "time limit of the evaluation episodes in env steps; 0: the env's own (env.max_episode_steps)")
+              .at_least(0));
   }
 };
 

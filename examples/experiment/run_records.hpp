@@ -8,6 +8,7 @@
 #include <mapg/core/error.hpp>
 #include <mapg/train/atomic_file.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -121,12 +122,21 @@ inline std::string tail_of(const fs::path& path, std::size_t lines) {
 }
 
 /// experiment.json of an output directory: the experiment as run (its size applied) and its runs, for the report
-/// script. `first_config` is train's config.json of the first run (from `train --dry-run`): the step budget and
-/// the evaluation it records are train's resolved values, defaults included.
-inline Json experiment_record(const Experiment& e, const std::vector<Run>& runs, const Json& first_config) {
+/// script. `configs` are train's config.json of the runs (from `train --dry-run`): the step budget and the
+/// evaluation it records are the first run's resolved values, defaults included; its samplers are every run's,
+/// the common first one first.
+inline Json experiment_record(const Experiment& e, const std::vector<Run>& runs, const std::vector<Json>& configs) {
   const std::string where = e.file + " (train --dry-run)";
+  if (configs.empty()) fail(where, "no run's config.json to record");
+  const Json& first_config = configs.front();
   Json evaluation = config_value(first_config, "evaluation", where);
-  evaluation["samplers"] = samplers_of(first_config, where);
+  Json samplers = Json::array();
+  for (const Json& config : configs) {
+    for (const Json& sampler : samplers_of(config, where)) {
+      if (std::find(samplers.begin(), samplers.end(), sampler) == samplers.end()) samplers.push_back(sampler);
+    }
+  }
+  evaluation["samplers"] = samplers;
   Json agents = Json::array();
   for (const auto& agent : e.agents) {
     agents.push_back({{"label", agent.label},

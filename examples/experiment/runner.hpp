@@ -79,7 +79,7 @@ inline TrainVerdict ask_train(const std::string& train, std::vector<std::string>
 /// only difference between the runs of a cell). mapg::Error when train refuses one, naming the file, the agent and
 /// the env and giving train's own message:
 /// `tiny.json: agents[1] ('M = 0') on env 'pendulum': --agent.heads: must be in [0, 1000] (got 0)`; and when the
-/// agents are evaluated with different samplers, which the report could not compare.
+/// agents' first samplers differ, so that the report could not compare them.
 inline std::vector<Json> check_with_train(const std::string& train, const Experiment& experiment,
                                           const std::vector<Run>& runs) {
   std::map<std::pair<std::string, std::size_t>, Json> cells;
@@ -98,14 +98,16 @@ inline std::vector<Json> check_with_train(const std::string& train, const Experi
     cells.emplace(std::pair{run.env, run.agent}, verdict.config);
     configs.push_back(std::move(verdict.config));
   }
-  // The report compares the agents on their first sampler, and each sampler on the same episodes.
-  const Json samplers = samplers_of(configs.front(), experiment.file);
+  // The report compares the agents on their first sampler, the primary evaluation; an agent may add samplers of
+  // its own (MAPG's greedy and fixed heads beside DDPG), each on the same episodes.
+  const Json primary = samplers_of(configs.front(), experiment.file).front();
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    if (samplers_of(configs[i], experiment.file) == samplers) continue;
+    const Json samplers = samplers_of(configs[i], experiment.file);
+    if (samplers.front() == primary) continue;
     fail(experiment.file, "agents[", runs[i].agent, "] ('", experiment.agents[runs[i].agent].label,
-         "') is evaluated with the samplers ", samplers_of(configs[i], experiment.file).dump(), ", agents[",
-         runs.front().agent, "] with ", samplers.dump(), "; the report compares the agents sampler by sampler, so ",
-         "give evaluation.samplers for all of them (in the experiment's settings)");
+         "') is evaluated first with the sampler ", samplers.front().dump(), ", agents[", runs.front().agent,
+         "] with ", primary.dump(), "; the report compares the agents on their first sampler, so give every agent the ",
+         "same first entry of evaluation.samplers");
   }
   return configs;
 }
@@ -188,7 +190,7 @@ inline int run_experiment(const RunnerOptions& o) {
     return 0;
   }
 
-  write_json_file(dir / "experiment.json", experiment_record(experiment, runs, configs.front()));
+  write_json_file(dir / "experiment.json", experiment_record(experiment, runs, configs));
 
   // An A3C run occupies as many of the jobs as it has worker threads.
   const auto slots_of = [&](std::size_t i) {

@@ -114,6 +114,7 @@ public:
     in_race_ = true;
     steps_ = 0;
     laps_ = 0;
+    braking_steps_ = 0;
     return observation_of<S>(sensors_);
   }
 
@@ -138,13 +139,14 @@ public:
       }
     }
     ++steps_;
+    if (a.brake > 0.0) ++braking_steps_;
     Step<S> result;
     result.observation = observation_of<S>(sensors_);
     result.reward = static_cast<S>(config_.rules.reward_scale * progress_kmh(sensors_) / 3.6);
     const EndReason reason = shutdown ? EndReason::time_limit : judge(config_.rules, sensors_, steps_);
     result.terminated = reason != EndReason::running && reason != EndReason::time_limit;
     result.truncated = reason == EndReason::time_limit;
-    if (result.done()) log_.push_back({sensors_.dist_raced, steps_, laps_, reason});
+    if (result.done()) log_.push_back({sensors_.dist_raced, steps_, laps_, reason, braking_steps_});
     return result;
   }
 
@@ -168,7 +170,7 @@ private:
   UdpEndpoint server_;
   std::string name_;
   Sensors sensors_{};
-  int steps_ = 0, laps_ = 0;
+  int steps_ = 0, laps_ = 0, braking_steps_ = 0;
   bool in_race_ = false, shut_down_ = false;
   std::vector<EpisodeSummary> log_;
 

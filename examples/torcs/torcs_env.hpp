@@ -81,6 +81,7 @@ struct EpisodeSummary {
   int steps = 0;
   int laps = 0;
   EndReason reason = EndReason::running;
+  int braking_steps = 0;  ///< steps with the brake pedal down (> 0); the rest had the brake action in its dead zone
 };
 
 /// The end of an episode after `steps` steps with sensors `s`, by `rules`.
@@ -188,6 +189,7 @@ public:
     const double start = config_.random_start ? uniform(rng, 0.0, sim_.track().length()) : 0.0;
     sim_.place(start, 0.0);
     steps_ = 0;
+    braking_steps_ = 0;
     sensors_ = sim_.sensors();
     return observation_of<S>(sensors_);
   }
@@ -199,6 +201,7 @@ public:
     control.brake = std::max(0.0, static_cast<double>(action[2]));
     sim_.advance(control, config_.rules.control_period, true);
     ++steps_;
+    if (control.brake > 0.0) ++braking_steps_;
     sensors_ = sim_.sensors();
 
     Step<S> result;
@@ -207,7 +210,7 @@ public:
     const EndReason reason = judge(config_.rules, sensors_, steps_);
     result.terminated = reason != EndReason::running && reason != EndReason::time_limit;
     result.truncated = reason == EndReason::time_limit;
-    if (result.done()) log_.push_back({sim_.distance_raced(), steps_, sim_.laps(), reason});
+    if (result.done()) log_.push_back({sim_.distance_raced(), steps_, sim_.laps(), reason, braking_steps_});
     last_reason_ = reason;
     return result;
   }
@@ -224,6 +227,7 @@ private:
   std::string name_;
   Sensors sensors_{};
   int steps_ = 0;
+  int braking_steps_ = 0;
   EndReason last_reason_ = EndReason::running;
   std::vector<EpisodeSummary> log_;
 };

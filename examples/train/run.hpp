@@ -78,6 +78,18 @@ Evaluation evaluate_with(const SamplerChoice& choice, int episodes, Env& env, Ag
 
 }  // namespace detail
 
+/// The settings of the evaluation env: the run's, with `evaluation.max_episode_steps` as its time limit when set
+/// (every env has the setting `max_episode_steps`).
+template <Described EnvConfig>
+EnvConfig evaluation_env_settings(const EnvConfig& env, const EvaluationSettings& evaluation) {
+  EnvConfig config = env;
+  if (evaluation.max_episode_steps > 0) {
+    set_setting(config, "max_episode_steps", std::to_string(evaluation.max_episode_steps),
+                "evaluation.max_episode_steps");
+  }
+  return config;
+}
+
 /// The parts of a run's settings the run itself reads (the agent's are in the agent it was given).
 template <class EnvConfig>
 struct RunPlan {
@@ -98,7 +110,7 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   const std::filesystem::path dir = o.out;
   constexpr bool has_replay = Training::has_replay;
   const bool measure_spread = plan.evaluation.head_spread && HeadSpreadMeasurable<Agent, Vector<S>>;
-  Env eval_env = EnvKind::make(plan.env);
+  Env eval_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
 
   TrainConfig schedule = plan.train;
   schedule.progress.quiet = o.quiet;
@@ -191,9 +203,11 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     const bool primary = evaluations.empty();
     Rng rng = eval_rng;
     Trace<S> trace(primary ? trace_episodes : 0, env.observation_size(), env.action_size());
-    EvaluationRecord record{.sampler = sampler, .file = sampler.file_name(primary), .evaluation = {}, .task = {}};
+    EvaluationRecord record{
+        .sampler = sampler, .file = sampler.file_name(primary), .evaluation = {}, .task = {}, .end_reasons = {}};
     record.evaluation = detail::evaluate_with(sampler, eval_episodes, eval_env, agent, rng, evaluate_options, trace);
     record.task = task_columns(eval_env, eval_episodes);
+    record.end_reasons = end_reasons(eval_env, eval_episodes);
     save_evaluation_csv(dir / record.file, record.evaluation, record.task);
     if (primary && trace_episodes > 0) trace.save(dir / "trace.csv");
     evaluations.push_back(std::move(record));

@@ -88,13 +88,15 @@ def build(directory):
                         deviations[(env, label, seed)] = q_dev
                     name = "eval.csv" if s == 0 else "eval-" + sampler.replace(":", "-") + ".csv"
                     write_csv(os.path.join(run_dir, name), ["episode", "return", "length", "head_std", "q_deviation",
-                                                           "distance"],
-                              [[e, values[e], 200, head_std[e], q_dev[e], float("nan")] for e in range(EPISODES)])
+                                                           "distance", "laps", "braking_share"],
+                              [[e, values[e], 200, head_std[e], q_dev[e], float("nan"), e % 2, 0.1 * s + 0.01 * seed]
+                               for e in range(EPISODES)])
                     finite = [v for v in values if not math.isnan(v)]
                     evaluations.append({"sampler": sampler, "file": name, "episodes": EPISODES,
                                         "mean": sum(finite) / len(finite), "stddev": 0.0, "min": min(finite),
                                         "max": max(finite), "mean_head_std": None, "mean_q_deviation": None,
-                                        "mean_distance": None})
+                                        "mean_distance": None,
+                                        "end_reasons": {"off_track": seed, "time_limit": EPISODES - seed}})
                 header = ["episode", "end_step", "length", "return", "terminated", "truncated", "seconds",
                           "elapsed_seconds", "updates", "mean_critic_loss", "mean_q", "mean_head_std",
                           "mean_q_deviation", "actor_saturation"]
@@ -134,7 +136,8 @@ def build(directory):
             {"kind": "trace", "agent": "M = 10, no noise", "seed": 1},
             {"kind": "spread_curve", "agent": "M = 10, no noise"},
             {"kind": "wall_clock"},
-            {"kind": "saturation_table", "steps": [100, 990]}],
+            {"kind": "saturation_table", "steps": [100, 990]},
+            {"kind": "episode_ends"}],
         "runs": runs}
     with open(os.path.join(directory, "experiment.json"), "w", encoding="utf-8") as handle:
         json.dump(experiment, handle, indent=1)
@@ -287,6 +290,18 @@ class ExperimentReport(unittest.TestCase):
         self.assertEqual(len(seeds), 1)
         self.assertEqual(cell(table, ["hopper", "M = 5"], "saturated at 100 steps"),
                          f"{3 + 10 * seeds[0]:.1f} ({3 + 10 * seeds[0]:.1f}\u2013{3 + 10 * seeds[0]:.1f})")
+
+    def test_episode_ends(self):
+        # Each run ended `seed` of its 6 episodes off the track, the rest at the time limit; laps alternate 0, 1;
+        # the braking share is 0.1 × the sampler's index + 0.01 × the seed.
+        table = find_table(self.report, ["Environment", "Agent", "Sampler", "Episodes"])
+        self.assertEqual(cell(table, ["pendulum", "M = 5", "`greedy`"], "Episodes"), str(2 * EPISODES))
+        self.assertEqual(cell(table, ["pendulum", "M = 5", "`greedy`"], "off_track"), f"{100 * 3 / 12:.2f} %")
+        self.assertEqual(cell(table, ["pendulum", "M = 5", "`greedy`"], "time_limit"), f"{100 * 9 / 12:.2f} %")
+        self.assertEqual(cell(table, ["pendulum", "M = 5", "`greedy`"], "stuck"), "0.00 %")
+        self.assertEqual(cell(table, ["pendulum", "M = 5", "`fixed:0`"], "Braking"), f"{100 * 0.215:.2f} %")
+        self.assertEqual(cell(table, ["pendulum", "M = 5", "`fixed:0`"], "Laps"), "0.5")
+        self.assertEqual(cell(table, ["hopper", "M = 5", "`uniform`"], "Episodes"), str(EPISODES))  # one seed missing
 
     def test_sampler_table(self):
         table = find_table(self.report, ["Environment", "Agent", "M"])

@@ -112,6 +112,26 @@ TEST_CASE("reward is v cos α along the axis, not SCR's heading angle", "[torcs]
   CHECK(st.vx > 10.0);  // 2 s of full throttle from rest
 }
 
+TEST_CASE("the episode log counts the steps with the brake pedal down, not those in the brake's dead zone",
+          "[torcs][env]") {
+  mapg::Rng rng(2);
+  TorcsEnv<double> env(oval(), {.rules = {.max_episode_steps = 30}, .random_start = false, .brake_action_low = -1.0});
+  env.reset(rng);
+  for (int i = 0; i < 10; ++i) env.step(action(0.0, 1.0, 0.3));   // pedal at 0.3
+  for (int i = 0; i < 12; ++i) env.step(action(0.0, 1.0, -0.4));  // below 0: pedal up
+  for (int i = 0; i < 7; ++i) env.step(action(0.0, 1.0, 0.0));    // exactly 0: pedal up
+  const mapg::Step<double> last = env.step(action(0.0, 1.0, 1.0));
+  REQUIRE(last.truncated);
+  REQUIRE(env.episode_log().size() == 1);
+  CHECK(env.episode_log()[0].steps == 30);
+  CHECK(env.episode_log()[0].braking_steps == 11);
+
+  env.reset(rng);  // a new episode counts from 0
+  hold_until_done(env, rng, action(0.0, 1.0, -1.0));
+  REQUIRE(env.episode_log().size() == 2);
+  CHECK(env.episode_log()[1].braking_steps == 0);
+}
+
 TEST_CASE("episodes end off track, backwards and stuck", "[torcs][env]") {
   mapg::Rng rng(5);
   SECTION("off track") {
