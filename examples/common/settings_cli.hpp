@@ -7,7 +7,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <concepts>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -21,6 +23,20 @@ using GivenSettings = std::set<std::string>;
 template <Described C>
 void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const std::string& group,
                        const std::map<std::string, std::string>& aliases = {}, GivenSettings* given = nullptr);
+
+/// Why `text` is not a value of type T, for a message: "expects an integer, got 'x'", or for an integer beyond the
+/// type's range (a port of 70000) "must be an integer in [0, 65535] (got 70000)".
+template <class T>
+std::string unreadable(const std::string& text) {
+  if constexpr (std::integral<T> && !std::same_as<T, bool>) {
+    const std::size_t first = text.starts_with('-') ? 1 : 0;
+    if (first < text.size() && text.find_first_not_of("0123456789", first) == std::string::npos) {
+      return "must be an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+             std::to_string(std::numeric_limits<T>::max()) + "] (got " + text + ")";
+    }
+  }
+  return "expects " + text_kind<T>() + ", got '" + text + "'";
+}
 
 /// The placeholder `--help` shows for a value of type T.
 template <class T>
@@ -55,7 +71,7 @@ void add_setting_flag(CLI::App& app, const std::string& full, const Setting<T>& 
   const auto store = [flag, full, setting, given](const std::string& text) {
     Value parsed{};
     if (!from_text(text, parsed)) {
-      throw CLI::ValidationError(flag, "expects " + text_kind<Value>() + ", got '" + text + "'");
+      throw CLI::ValidationError(flag, unreadable<Value>(text));
     }
     if (const auto problem = setting.problem(parsed)) throw CLI::ValidationError(flag, *problem + " (got " + text + ")");
     setting.value() = std::move(parsed);
@@ -91,7 +107,7 @@ void set_setting(C& config, const std::string& path, const std::string& text, co
     found = true;
     using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
     Value parsed{};
-    if (!from_text(text, parsed)) fail(where, "expects ", text_kind<Value>(), ", got '", text, "'");
+    if (!from_text(text, parsed)) fail(where, unreadable<Value>(text));
     if (const auto problem = setting.problem(parsed)) fail(where, *problem, " (got ", text, ")");
     setting.value() = std::move(parsed);
   });

@@ -19,7 +19,7 @@ namespace mapg::torcs {
 /// Settings of an ScrServer. Described with the simulation's and the car's settings as groups (`simulation.substep`,
 /// `car.mass`); the rangefinders' angles are not settings of a server: each client's init sets them.
 struct ScrServerConfig {
-  std::string address = "0.0.0.0";  ///< where to bind; "127.0.0.1" for loopback only
+  std::string address = "127.0.0.1";  ///< where to bind: loopback only by default; "0.0.0.0" for every interface
   std::uint16_t port = 3001;        ///< SCR's base port (vtorcs/gym_torcs use 3101); 0 picks a free one
   double tick = 0.02;               ///< s of simulation per message (stock TORCS robots: 0.02)
   std::int64_t timeout_us = 100000; ///< how long to wait for the client's reply before reusing its last action (-t)
@@ -32,7 +32,8 @@ struct ScrServerConfig {
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {
-    visit(Setting("address", self.address, "where to bind; 127.0.0.1 for loopback only").not_empty());
+    visit(Setting("address", self.address, "where to bind: loopback only by default; 0.0.0.0 for every interface")
+              .not_empty());
     visit(Setting("port", self.port, "UDP port (SCR's base port; gym_torcs uses 3101); 0 picks a free one"));
     visit(Setting("tick", self.tick, "s of simulation per sensor message (TORCS robots: 0.02)").above(0).at_most(1));
     visit(Setting("timeout_us", self.timeout_us, "us to wait for a reply before reusing the last action").at_least(0));

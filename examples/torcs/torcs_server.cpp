@@ -3,7 +3,10 @@
 // Every setting of the server, its simulation and its car is a flag (`--server.car.mass 1200`), made from the
 // settings' descriptions, as is the table `--list-settings` prints.
 //
-//   torcs_server --track ridge                 # port 3001, 0.02 s ticks, 100 ms reply time-out
+// It listens on loopback (127.0.0.1) unless --address says otherwise: a client on another machine needs
+// `--address 0.0.0.0` (every interface) or that interface's address, and whoever reaches the port drives the car.
+//
+//   torcs_server --track ridge                 # 127.0.0.1:3001, 0.02 s ticks, 100 ms reply time-out
 //   torcs_server --track oval -p 3101 -t 10000 --tick 0.04 --laps 3
 
 #include "common/parse_flags.hpp"
@@ -33,7 +36,8 @@ int main(int argc, char** argv) {
   std::string track = "ridge";
   ScrServerConfig config;
   bool list = false;
-  CLI::App app("torcs_server: the TORCS-style simulator as an SCR server (UDP)", "torcs_server");
+  CLI::App app("torcs_server: the TORCS-style simulator as an SCR server (UDP), on 127.0.0.1 (this machine only) "
+               "unless --address says otherwise (0.0.0.0: every interface)", "torcs_server");
   app.get_formatter()->column_width(40);
   app.add_option("--track", track, "a shipped track (oval, ridge, canyon) or the path of a .trk file")
       ->capture_default_str();
@@ -61,10 +65,14 @@ int main(int argc, char** argv) {
   }
   try {
     ScrServer server(std::move(*loaded), config);
-    std::printf("torcs_server: %s (%.1f m) on %s:%u, tick %.3f s, reply time-out %lld us; waiting for a client\n",
+    // Where it listens, and whether only this machine can reach it (the default) or others too.
+    const bool loopback = config.address == "127.0.0.1" || config.address == "localhost";
+    std::printf("torcs_server: %s (%.1f m) on %s:%u (%s), tick %.3f s, reply time-out %lld us; waiting for a "
+                "client\n",
                 server.simulation().track().name().c_str(), server.simulation().track().length(),
-                config.address.c_str(), static_cast<unsigned>(server.port()), config.tick,
-                static_cast<long long>(config.timeout_us));
+                config.address.c_str(), static_cast<unsigned>(server.port()),
+                loopback ? "loopback only; --address 0.0.0.0 for every interface" : "reachable from other machines",
+                config.tick, static_cast<long long>(config.timeout_us));
     std::fflush(stdout);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

@@ -30,6 +30,17 @@ if(MAPG_BUILD_EXAMPLES)
   mapg_command_line_test(example.drive_bad_track drive "--track nowhere" 2 "no shipped track named 'nowhere'")
   mapg_command_line_test(example.torcs_server_help torcs_server "--help" 0 "--server\\.tick.*--server\\.car\\.mass")
   mapg_command_line_test(example.torcs_server_bad_value torcs_server "--tick=5" 2 "--server\\.tick.*5")
+  # A port beyond 16 bits and negative limits (which would mean "no limit") are refused; the server listens on
+  # loopback unless --address says otherwise, and its startup line says so.
+  mapg_command_line_test(example.torcs_server_port_range torcs_server "-p 70000" 2
+    "--server\\.port: must be an integer in \\[0, 65535\\] \\(got 70000\\)")
+  mapg_command_line_test(example.torcs_server_negative_laps torcs_server "--laps -1" 2 "--server\\.laps: must be >= 0 \\(got -1\\)")
+  mapg_command_line_test(example.torcs_server_negative_races torcs_server "--races -2" 2
+    "--server\\.races: must be >= 0 \\(got -2\\)")
+  mapg_command_line_test(example.torcs_server_negative_ticks torcs_server "--max-ticks -5" 2
+    "--server\\.max_ticks: must be >= 0 \\(got -5\\)")
+  mapg_command_line_test(example.torcs_server_loopback torcs_server "--server.idle_timeout 0.2 -p 0" 0
+    "on 127\\.0\\.0\\.1:[0-9]+ \\(loopback only. --address 0\\.0\\.0\\.0 for every interface\\)")
   mapg_settings_table_test(example.drive_settings_table drive "--list-settings" docs/torcs.md)
   mapg_settings_table_test(example.torcs_server_settings_table torcs_server "--list-settings" docs/torcs.md)
 endif()
