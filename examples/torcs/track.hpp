@@ -71,10 +71,16 @@ inline double wrap_angle(double a) {  // to [−π, π)
 /// The start line is at the origin, the track starting along +x. Validation (mapg::Error naming the file,
 /// the line and the bad value): positive lengths, radii and friction, arcs in (0°, 360°], the inner edge
 /// of every arc outside its centre (radius > width/2), a total turn of ±360°, the end meeting the start
-/// (within `closure_tolerance` m and 0.05°), and no two parts of the track overlapping.
+/// (within `closure_tolerance` m and 0.05°), and no two parts of the track overlapping. The size is bounded,
+/// so that no file can exhaust memory or time (the overlap check samples the centre line every 2 m): a width
+/// in [`min_width`, `max_width`], at most `max_segments` segments and `max_length` m of track (radii included).
 class Track {
 public:
   static constexpr double closure_tolerance = 0.1;  ///< m
+  static constexpr double min_width = 1.0;          ///< m
+  static constexpr double max_width = 100.0;        ///< m
+  static constexpr double max_length = 100'000.0;   ///< m of centre line, and of any radius
+  static constexpr std::size_t max_segments = 10'000;
 
   /// Reads the text format (docs/torcs.md): first line `track 1`, then `name`, `width`, `friction` and
   /// one line per segment: `straight L`, `left R A`, `right R A` (A in degrees), each optionally followed
@@ -87,6 +93,7 @@ public:
     int number = 0;
     bool have_header = false, have_width = false;
     double default_friction = 1.2;
+    double length = 0.0;  // of the segments so far
     while (std::getline(lines, line)) {
       ++number;
       if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
@@ -119,6 +126,9 @@ public:
       } else if (key == "width") {
         track.width_ = number_after("a width in m");
         if (!(track.width_ > 0.0)) at("width must be > 0 (got ", track.width_, ")");
+        if (track.width_ < min_width || track.width_ > max_width) {
+          at("width must be in [", min_width, ", ", max_width, "] m (got ", track.width_, ")");
+        }
         have_width = true;
       } else if (key == "friction") {
         default_friction = number_after("a friction factor");
@@ -131,6 +141,7 @@ public:
           s.kind = SegmentKind::straight;
           s.length = number_after("a length in m");
           if (!(s.length > 0.0)) at("straight length must be > 0 (got ", s.length, ")");
+          if (s.length > max_length) at("straight length must be at most ", max_length, " m (got ", s.length, ")");
         } else {
           s.kind = key == "left" ? SegmentKind::left : SegmentKind::right;
           s.radius = number_after("a radius in m");
@@ -139,6 +150,7 @@ public:
             at("radius must exceed half the width (", track.width_ / 2.0, " m) so the inner edge exists (got ",
                s.radius, ")");
           }
+          if (s.radius > max_length) at("radius must be at most ", max_length, " m (got ", s.radius, ")");
           if (!(degrees > 0.0 && degrees <= 360.0)) at("arc must be in (0, 360] degrees (got ", degrees, ")");
           s.arc = degrees * std::numbers::pi / 180.0;
           s.length = s.radius * s.arc;
@@ -148,6 +160,11 @@ public:
           if (option != "friction") at("unknown segment option '", option, "' (known: friction)");
           s.friction = number_after("a friction factor");
           if (!(s.friction > 0.0)) at("friction must be > 0 (got ", s.friction, ")");
+        }
+        if (track.segments_.size() == max_segments) at("a track has at most ", max_segments, " segments");
+        length += s.length;
+        if (length > max_length) {
+          at("the track is ", length, " m long up to here, more than the longest allowed (", max_length, " m)");
         }
         track.segments_.push_back(s);
       } else {
@@ -334,7 +351,8 @@ private:
            " m from the start line (tolerance ", closure_tolerance, " m)");
     }
     // No overlap: centre points further apart along the track than a width-wide arc must be more than a
-    // width apart in the plane (else the asphalt of two parts would touch).
+    // width apart in the plane (else the asphalt of two parts would touch). The bounds of parse() keep n at most
+    // max_length / 2 and every cell index (coordinates within max_length of the start, over >= min_width) small.
     const int n = std::max(8, static_cast<int>(length_ / 2.0));
     std::vector<CentrePoint> points;
     points.reserve(static_cast<std::size_t>(n));

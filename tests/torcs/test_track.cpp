@@ -119,3 +119,24 @@ TEST_CASE("track files with bad values or that do not close are rejected with th
   CHECK_THROWS_WITH(mapg::torcs::load_track("nosuch", mapg::torcs::shipped_track_dir()),
                     Contains("no shipped track named 'nosuch'"));
 }
+
+TEST_CASE("track files that would exhaust memory or time are refused with the value and the bound",
+          "[torcs][track]") {
+  // A circle of radius 1e8 m: its 6e8 m of centre line, sampled every 2 m, took 7.5 GB.
+  CHECK_THROWS_WITH(Track::parse("track 1\nwidth 10\nleft 1e8 360\n"),
+                    Contains("line 3: radius must be at most 100000 m (got 100000000)"));
+  CHECK_THROWS_WITH(Track::parse("track 1\nwidth 10\nleft 20000 360\n"),
+                    Contains("line 3: the track is 125663") && Contains("more than the longest allowed (100000 m)"));
+  CHECK_THROWS_WITH(Track::parse("track 1\nwidth 10\nstraight 1e9\n"), Contains("at most 100000 m (got 1000000000)"));
+  // A width of 1e-300 overflowed the overlap check's grid cells (float to int64: undefined) and compared every
+  // pair of points; a wide one puts the whole track in a few cells.
+  CHECK_THROWS_WITH(Track::parse("track 1\nwidth 1e-300\nstraight 100\nleft 20 180\nstraight 100\nleft 20 180\n"),
+                    Contains("line 2: width must be in [1, 100] m (got 1e-300)"));
+  CHECK_THROWS_WITH(Track::parse("track 1\nwidth 1e5\n"), Contains("width must be in [1, 100] m (got 100000)"));
+  std::string many = "track 1\nwidth 10\n";
+  for (int i = 0; i <= 10'000; ++i) many += "straight 1\n";
+  CHECK_THROWS_WITH(Track::parse(many), Contains("line 10003: a track has at most 10000 segments"));
+  // Within the bounds: the widest track, and the test strip of 81.6 km (tests/torcs/test_car.cpp).
+  CHECK_NOTHROW(Track::parse("track 1\nwidth 100\nstraight 500\nleft 60 180\nstraight 500\nleft 60 180\n"));
+  CHECK_NOTHROW(Track::parse("track 1\nwidth 20\nstraight 40000\nleft 500 180\nstraight 40000\nleft 500 180\n"));
+}
