@@ -17,7 +17,8 @@
 //   train --config runs/pendulum-mapg-M10-s1/config.json --out runs/again
 //
 // Ctrl-C stops training cleanly: the agent trained so far is still evaluated and the records written (with
-// --checkpoint, the run is saved at the end of the episode instead, to be continued with --resume).
+// --checkpoint, the run is saved at the end of the episode instead, to be continued with --resume). With
+// --checkpoint the last episode also runs to its end, past train.steps, so that the saved run resumes exactly.
 
 #include "common/agent_registry.hpp"
 #include "common/command_line.hpp"
@@ -81,7 +82,8 @@ std::string settings_doc() {
   });
   doc += "\n## The schedule\n\n";
   doc += settings_table(run.train, "train.");
-  doc += "\nTD3 starts with `train.uniform_warmup` true, A3C with `train.steps` 1000000.\n";
+  doc += "\nTD3 starts with `train.uniform_warmup` true, A3C with `train.steps` 1000000. A3C reads `train.steps` "
+         "only: it updates after every rollout, with no warm-up or update schedule.\n";
   doc += "\n## The evaluation\n\n";
   doc += settings_table(run.evaluation, "evaluation.");
   doc += "\n## Presets (`--preset`)\n\n"

@@ -12,8 +12,13 @@ target_compile_definitions(mapg_tests PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SO
 # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
 catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
 
-# The allocation tests (every heap allocation counted around updates), a binary of their own: tests/allocation/.
-add_subdirectory(allocation)
+# The allocation tests (every heap allocation counted around updates and env steps), a binary of their own:
+# tests/allocation/. They interpose malloc, so a sanitizer build leaves them out (MAPG_ALLOCATION_TESTS, CMakeLists.txt).
+if(MAPG_ALLOCATION_TESTS)
+  add_subdirectory(allocation)
+else()
+  message(STATUS "mapg: MAPG_ALLOCATION_TESTS is OFF; the allocation tests are left out")
+endif()
 
 # Header self-containment, the compile-fail test and the CMake consumer projects.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/checks.cmake OPTIONAL)
@@ -48,6 +53,11 @@ if(MAPG_BUILD_EXAMPLES)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_resume.sh $<TARGET_FILE:train>
       ${CMAKE_CURRENT_BINARY_DIR}/train_resume)
   set_tests_properties(example.train_resume PROPERTIES LABELS "examples")
+  # Checkpoint paths train could not use are refused before it trains, leaving nothing behind.
+  add_test(NAME example.train_refusals
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_refusals.sh $<TARGET_FILE:train>
+      ${CMAKE_CURRENT_BINARY_DIR}/train_refusals)
+  set_tests_properties(example.train_refusals PROPERTIES LABELS "examples")
   add_test(NAME example.train_config_rerun
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/train_config_rerun.sh $<TARGET_FILE:train>
       ${CMAKE_CURRENT_BINARY_DIR}/train_config_rerun)
@@ -61,6 +71,8 @@ if(MAPG_BUILD_EXAMPLES)
   mapg_command_line_test(example.train_unknown_flag train "--agent.taux 1" 2 "--agent\\.taux")
   mapg_command_line_test(example.train_bad_relation train "--batch 64 --agent.replay_capacity 10" 2
     "--agent\\.replay_capacity: must hold at least one batch")
+  # A3C has no warm-up: train.warmup_steps (1000 by default) need not be below its train.steps.
+  mapg_command_line_test(example.train_a3c_short train "--algo a3c --steps 1000 --dry-run" 0 "\"steps\": 1000")
   mapg_command_line_test(example.train_bad_name train "--algo ppo" 2 "--agent\\.name: must be one of mapg, ddpg")
   mapg_settings_table_test(docs.train_settings train "--settings-doc" docs/settings.md)
   # Presets: the resolved values in config.json with the preset's name; a flag after it wins; unknown names refused.
@@ -74,6 +86,11 @@ if(MAPG_BUILD_EXAMPLES)
       $<TARGET_FILE:train> ${CMAKE_CURRENT_SOURCE_DIR}/examples/tiny-experiment.json
       ${CMAKE_CURRENT_BINARY_DIR}/experiment_runner)
   set_tests_properties(example.experiment_runner PROPERTIES LABELS "examples")
+  # Mistakes of an experiment file refused before anything runs; a failed run summed up by train's error line.
+  add_test(NAME example.experiment_refusals
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/experiment_refusals.sh $<TARGET_FILE:mapg-experiment>
+      $<TARGET_FILE:train> ${CMAKE_CURRENT_BINARY_DIR}/experiment_refusals)
+  set_tests_properties(example.experiment_refusals PROPERTIES LABELS "examples")
   set_tests_properties(example.quickstart PROPERTIES
     LABELS "examples" PASS_REGULAR_EXPRESSION "mean ± 3σ over 100 episodes")
 endif()

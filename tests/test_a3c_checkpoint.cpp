@@ -264,6 +264,25 @@ TEST_CASE("A3C stopped mid-episode, without waiting for its end, applies its las
   CHECK(agent.updates() == 23);
 }
 
+TEST_CASE("A3C with finish_last_episode lets every worker finish its episode past the budget", "[a3c][checkpoint]") {
+  StoppingPendulum env;
+  mapg::Rng rng(12);
+  mapg::A3cConfig config = small_config();
+  config.threads = 2;
+  Agent agent(env, config, rng);
+  std::int64_t episode_steps = 0;
+  const auto summary =
+      mapg::train_a3c(plain, agent, schedule(1500), rng,
+                      {.on_episode = [&](const mapg::EpisodeRecord& r) { episode_steps += r.length; },
+                       .finish_last_episode = true});
+  CHECK(summary.at_episode_boundary);
+  CHECK_FALSE(summary.stopped);
+  CHECK(summary.steps >= 1500);
+  CHECK(summary.steps < 1500 + 2 * 200);  // at most one episode more per worker
+  CHECK(summary.steps == episode_steps);  // every step belongs to a finished episode
+  CHECK(summary.steps % 200 == 0);
+}
+
 TEST_CASE("A3C stopped at an episode end and resumed from its checkpoint matches the uninterrupted run",
           "[a3c][checkpoint]") {
   const auto path = scratch("resume.ckpt");

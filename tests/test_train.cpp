@@ -450,6 +450,27 @@ TEST_CASE("the stop flag ends the run cleanly", "[train]") {
   }
 }
 
+TEST_CASE("finish_last_episode runs the episode the step budget ends in to its end", "[train][checkpoint]") {
+  mapg::Pendulum<float> env;
+  FakeAgent<float> agent(2, 16, 1.0f);
+  mapg::Rng rng(42);
+  std::vector<mapg::EpisodeRecord> records;
+  const auto summary = mapg::train(env, agent, {.steps = 450, .warmup_steps = 100}, rng,
+                                   {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); },
+                                    .finish_last_episode = true});
+  CHECK(summary.steps == 600);  // the third 200-step episode, begun at step 401, ends at 600
+  CHECK(summary.episodes == 3);
+  CHECK(summary.at_episode_boundary);
+  REQUIRE(records.size() == 3);
+  CHECK(records[2].end_step == 600);
+  CHECK(agent.updates == 500);  // the schedule goes on past the budget
+  // Ending at a boundary already, it takes no step more.
+  const auto exact = mapg::train(env, agent, {.steps = 800, .warmup_steps = 100}, rng,
+                                 {.resume = summary.position(), .finish_last_episode = true});
+  CHECK(exact.steps == 800);
+  CHECK(exact.at_episode_boundary);
+}
+
 TEST_CASE("an exception from the episode callback propagates out of train", "[train]") {
   ScriptedEnv<double> env;
   FakeAgent<double> agent(1, 1);

@@ -100,6 +100,15 @@ using EnvSettings = Named<Config, env_name_doc>;
 template <class Config>
 using AgentSettings = Named<Config, agent_name_doc>;
 
+/// Whether the training of the registry's agent `AgentKind` has a warm-up and an update schedule (train.warmup_steps,
+/// train_every, ...): an entry without one says `static constexpr bool warms_up = false` (A3C updates after every
+/// rollout), and its runs then need no train.warmup_steps below train.steps.
+template <class AgentKind>
+inline constexpr bool warms_up = [] {
+  if constexpr (requires { AgentKind::warms_up; }) return AgentKind::warms_up;
+  else return true;
+}();
+
 /// Every setting of a run of agent `AgentKind` on env `EnvKind` (the registries' entries), with their defaults.
 template <class EnvKind, class AgentKind>
 struct RunSettings {
@@ -137,7 +146,8 @@ struct RunSettings {
       list += (list.empty() ? "" : ", ") + std::string(type);
     }
     if (!allowed) fail("noise.type", "agent ", agent.name, " explores with ", list, " (got ", noise.type, ")");
-    mapg::validate(train, "train");
+    if constexpr (warms_up<AgentKind>) mapg::validate(train, "train");
+    else check_settings(train, "train");
     std::vector<std::string> labels;
     for (const auto& name : evaluation.samplers) {
       const auto choice = SamplerChoice::parse(name);

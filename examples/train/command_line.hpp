@@ -14,7 +14,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
@@ -29,6 +33,7 @@ struct TrainOptions {
   std::string checkpoint;             ///< saved at the end, and on Ctrl-C/SIGTERM at an episode end
   std::int64_t checkpoint_every = 0;  ///< also save at the first episode end after every N steps
   std::string resume;                 ///< a checkpoint to continue from
+  bool final_checkpoint = true;       ///< with `checkpoint`: also save at the end (the last episode then finishes)
   bool quiet = false;
   bool plot = true;
   bool dry_run = false;               ///< check the settings, print config.json, run nothing
@@ -181,20 +186,61 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
     given.insert("train.uniform_warmup");
   }, "alias of --train.uniform_warmup: policy (false) or uniform (true)")->type_name("KIND");
 
+  // An empty path (an unset shell variable) is refused: it would silently mean "none".
+  const auto non_empty = [](std::string what) {
+    return [what](const std::string& text) { return text.empty() ? "needs a non-empty " + what : std::string(); };
+  };
   app.add_option("--out", options.out, "where the records go (default runs/<env>-<algo>-M<M>-s<seed>)")
       ->type_name("DIR")
-      ->check([](const std::string& dir) { return dir.empty() ? std::string("needs a non-empty directory") : ""; });
+      ->check(non_empty("directory"));
   app.add_option("--checkpoint", options.checkpoint,
-                 "save the agent (with its replay) and the run's position to FILE at the end; Ctrl-C or SIGTERM "
-                 "then finishes the episode, saves and exits")->type_name("FILE");
+                 "save the agent (with its replay) and the run's position to FILE at the end of the run; the last "
+                 "episode then runs to its end, past train.steps, so that --resume continues exactly. Ctrl-C or "
+                 "SIGTERM also finishes the episode, saves and exits")->type_name("FILE")
+      ->check(non_empty("file path"));
+  app.add_flag_callback("--no-final-checkpoint", [&options] { options.final_checkpoint = false; },
+                        "with --checkpoint: save only when stopped and every --checkpoint-every steps, not at the end, "
+                        "so that the run ends at train.steps as it would without a checkpoint");
   app.add_option("--checkpoint-every", options.checkpoint_every,
                  "also save it at the first episode end after every N steps")->type_name("N")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--resume", options.resume, "continue a run from its checkpoint (same settings; train.steps is "
-                 "the total)")->type_name("FILE");
+                 "the total)")->type_name("FILE")
+      ->check(non_empty("file path"));
   app.add_flag("--quiet", options.quiet, "no progress display");
   app.add_flag_callback("--no-plot", [&options] { options.plot = false; }, "do not draw learning_curve.png");
   app.add_flag("--dry-run", options.dry_run, "check the settings, print config.json to stdout and exit");
+}
+
+/// Refuses, before a run starts, checkpoint paths it could not use (UsageError naming the flag and the path):
+/// `--resume FILE` must be a file that exists, and `--checkpoint FILE` a path train can write (no directory, its
+/// directory existing and writable), checked by creating and removing the temporary file a save writes first.
+inline void check_checkpoint_paths(const TrainOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (!options.resume.empty()) {
+    if (fs::is_directory(options.resume, error)) {
+      throw UsageError{"--resume " + options.resume + ": is a directory, not a checkpoint file"};
+    }
+    if (!fs::exists(options.resume, error)) throw UsageError{"--resume " + options.resume + ": no such file"};
+  }
+  if (options.checkpoint.empty()) return;
+  const fs::path path = options.checkpoint;
+  if (fs::is_directory(path, error)) {
+    throw UsageError{"--checkpoint " + options.checkpoint + ": is a directory; give the path of a file"};
+  }
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, error)) {
+    throw UsageError{"--checkpoint " + options.checkpoint + ": the directory " + parent.string() + " does not exist"};
+  }
+  fs::path probe = path;
+  probe += ".tmp";  // what write_file_atomically writes before it renames it onto the checkpoint
+  std::FILE* file = std::fopen(probe.c_str(), "wb");
+  if (file == nullptr) {
+    throw UsageError{"--checkpoint " + options.checkpoint + ": cannot write there (" + std::strerror(errno) + ")"};
+  }
+  std::fclose(file);
+  fs::remove(probe, error);
 }
 
 }  // namespace mapg::examples

@@ -117,6 +117,8 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     }
   }
 
+  // Only now, when the run is sure to start: a refused one leaves no directory behind.
+  std::filesystem::create_directories(dir);
   std::filesystem::remove(dir / "summary.json");  // it marks a complete run: not this one, not yet
   save_json(dir / "config.json", config, "config.json");
   // episodes.csv holds what the settings determine, so that `train --config` reproduces it byte for byte; the
@@ -159,15 +161,23 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
                 .on_boundary = save_periodically,
                 .stop = &detail::interrupted,
                 .stop_at_episode_end = !o.checkpoint.empty(),
-                .resume = position});
+                .resume = position,
+                // A checkpoint resumes exactly only between episodes: the last one runs to its end.
+                .finish_last_episode = !o.checkpoint.empty() && o.final_checkpoint});
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   episodes.close();
   times.close();
   if constexpr (detail::Checkpointable<Agent>) {
-    if (!o.checkpoint.empty() && summary.at_episode_boundary) {
+    if (!o.checkpoint.empty() && (o.final_checkpoint || summary.stopped)) {
+      // finish_last_episode and stop_at_episode_end end a checkpointed run between episodes, always.
+      if (!summary.at_episode_boundary) fail("train", "the run ended inside an episode; no checkpoint was saved");
       const TrainPosition reached = summary.position();
       save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = has_replay, .position = &reached});
+      if (reached.steps > schedule.steps) {
+        std::printf("the last episode ran to its end, %lld steps past train.steps, so that the checkpoint resumes "
+                    "exactly\n", static_cast<long long>(reached.steps - schedule.steps));
+      }
       std::printf("checkpoint: %s (step %lld)\n", o.checkpoint.c_str(), static_cast<long long>(reached.steps));
       if (summary.stopped) {
         std::printf("stopped; continue with the same flags and --resume %s\n", o.checkpoint.c_str());

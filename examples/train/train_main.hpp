@@ -89,6 +89,10 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
   if (options.checkpoint_every > 0 && options.checkpoint.empty()) {
     throw UsageError{"--checkpoint-every needs --checkpoint FILE"};
   }
+  if (!options.final_checkpoint && options.checkpoint.empty()) {
+    throw UsageError{"--no-final-checkpoint needs --checkpoint FILE"};
+  }
+  check_checkpoint_paths(options);
   if (options.out.empty()) {
     std::string env_part = choice.env_text;
     std::replace(env_part.begin(), env_part.end(), ':', '-');
@@ -102,7 +106,6 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
     std::printf("%s\n", config.dump(2).c_str());
     return 0;
   }
-  std::filesystem::create_directories(options.out);
 
   // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation.
   Rng seed_rng(settings.seed);

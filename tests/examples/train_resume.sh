@@ -1,20 +1,38 @@
 #!/usr/bin/env bash
-# A run of `train` checkpointed at step 4000 and resumed to 8000 ends exactly like one uninterrupted run to 8000:
-# the same episode records and the same evaluation. Usage: train_resume.sh TRAIN_PROGRAM SCRATCH_DIR
+# A run of `train` checkpointed and resumed ends exactly like one uninterrupted run: the same episode records and the
+# same evaluation. Checkpointed at step 4000 (an episode's end) and resumed to 8000; and checkpointed at the end of a
+# budget that ends inside an episode (pendulum episodes are 200 steps: --steps 1300), which finishes that episode and
+# saves at 1400, then resumed to 3000. A3C on two threads, whose workers rarely end together, saves at its end too.
+# Usage: train_resume.sh TRAIN_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
 dir=$2
 rm -rf "$dir" && mkdir -p "$dir"
 common=(--env pendulum --algo mapg --heads 3 --seed 5 --eval-episodes 5 --quiet --no-plot)
 
-"$train" "${common[@]}" --steps 8000 --out "$dir/whole" > "$dir/whole.log"
-"$train" "${common[@]}" --steps 4000 --out "$dir/parts" --checkpoint "$dir/run.ckpt" > "$dir/first.log"
-"$train" "${common[@]}" --steps 8000 --out "$dir/parts" --resume "$dir/run.ckpt" > "$dir/second.log"
+# resumed NAME FIRST SAVED TOTAL: a run to FIRST steps, saved at step SAVED, resumed to TOTAL equals one run to TOTAL.
+resumed() {
+  local name=$1 first=$2 saved=$3 total=$4
+  "$train" "${common[@]}" --steps "$total" --out "$dir/$name-whole" > "$dir/$name-whole.log"
+  "$train" "${common[@]}" --steps "$first" --out "$dir/$name-parts" --checkpoint "$dir/$name.ckpt" > "$dir/$name-first.log"
+  [ -f "$dir/$name.ckpt" ] || { echo "$name: no checkpoint after $first steps:"; cat "$dir/$name-first.log"; exit 1; }
+  grep -q "checkpoint: .* (step $saved)" "$dir/$name-first.log" ||
+    { echo "$name: not saved at step $saved:"; cat "$dir/$name-first.log"; exit 1; }
+  "$train" "${common[@]}" --steps "$total" --out "$dir/$name-parts" --resume "$dir/$name.ckpt" > "$dir/$name-second.log"
+  grep -q "resuming from .* at step $saved" "$dir/$name-second.log"
+  local whole resumed
+  whole=$(grep '^evaluation:' "$dir/$name-whole.log")
+  resumed=$(grep '^evaluation:' "$dir/$name-second.log")
+  [ "$whole" = "$resumed" ] || { echo "$name: evaluation differs: '$whole' vs '$resumed'"; exit 1; }
+  # Episode index, end step, length and return (columns 1-4) agree row for row; timings differ.
+  diff <(cut -d, -f1-4 "$dir/$name-whole/episodes.csv") <(cut -d, -f1-4 "$dir/$name-parts/episodes.csv")
+  echo "$name: the resumed run equals the uninterrupted run: $resumed"
+}
+resumed boundary 4000 4000 8000
+resumed inside 1300 1400 3000
 
-grep -q "resuming from .* at step 4000" "$dir/second.log"
-whole=$(grep '^evaluation:' "$dir/whole.log")
-resumed=$(grep '^evaluation:' "$dir/second.log")
-[ "$whole" = "$resumed" ] || { echo "evaluation differs: '$whole' vs '$resumed'"; exit 1; }
-# Episode index, end step, length and return (columns 1-4) agree row for row; timings differ.
-diff <(cut -d, -f1-4 "$dir/whole/episodes.csv") <(cut -d, -f1-4 "$dir/parts/episodes.csv")
-echo "resumed run equals the uninterrupted run: $resumed"
+"$train" --env pendulum --algo a3c --threads 2 --steps 1500 --seed 2 --eval-episodes 1 --quiet --no-plot \
+  --out "$dir/a3c" --checkpoint "$dir/a3c.ckpt" > "$dir/a3c.log"
+[ -f "$dir/a3c.ckpt" ] || { echo "A3C on two threads saved no checkpoint:"; cat "$dir/a3c.log"; exit 1; }
+grep -q "checkpoint: .*a3c.ckpt (step [0-9]*)" "$dir/a3c.log"
+echo "A3C on two threads: $(grep '^checkpoint:' "$dir/a3c.log")"

@@ -28,6 +28,8 @@ struct A3cAgent {
   static constexpr std::string_view description = "A3C: asynchronous workers, Gaussian policy, n-step returns";
   static constexpr std::array<std::string_view, 1> noise_types{"none"};
   using Config = A3cConfig;
+  /// No warm-up and no update schedule: A3C updates after every rollout (train.steps is all it reads).
+  static constexpr bool warms_up = false;
 
   static Config defaults() { return {}; }
   /// On-policy: A3C learns the pendulum in about 1M steps (docs/a3c.md).

@@ -43,7 +43,8 @@ inline void validate(const A3cTrainConfig& config) {
 ///
 /// `make_env()` is called once per worker, on the calling thread, before any worker starts; worker w gets
 /// the env of the w-th call and the w-th `rng.split()`. Every env step claims one step of the shared budget,
-/// so exactly `config.steps` steps are taken (fewer if stopped). With one thread a seed reproduces the run
+/// so exactly `config.steps` steps are taken (fewer if stopped; more with `finish_last_episode`, which lets each
+/// worker finish its episode). With one thread a seed reproduces the run
 /// bit for bit; with more, the interleaving of updates depends on the scheduler (as in A3C itself). When the
 /// workers stop, the agent keeps their random streams (`A3c::worker_streams`, saved in its checkpoint).
 ///
@@ -94,6 +95,7 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E, Networks>& agent, const A3cTra
     return std::chrono::duration<double>(Clock::now() - from).count();
   };
   std::atomic<std::int64_t> claimed{resume.steps};
+  std::atomic<std::int64_t> finishing{0};  // steps past the budget that finish episodes (finish_last_episode)
   std::atomic<bool> failed{false};
   std::atomic<bool> stopped{false};
 
@@ -112,9 +114,14 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E, Networks>& agent, const A3cTra
       stopped.store(true, std::memory_order_relaxed);
       return false;
     }
-    return claimed.fetch_add(1, std::memory_order_relaxed) < config.steps;
+    if (claimed.fetch_add(1, std::memory_order_relaxed) < config.steps) return true;
+    if (!hooks.finish_last_episode || worker.at_episode_boundary()) return false;
+    finishing.fetch_add(1, std::memory_order_relaxed);
+    return true;
   };
-  const auto steps_done = [&] { return std::min(claimed.load(std::memory_order_relaxed), config.steps); };
+  const auto steps_done = [&] {
+    return std::min(claimed.load(std::memory_order_relaxed), config.steps) + finishing.load(std::memory_order_relaxed);
+  };
 
   const auto run_worker = [&](Worker& worker) {
     const FlushDenormals flush_denormals;  // per thread: the mode is a thread's own
