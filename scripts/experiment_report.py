@@ -1247,6 +1247,9 @@ def main(argv=None):
     parser.add_argument("--out", metavar="FILE",
                         help="where to write the report (default DIR/report.md); figures go to figures/ beside it")
     parser.add_argument("--no-figures", action="store_true", help="write the tables only (no matplotlib needed)")
+    parser.add_argument("--check", action="store_true",
+                        help="only check DIR/experiment.json (its reports included) and exit: mapg-experiment's check "
+                             "before any run starts")
     stats = Statistics()
     resamples = stats.resamples if stats.module is not None else "rl_stats.BOOTSTRAP_RESAMPLES"
     seed = stats.seed if stats.module is not None else "rl_stats.BOOTSTRAP_SEED"
@@ -1267,6 +1270,8 @@ def main(argv=None):
         fail(f"{args.directory} is not a directory")
 
     exp = load_experiment(args.directory)
+    if args.check:
+        return 0
     data = Data(exp, stats)
     output = args.out or os.path.join(args.directory, "report.md")
     figures = Figures(os.path.join(os.path.dirname(os.path.abspath(output)), "figures"), exp["name"],

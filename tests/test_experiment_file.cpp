@@ -446,3 +446,22 @@ esac
              Contains(path.string() + ": agents[1] ('greedy M = 4') is evaluated with the samplers [\"greedy\"], "
                                       "agents[0] with [\"uniform\"]"));
 }
+
+TEST_CASE("runs whose ids come out alike would share a directory: refused, naming both", "[experiment]") {
+  // Envs that slug alike.
+  const auto slugs = write_file("slugs.json", replaced(experiment_text(two_agents), R"(["pendulum", "torcs:ridge"])",
+                                                       R"(["torcs:a b.trk", "torcs:a/b.trk"])"));
+  const auto alike = mapg::experiment::load_experiment(slugs);
+  CHECK_THAT(error_of([&] { mapg::experiment::expand(alike); }),
+             Contains(slugs.string() + ": env 'torcs:a/b.trk' with agent 'DDPG' and env 'torcs:a b.trk' with agent "
+                                       "'DDPG' would share the run directory runs/torcs-a-b.trk-ddpg-s1"));
+  // An env and an agent id that join alike.
+  const auto joined = write_file("joined.json", replaced(experiment_text(R"([
+      {"label": "A", "id": "x", "settings": {"agent": {"name": "ddpg"}}},
+      {"label": "B", "id": "ddpg-x", "settings": {"agent": {"name": "ddpg"}}}])"),
+      R"(["pendulum", "torcs:ridge"])", R"(["torcs:ridge", "torcs:ridge-ddpg"])"));
+  const auto joins = mapg::experiment::load_experiment(joined);
+  CHECK_THAT(error_of([&] { mapg::experiment::expand(joins); }),
+             Contains("env 'torcs:ridge-ddpg' with agent 'A' and env 'torcs:ridge' with agent 'B' would share the run "
+                      "directory runs/torcs-ridge-ddpg-x-s1"));
+}

@@ -473,7 +473,9 @@ inline Experiment load_experiment(const std::filesystem::path& path, const std::
 }
 
 /// The grid of `experiment`, env by env, then agent by agent, then seed by seed. Each run's arguments are
-/// `--env.name=ENV --seed=SEED`, its agent's preset and its agent's settings as flags.
+/// `--env.name=ENV --seed=SEED`, its agent's preset and its agent's settings as flags. Two runs whose ids come out
+/// alike (envs that slug alike, `torcs:a b.trk` and `torcs:a/b.trk`, or an env and agent id that join alike) would
+/// share one directory: mapg::Error naming the file and both runs.
 inline std::vector<Run> expand(const Experiment& experiment) {
   std::vector<Run> runs;
   for (const auto& env : experiment.envs) {
@@ -485,6 +487,13 @@ inline std::vector<Run> expand(const Experiment& experiment) {
                 .seed = seed, .args = {"--env.name=" + env, "--seed=" + std::to_string(seed)}};
         if (!agent.preset.empty()) run.args.push_back("--preset=" + agent.preset);
         run.args.insert(run.args.end(), flags.begin(), flags.end());
+        for (const Run& earlier : runs) {
+          if (earlier.id != run.id) continue;
+          fail(experiment.file, "env '", env, "' with agent '", agent.label, "' and env '", earlier.env,
+               "' with agent '", experiment.agents[earlier.agent].label, "' would share the run directory runs/",
+               run.id, " (a run id is <env>-<agent id>-s<seed>, the env in lower-case letters, digits and '-'); ",
+               "rename a track file or give an agent another \"id\"");
+        }
         runs.push_back(std::move(run));
       }
     }

@@ -107,6 +107,14 @@ inline std::string evaluation_text(const RunFiles& files) {
   return text;
 }
 
+/// The whole text of the file at `path` (empty if it cannot be read).
+inline std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 /// The last `lines` lines of a file, indented, for a failure message.
 inline std::string tail_of(const fs::path& path, std::size_t lines) {
   std::ifstream in(path);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <signal.h>
+#include <unistd.h>
 
 namespace mapg::experiment {
 
@@ -46,6 +47,18 @@ struct TrainVerdict {
   Json config;
 };
 
+/// The message of a program that failed, in its output `text`: the last line that starts with "PROGRAM: ", without
+/// that prefix (a usage text or other output may come before or after it; warnings come before). Empty if none.
+inline std::string message_of(const std::string& text, const std::string& program) {
+  const std::string prefix = program + ": ";
+  std::istringstream lines(text);
+  std::string message;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.starts_with(prefix)) message = line.substr(prefix.size());
+  }
+  return message;
+}
+
 /// Asks `train` whether it takes `args` as a real run would (`train ARGS --dry-run`, which prints the resolved
 /// config.json and exits 0, or exits non-zero with a message naming the flag and value).
 inline TrainVerdict ask_train(const std::string& train, std::vector<std::string> args) {
@@ -54,16 +67,9 @@ inline TrainVerdict ask_train(const std::string& train, std::vector<std::string>
   const examples::ProcessResult result = examples::run_captured(args);
   TrainVerdict verdict;
   if (!result.ok()) {
-    // Its message is the first line that starts with its name (other output may come before it, e.g. a library's
-    // warning), or else its first line.
-    const std::string program = fs::path(train).filename().string() + ": ";
-    std::istringstream lines(result.err);
-    std::string first;
-    for (std::string line; verdict.refusal.empty() && std::getline(lines, line);) {
-      if (line.starts_with(program)) verdict.refusal = line.substr(program.size());
-      else if (first.empty()) first = line;
-    }
-    if (verdict.refusal.empty()) verdict.refusal = first;
+    // Its message is its last line that starts with its name, or else its first line.
+    verdict.refusal = message_of(result.err, fs::path(train).filename().string());
+    if (verdict.refusal.empty()) verdict.refusal = result.err.substr(0, result.err.find('\n'));
     if (verdict.refusal.empty()) verdict.refusal = "train " + result.describe() + " and said nothing";
     return verdict;
   }
@@ -110,6 +116,35 @@ inline std::vector<Json> check_with_train(const std::string& train, const Experi
   return configs;
 }
 
+/// Asks the report script whether it takes the experiment's "reports" (`python3 script --check DIR` on a temporary
+/// experiment.json), before any run starts: mapg::Error naming the file and the script's message when it refuses
+/// them. A script that cannot be run is only warned about (the runs are still worth their time).
+inline void check_reports(const std::string& python, const std::string& script, const Experiment& experiment,
+                          const std::vector<Run>& runs, const Json& first_config) {
+  const fs::path dir = fs::temp_directory_path() / ("mapg-experiment-check-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  examples::ProcessResult result;
+  try {
+    write_json_file(dir / "experiment.json", experiment_record(experiment, runs, first_config));
+    result = examples::run_captured({python, script, "--check", dir.string()});
+  } catch (const Error& e) {
+    std::error_code ignored;
+    fs::remove_all(dir, ignored);
+    std::fprintf(stderr, "mapg-experiment: warning: the reports were not checked: %s\n", e.what());
+    return;
+  }
+  std::error_code ignored;
+  fs::remove_all(dir, ignored);
+  if (result.ok()) return;
+  std::string message = message_of(result.err, "experiment_report");
+  if (message.empty()) message = "the report script " + result.describe() + ": " + result.err;
+  // The script names the temporary record; its key paths (reports[0].kind) are the file's own.
+  const std::string record = (dir / "experiment.json").string();
+  if (const auto at = message.find(record); at != std::string::npos) message.replace(at, record.size(), experiment.file);
+  if (message.starts_with(experiment.file + ": ")) message.erase(0, experiment.file.size() + 2);
+  fail(experiment.file, message);
+}
+
 namespace detail {
 
 inline volatile std::sig_atomic_t stop_requests = 0;
@@ -146,6 +181,7 @@ inline int run_experiment(const RunnerOptions& o) {
   const std::vector<Run> runs = expand(experiment);
   const fs::path dir = o.out.empty() ? fs::path("runs") / (experiment.name + "-" + experiment.size) : fs::path(o.out);
   const std::vector<Json> configs = check_with_train(o.train, experiment, runs);
+  if (o.report) check_reports(o.python, o.report_script, experiment, runs, configs.front());
   if (!o.dry_run) {
     // The runs' states are read under the lock: with --wait, another runner may have moved them on meanwhile.
     fs::create_directories(dir / "runs");
@@ -168,12 +204,15 @@ inline int run_experiment(const RunnerOptions& o) {
               count(RunState::resumable), count(RunState::fresh), o.jobs);
 
   // Train's own arguments for a run beyond its settings: where it writes, and its checkpoints. A3C saves when
-  // stopped only (its workers' streams are complete only once train_a3c returns).
+  // stopped only (its workers' streams are complete only once train_a3c returns). A complete run's checkpoint is
+  // deleted unless kept: then it is not saved at the end either, so that the run ends at train.steps, as
+  // `train --config` of its config.json does (a final checkpoint finishes the last episode first).
   const auto train_args = [&](std::size_t i) {
     const RunFiles& f = files[i];
     std::vector<std::string> args{o.train};
     args.insert(args.end(), runs[i].args.begin(), runs[i].args.end());
     args.insert(args.end(), {"--out", f.dir.string(), "--no-plot", "--checkpoint", f.checkpoint.string()});
+    if (!experiment.keep_checkpoints) args.emplace_back("--no-final-checkpoint");
     if (experiment.checkpoint_every > 0 && experiment.agents[runs[i].agent].name != "a3c") {
       args.insert(args.end(), {"--checkpoint-every", std::to_string(experiment.checkpoint_every)});
     }
@@ -257,8 +296,15 @@ inline int run_experiment(const RunnerOptions& o) {
       std::printf("%s stopped  %s\n", progress().c_str(), runs[index].id.c_str());
     } else {
       failed.push_back(index);
-      std::printf("%s FAILED   %s: train %s; the end of %s:\n%s", progress().c_str(), runs[index].id.c_str(),
-                  result.describe().c_str(), f.log.string().c_str(), tail_of(f.log, 5).c_str());
+      // train's error line, wherever it is in the log (a usage text may follow it); else the log's end.
+      const std::string message = message_of(read_text(f.log), "train");
+      if (!message.empty()) {
+        std::printf("%s FAILED   %s: train %s: %s\n      (its output: %s)\n", progress().c_str(),
+                    runs[index].id.c_str(), result.describe().c_str(), message.c_str(), f.log.string().c_str());
+      } else {
+        std::printf("%s FAILED   %s: train %s; the end of %s:\n%s", progress().c_str(), runs[index].id.c_str(),
+                    result.describe().c_str(), f.log.string().c_str(), tail_of(f.log, 5).c_str());
+      }
     }
     std::fflush(stdout);
   }
