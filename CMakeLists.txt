@@ -8,6 +8,22 @@ option(MAPG_BUILD_EXAMPLES "Build mapg's example programs" ${MAPG_TOP_LEVEL})
 option(MAPG_BUILD_BENCH "Build mapg's benchmarks" ${MAPG_TOP_LEVEL})
 option(MAPG_NATIVE "Compile mapg's own programs with -march=native (never applied to consumers)" ON)
 option(MAPG_INSTALL "Generate mapg's install and export rules" ${MAPG_TOP_LEVEL})
+# The allocation tests (tests/allocation/) interpose malloc, as a sanitizer's runtime does: a build with
+# -fsanitize=address, memory or thread in its flags leaves them out unless told otherwise.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[a-z,]*(address|memory|thread)")
+  set(MAPG_SANITIZED ON)
+else()
+  set(MAPG_SANITIZED OFF)
+endif()
+if(MAPG_SANITIZED)
+  option(MAPG_ALLOCATION_TESTS "Build the allocation tests (they interpose malloc: off under a sanitizer)" OFF)
+else()
+  option(MAPG_ALLOCATION_TESTS "Build the allocation tests (they interpose malloc: off under a sanitizer)" ON)
+endif()
+if(MAPG_ALLOCATION_TESTS AND MAPG_SANITIZED)
+  message(WARNING "mapg: MAPG_ALLOCATION_TESTS is ON in a sanitizer build; their malloc interposition will clash "
+                  "with the sanitizer's runtime")
+endif()
 
 if(MAPG_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

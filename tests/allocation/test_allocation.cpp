@@ -1,14 +1,17 @@
 // After warm-up an update allocates nothing (DESIGN §4), at the thesis's sizes: every heap allocation is
-// counted around updates (allocation_counter.cpp). test_allocation_wide.cpp does the same for wide networks.
+// counted around updates (allocation_counter.cpp), and around the env steps and the whole training loop.
+// test_allocation_wide.cpp does the same for wide networks, test_allocation_mujoco.cpp for the MuJoCo tasks' steps.
 
 #include <mapg/agents/mapg.hpp>
 #include <mapg/envs/pendulum.hpp>
+#include <mapg/train/loop.hpp>
 
 #include <catch2/catch.hpp>
 
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "env_steps.hpp"
 
 using mapg_test::allocations;
 
@@ -97,4 +100,37 @@ TEST_CASE("the critic's weight decay allocates nothing", "[nn][allocation][layer
   const double penalty = critic.weight_penalty(true);
   CHECK(allocations() - before == 0);
   CHECK(penalty > 0.0);
+}
+
+TEST_CASE("an env step allocates only the observation it returns: the pendulum", "[env][allocation]") {
+  mapg::Pendulum<float> env;
+  const auto counted = mapg_test::allocations_of_steps(env, 1000);
+  CHECK(counted.observations == 1006);  // 1000 steps and 6 resets
+  CHECK(counted.allocations == counted.observations);
+}
+
+TEST_CASE("the training loop allocates only the env's observations after warm-up", "[train][allocation]") {
+  // mapg::train's steps after the first update: explore, env.step, remember, update and the episode records.
+  mapg::Pendulum<float> env;
+  mapg::Rng rng(6);
+  mapg::MapgConfig config;
+  config.replay_capacity = 5000;
+  mapg::Mapg<mapg::Pendulum<float>, 3> agent(env, config, rng);
+  auto reached = mapg::train(env, agent, {.steps = 400, .warmup_steps = 200}, rng).position();
+  REQUIRE(reached.updates > 0);
+  // The allocations of `steps` more steps beyond one per observation (a step's and an episode's reset).
+  const auto beyond_observations = [&](std::int64_t steps) {
+    const long before = mapg_test::allocations();
+    const auto summary =
+        mapg::train(env, agent, {.steps = reached.steps + steps, .warmup_steps = 200}, rng, {.resume = reached});
+    const long counted = mapg_test::allocations() - before;
+    const long observations = static_cast<long>(steps + (summary.episodes - reached.episodes));
+    reached = summary.position();
+    return counted - observations;
+  };
+  const long shorter = beyond_observations(1000);
+  const long longer = beyond_observations(2000);
+  INFO("beyond the observations: " << shorter << " in 1000 steps, " << longer << " in 2000");
+  CHECK(longer == shorter);  // the loop's own set-up only, nothing per step or per episode
+  CHECK(shorter >= 0);
 }

@@ -92,3 +92,11 @@ foreach(consumer IN ITEMS find_package add_subdirectory fetch_content)
 endforeach()
 # find_package installs this build tree first, so it must not overlap a build of the tree.
 set_tests_properties(cmake.find_package PROPERTIES RESOURCE_LOCK ${MAPG_BUILD_TREE_LOCK})
+
+# --- The allocation tests' option -------------------------------------------------------------------------
+# A build with -fsanitize=address (configured afresh in a directory of its own) leaves tests/allocation/ out.
+add_test(NAME cmake.allocation_option
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_allocation_option "-DGENERATOR=${CMAKE_GENERATOR}"
+    "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" -P ${MAPG_CHECKS_DIR}/check_allocation_option.cmake)
+set_tests_properties(cmake.allocation_option PROPERTIES LABELS "checks;cmake" TIMEOUT 300)
