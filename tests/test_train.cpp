@@ -450,14 +450,24 @@ TEST_CASE("the stop flag ends the run cleanly", "[train]") {
   }
 }
 
-TEST_CASE("finish_last_episode runs the episode the step budget ends in to its end", "[train][checkpoint]") {
+namespace {
+
+// 450 steps of the fake agent on the real pendulum (warm-up 100), its episodes collected in `records`.
+mapg::TrainSummary pendulum_run(FakeAgent<float>& agent, std::vector<mapg::EpisodeRecord>& records,
+                                bool finish_last_episode) {
   mapg::Pendulum<float> env;
-  FakeAgent<float> agent(2, 16, 1.0f);
   mapg::Rng rng(42);
+  return mapg::train(env, agent, {.steps = 450, .warmup_steps = 100}, rng,
+                     {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); },
+                      .finish_last_episode = finish_last_episode});
+}
+
+}  // namespace
+
+TEST_CASE("finish_last_episode runs the episode the step budget ends in to its end", "[train][checkpoint]") {
+  FakeAgent<float> agent(2, 16, 1.0f);
   std::vector<mapg::EpisodeRecord> records;
-  const auto summary = mapg::train(env, agent, {.steps = 450, .warmup_steps = 100}, rng,
-                                   {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); },
-                                    .finish_last_episode = true});
+  const auto summary = pendulum_run(agent, records, true);
   CHECK(summary.steps == 600);  // the third 200-step episode, begun at step 401, ends at 600
   CHECK(summary.episodes == 3);
   CHECK(summary.at_episode_boundary);
@@ -465,6 +475,8 @@ TEST_CASE("finish_last_episode runs the episode the step budget ends in to its e
   CHECK(records[2].end_step == 600);
   CHECK(agent.updates == 500);  // the schedule goes on past the budget
   // Ending at a boundary already, it takes no step more.
+  mapg::Pendulum<float> env;
+  mapg::Rng rng(43);
   const auto exact = mapg::train(env, agent, {.steps = 800, .warmup_steps = 100}, rng,
                                  {.resume = summary.position(), .finish_last_episode = true});
   CHECK(exact.steps == 800);
@@ -518,12 +530,9 @@ TEST_CASE("TrainConfig validation names the field and the value", "[train]") {
 }
 
 TEST_CASE("the loop runs the real pendulum: 200-step truncated episodes, never terminated", "[train]") {
-  mapg::Pendulum<float> env;
   FakeAgent<float> agent(2, 16, 1.0f);
-  mapg::Rng rng(42);
   std::vector<mapg::EpisodeRecord> records;
-  const auto summary = mapg::train(env, agent, {.steps = 450, .warmup_steps = 100}, rng,
-                                   {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
+  const auto summary = pendulum_run(agent, records, false);
   CHECK(summary.steps == 450);
   REQUIRE(records.size() == 2);
   for (const auto& r : records) {
