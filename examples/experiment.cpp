@@ -5,7 +5,8 @@
 //   mapg-experiment examples/experiments/table-5.2.json --jobs 2 --out runs/table-5.2
 //
 // Before anything runs, train checks every env and agent's settings (`train ... --dry-run`), so that a bad
-// setting stops the experiment at once with train's own message. Each run gets its own directory
+// setting stops the experiment at once with train's own message; the report script checks the reports
+// (`experiment_report.py --check`), and runs whose ids come out alike are refused. Each run gets its own directory
 // DIR/runs/<env>-<agent>-s<seed>/ with train's records, its output (log.txt), the runner's record of its
 // arguments (run.json) and, while it is unfinished, a checkpoint saved every `checkpoint_every` steps. Ctrl-C or
 // SIGTERM stops every run at the end of its episode with a checkpoint; the same command then continues each from

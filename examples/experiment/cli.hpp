@@ -20,8 +20,9 @@ namespace mapg::experiment {
 
 inline constexpr const char* runner_description =
     "Runs the grid of an experiment file (envs x agents x seeds, docs/experiments.md) with the train program,\n"
-    "--jobs at a time, and writes DIR/report.md with the tables and DIR/figures/. Each run's settings are checked\n"
-    "by train itself (train --dry-run) before any run starts. Run it again after a stop (Ctrl-C, SIGTERM, a kill)\n"
+    "--jobs at a time, and writes DIR/report.md with the tables and DIR/figures/. Before any run starts, each run's\n"
+    "settings are checked by train itself (train --dry-run), the reports by the report script, and no two runs may\n"
+    "share a directory. Run it again after a stop (Ctrl-C, SIGTERM, a kill)\n"
     "and it resumes: complete runs are skipped, unfinished ones continue from their last checkpoint.\n"
     "\n"
     "Shipped experiments (examples/experiments/): table-5.2, table-5.3, torcs, pendulum-analysis, exploration,\n"
