@@ -13,11 +13,11 @@
 #include <catch2/catch.hpp>
 
 #include "checkpoint_damage.hpp"
+#include "learning_state.hpp"
 
 #include <atomic>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
+#include <limits>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -59,11 +59,6 @@ std::filesystem::path scratch(const std::string& name) {
   return dir / name;
 }
 
-std::string bytes_of(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 mapg::A3cConfig small_config(int threads = 1) {
   mapg::A3cConfig config;
   config.threads = threads;
@@ -83,7 +78,7 @@ mapg::Vector<float> copy(const V& values) {
 }
 
 // Everything A3c::checkpoint_fields saves, but for the worker streams (compared on their own).
-mapg::Vector<float> learning_state(Agent& agent) {
+mapg::Vector<float> saved_tensors(Agent& agent) {
   const auto& actor_adam = agent.actor_optimizer();
   const auto& sigma_adam = agent.sigma_optimizer();
   const auto& critic_adam = agent.critic_optimizer();
@@ -132,12 +127,12 @@ TEST_CASE("an A3C checkpoint restores every tensor, counter, stream and the mean
 
   mapg::Rng other(2);
   Agent restored(env, small_config(), other);
-  REQUIRE(learning_state(restored) != learning_state(agent));
+  REQUIRE(saved_tensors(restored) != saved_tensors(agent));
   REQUIRE(restored.worker_streams().empty());
   mapg::Rng rng_b(3);
   CHECK_FALSE(mapg::load_checkpoint(path, restored, rng_b, env.name()));  // no replay
 
-  CHECK(learning_state(restored) == learning_state(agent));
+  CHECK(saved_tensors(restored) == saved_tensors(agent));
   CHECK(counters(restored) == counters(agent));
   CHECK(restored.worker_streams() == agent.worker_streams());
   CHECK(rng_b == rng);
@@ -152,7 +147,7 @@ TEST_CASE("an A3C checkpoint restores every tensor, counter, stream and the mean
   // Saved again, the restored agent writes the same bytes: no field is left out of the round trip.
   const auto again = scratch("again.ckpt");
   mapg::save_checkpoint(again, restored, rng_b, env.name());
-  CHECK(bytes_of(again) == bytes_of(path));
+  CHECK(read_bytes(again) == read_bytes(path));
   std::filesystem::remove_all(path.parent_path());
 }
 
@@ -172,21 +167,13 @@ TEST_CASE("A3C and off-policy checkpoints are refused by each other's agents", "
 
   mapg::Rng engine(6);
   Agent target(env, small_config(), engine);
-  const mapg::Rng engine_before = engine;
-  const mapg::Vector<float> before = learning_state(target);
-  CHECK_THROWS_WITH(mapg::load_checkpoint(mapg_path, target, engine, env.name()),
-                    Catch::Contains("agent = mapg") && Catch::Contains("agent = a3c"));
-  CHECK(learning_state(target) == before);
-  CHECK(target.updates() == 0);
-  CHECK(target.worker_streams().empty());
-  CHECK(engine == engine_before);
+  check_refused(target, engine, [&] { mapg::load_checkpoint(mapg_path, target, engine, env.name()); },
+                Catch::Contains("agent = mapg") && Catch::Contains("agent = a3c"));
 
-  const mapg::Vector<float> mapg_before = copy(off_policy.actor().parameters());
   mapg::Rng mapg_engine(7);
-  CHECK_THROWS_WITH(mapg::load_checkpoint(a3c_path, off_policy, mapg_engine, pendulum.name()),
-                    Catch::Contains("agent = a3c") && Catch::Contains("agent = mapg"));
-  CHECK(copy(off_policy.actor().parameters()) == mapg_before);
-  CHECK(mapg_engine == mapg::Rng(7));
+  check_refused(off_policy, mapg_engine,
+                [&] { mapg::load_checkpoint(a3c_path, off_policy, mapg_engine, pendulum.name()); },
+                Catch::Contains("agent = a3c") && Catch::Contains("agent = mapg"));
   std::filesystem::remove_all(mapg_path.parent_path());
 }
 
@@ -197,22 +184,14 @@ TEST_CASE("bad A3C checkpoints are refused and change nothing", "[a3c][checkpoin
   Agent agent(env, small_config(), rng);
   mapg::train_a3c(plain, agent, schedule(300), rng);
   mapg::save_checkpoint(path, agent, rng, env.name());
-  const std::string bytes = bytes_of(path);
+  const std::string bytes = read_bytes(path);
 
   // A target that has trained itself, so that it has streams and counters a refused load must keep.
   mapg::Rng other(9);
   Agent target(env, small_config(), other);
   mapg::train_a3c(plain, target, schedule(60), other);
-  const mapg::Vector<float> before = learning_state(target);
-  const Counters counters_before = counters(target);
-  const std::vector<mapg::Rng> streams_before = target.worker_streams();
-  const mapg::Rng engine_before = other;
-  const auto unchanged = [&] {
-    CHECK(learning_state(target) == before);
-    CHECK(counters(target) == counters_before);
-    CHECK(target.worker_streams() == streams_before);
-    CHECK(other == engine_before);
-  };
+  const CheckpointFile before = learning_state(target, other);
+  const auto unchanged = [&] { CHECK(changes_since(before, target, other) == ""); };
 
   const auto load = [&](const std::filesystem::path& file) { mapg::load_checkpoint(file, target, other, env.name()); };
   check_damaged_copies_refused(path.parent_path(), bytes, bytes.size() / 2, load, unchanged);
@@ -220,17 +199,42 @@ TEST_CASE("bad A3C checkpoints are refused and change nothing", "[a3c][checkpoin
     mapg::A3cConfig wide = small_config();
     wide.critic_hidden = {32};
     Agent misfit(env, wide, other);
-    const mapg::Rng engine = other;
-    CHECK_THROWS_WITH(mapg::load_checkpoint(path, misfit, other, env.name()), Catch::Contains("field 'critic'"));
-    CHECK(other == engine);
-    CHECK(misfit.updates() == 0);
+    check_refused(misfit, other, [&] { mapg::load_checkpoint(path, misfit, other, env.name()); },
+                  Catch::Contains("field 'critic'"));
   }
   SECTION("a position asked of a checkpoint that has none") {
     mapg::TrainPosition position{.steps = 1};
-    CHECK_THROWS_WITH(mapg::load_checkpoint(path, target, other, env.name(), &position),
-                      Catch::Contains("train.steps"));
+    check_refused(target, other, [&] { mapg::load_checkpoint(path, target, other, env.name(), &position); },
+                  Catch::Contains("train.steps"));
     CHECK(position.steps == 1);
-    unchanged();
+  }
+  SECTION("every field reshaped behind a recomputed checksum") {
+    const CheckpointFile file(bytes);
+    for (const auto& field : file.fields) {
+      INFO("field " << field.name);
+      CheckpointFile damaged = file;
+      damaged.field(field.name).shrink();
+      const auto crafted = write_bytes(scratch("crafted.ckpt"), damaged.bytes());
+      check_refused(target, other, [&] { load(crafted); }, Catch::Contains("'" + field.name + "'"));
+    }
+  }
+  SECTION("crafted values behind a recomputed checksum") {
+    const auto with = [&](const std::string& name, std::size_t index, auto value, const std::string& what) {
+      CheckpointFile crafted(bytes);
+      crafted.field(name).set(index, value);
+      const auto crafted_path = write_bytes(scratch("crafted.ckpt"), crafted.bytes());
+      check_refused(target, other, [&] { load(crafted_path); },
+                    Catch::Contains("'" + name + "'") && Catch::Contains(what));
+    };
+    with("updates", 0, std::int64_t{-2}, "-2");
+    with("critic.adam.steps", 0, std::int64_t{-2}, "-2");
+    with("sigma_parameter", 0, std::numeric_limits<float>::quiet_NaN(), "not finite");
+    with("sigma.adam.v", 0, -1.0f, "-1");
+    CheckpointFile zero_stream(bytes);
+    for (std::size_t i = 0; i < 4; ++i) zero_stream.field("worker_streams").set(i, std::uint64_t{0});
+    const auto zero_path = write_bytes(scratch("zero.ckpt"), zero_stream.bytes());
+    check_refused(target, other, [&] { load(zero_path); },
+                  Catch::Contains("'worker_streams'") && Catch::Contains("column 0 is all zero"));
   }
   SECTION("a save with the replay, which A3C does not have") {
     const auto no_file = scratch("replay.ckpt");
@@ -313,7 +317,7 @@ TEST_CASE("A3C stopped at an episode end and resumed from its checkpoint matches
   CHECK(rest.updates == summary.updates);
   CHECK(rest.at_episode_boundary == summary.at_episode_boundary);
   CHECK(rows == whole_rows);
-  CHECK(learning_state(second) == learning_state(whole));
+  CHECK(saved_tensors(second) == saved_tensors(whole));
   CHECK(counters(second) == counters(whole));
   CHECK(second.worker_streams() == whole.worker_streams());
   CHECK(rng_b == rng);

@@ -5,17 +5,20 @@
 #include <mapg/agents/svg0.hpp>
 #include <mapg/agents/td3.hpp>
 #include <mapg/envs/pendulum.hpp>
+#include <mapg/noise/no_noise.hpp>
+#include <mapg/noise/ornstein_uhlenbeck.hpp>
 #include <mapg/train/checkpoint.hpp>
 #include <mapg/train/loop.hpp>
 
 #include <catch2/catch.hpp>
 
 #include "checkpoint_damage.hpp"
+#include "learning_state.hpp"
 
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 #include <unistd.h>
@@ -65,6 +68,22 @@ struct SavedRun {
       : rng(seed), agent(env, small_config(), rng), observation(env.reset(rng)) {
     run(agent, env, observation, rng, steps);
     mapg::save_checkpoint(path, agent, rng, env.name(), {.include_replay = true});
+  }
+};
+
+// An agent of type Agent with its own env and engine from `seed`, run for `steps` steps: a target whose every part
+// of the learning state (networks, Adam, replay, noise, statistics, engine) is its own.
+template <class Agent>
+struct Trained {
+  Env env;
+  mapg::Rng rng;
+  Agent agent;
+  mapg::Vector<float> observation;
+
+  template <class Config>
+  Trained(const Config& config, std::uint64_t seed, int steps)
+      : rng(seed), agent(env, config, rng), observation(env.reset(rng)) {
+    run(agent, env, observation, rng, steps);
   }
 };
 
@@ -138,62 +157,188 @@ TEST_CASE("bad checkpoints are refused and leave the agent and engine untouched"
   const auto path = scratch("source.ckpt");
   SavedRun saved(path, 3, 100);
   auto& [env, rng, agent, observation] = saved;
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+  const std::string bytes = read_bytes(path);
 
+  // A target that has trained itself, so that every part of its state is its own.
   mapg::Rng other(4);
-  mapg::Mapg<Env, 4> target(env, small_config(), other);
-  const mapg::Vector<float> before = all_parameters(target);
-  const mapg::Rng engine_before = other;
-  const auto unchanged = [&] {
-    CHECK(all_parameters(target) == before);
-    CHECK(other == engine_before);
-    CHECK(target.replay_size() == 0);
+  Trained<mapg::Mapg<Env, 4>> target(small_config(), 4, 80);
+  const auto load = [&](const std::filesystem::path& file) {
+    mapg::load_checkpoint(file, target.agent, target.rng, env.name());
   };
+  const CheckpointFile before = learning_state(target.agent, target.rng);
+  const auto unchanged = [&] { CHECK(changes_since(before, target.agent, target.rng) == ""); };
 
-  const auto load = [&](const std::filesystem::path& file) { mapg::load_checkpoint(file, target, other, env.name()); };
   check_damaged_copies_refused(path.parent_path(), bytes, bytes.size() / 3, load, unchanged);
   SECTION("not a checkpoint at all") {
-    CHECK_THROWS_WITH(mapg::load_checkpoint(write_bytes(scratch("text.ckpt"), "hello"), target, other, env.name()),
-                      Catch::Contains("not a mapg checkpoint"));
-    CHECK_THROWS_WITH(mapg::load_checkpoint(scratch("missing.ckpt"), target, other, env.name()),
-                      Catch::Contains("cannot open"));
-    unchanged();
+    check_refused(target.agent, target.rng, [&] { load(write_bytes(scratch("text.ckpt"), "hello")); },
+                  Catch::Contains("not a mapg checkpoint"));
+    check_refused(target.agent, target.rng, [&] { load(scratch("missing.ckpt")); }, Catch::Contains("cannot open"));
   }
   SECTION("another env") {
-    CHECK_THROWS_WITH(mapg::load_checkpoint(path, target, other, "hopper"),
-                      Catch::Contains("env = pendulum") && Catch::Contains("env = hopper"));
-    unchanged();
+    check_refused(target.agent, target.rng, [&] { mapg::load_checkpoint(path, target.agent, target.rng, "hopper"); },
+                  Catch::Contains("env = pendulum") && Catch::Contains("env = hopper"));
   }
   SECTION("another head count") {
-    mapg::Mapg<Env, 5> five(env, small_config(), other);
-    CHECK_THROWS_WITH(mapg::load_checkpoint(path, five, other, env.name()),
-                      Catch::Contains("heads = 4") && Catch::Contains("heads = 5"));
+    Trained<mapg::Mapg<Env, 5>> five(small_config(), 5, 80);
+    check_refused(five.agent, five.rng, [&] { mapg::load_checkpoint(path, five.agent, five.rng, env.name()); },
+                  Catch::Contains("heads = 4") && Catch::Contains("heads = 5"));
   }
   SECTION("another agent kind and another scalar") {
     mapg::Td3Config config{};
     config.actor_critic.replay_capacity = 1000;
-    mapg::Td3<Env, 4> td3(env, config, other);
-    CHECK_THROWS_WITH(mapg::load_checkpoint(path, td3, other, env.name()), Catch::Contains("agent = mapg"));
+    Trained<mapg::Td3<Env, 4>> td3(config, 6, 80);
+    check_refused(td3.agent, td3.rng, [&] { mapg::load_checkpoint(path, td3.agent, td3.rng, env.name()); },
+                  Catch::Contains("agent = mapg"));
     mapg::Pendulum<double> env_double;
     mapg::Mapg<mapg::Pendulum<double>, 4> double_agent(env_double, small_config(), other);
-    CHECK_THROWS_WITH(mapg::load_checkpoint(path, double_agent, other, env.name()), Catch::Contains("scalar = float"));
+    check_refused(double_agent, other, [&] { mapg::load_checkpoint(path, double_agent, other, env.name()); },
+                  Catch::Contains("scalar = float"));
   }
   SECTION("other network sizes") {
     auto wide = small_config();
     wide.actor_hidden = {32, 32};
-    mapg::Mapg<Env, 4> narrow(env, wide, other);
-    CHECK_THROWS_WITH(mapg::load_checkpoint(path, narrow, other, env.name()), Catch::Contains("field 'actor'"));
+    Trained<mapg::Mapg<Env, 4>> narrow(wide, 7, 80);
+    check_refused(narrow.agent, narrow.rng, [&] { mapg::load_checkpoint(path, narrow.agent, narrow.rng, env.name()); },
+                  Catch::Contains("field 'actor'"));
   }
   SECTION("a failed save leaves the previous file in place") {
     CHECK_THROWS(mapg::save_checkpoint(path.parent_path() / "no_such_dir" / "x.ckpt", agent, rng, env.name()));
-    std::ifstream in(path, std::ios::binary);
-    const std::string again((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    CHECK(again == bytes);
+    CHECK(read_bytes(path) == bytes);
   }
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("a replay larger than the agent's capacity is refused before anything is restored",
+          "[checkpoint][errors]") {
+  const auto path = scratch("large.ckpt");
+  auto large = small_config();
+  large.replay_capacity = 5000;
+  large.normalize_observations = true;
+  Trained<mapg::Mapg<Env, 4>> source(large, 8, 2500);
+  mapg::save_checkpoint(path, source.agent, source.rng, source.env.name(), {.include_replay = true});
+
+  auto small = small_config();
+  small.normalize_observations = true;
+  Trained<mapg::Mapg<Env, 4>> target(small, 9, 300);
+  check_refused(target.agent, target.rng,
+                [&] { mapg::load_checkpoint(path, target.agent, target.rng, target.env.name()); },
+                Catch::Contains("replay") && Catch::Contains("2500") && Catch::Contains("2000"));
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("every field of a checkpoint, reshaped behind a recomputed checksum, is refused by name",
+          "[checkpoint][errors]") {
+  const auto path = scratch("reshaped.ckpt");
+  SavedRun saved(path, 10, 150);
+  const mapg::TrainPosition position{.steps = 150, .episodes = 0, .updates = 87};
+  mapg::save_checkpoint(path, saved.agent, saved.rng, saved.env.name(), {.include_replay = true, .position = &position});
+  const CheckpointFile file(read_bytes(path));
+  REQUIRE(file.field("replay.reward").cols == 150);
+  REQUIRE(file.field("train.steps").rows == 1);
+
+  Trained<mapg::Mapg<Env, 4>> target(small_config(), 11, 80);
+  mapg::TrainPosition restored{.steps = 1};
+  for (const auto& field : file.fields) {
+    INFO("field " << field.name);
+    CheckpointFile damaged = file;
+    damaged.field(field.name).shrink();
+    const auto crafted = write_bytes(scratch("crafted.ckpt"), damaged.bytes());
+    check_refused(target.agent, target.rng,
+                  [&] { mapg::load_checkpoint(crafted, target.agent, target.rng, target.env.name(), &restored); },
+                  Catch::Contains("'" + field.name + "'"));
+    CHECK(restored.steps == 1);
+  }
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("crafted values behind a recomputed checksum are refused, naming the field", "[checkpoint][errors]") {
+  const auto path = scratch("values.ckpt");
+  SavedRun saved(path, 12, 150);
+  const CheckpointFile file(read_bytes(path));
+  Trained<mapg::Mapg<Env, 4>> target(small_config(), 13, 80);
+  const auto refused = [&](const CheckpointFile& crafted, const std::string& name, const std::string& what) {
+    const auto crafted_path = write_bytes(scratch("crafted.ckpt"), crafted.bytes());
+    check_refused(target.agent, target.rng,
+                  [&] { mapg::load_checkpoint(crafted_path, target.agent, target.rng, target.env.name()); },
+                  Catch::Contains("'" + name + "'") && Catch::Contains(what));
+  };
+  const auto with = [&](const std::string& name, std::size_t index, auto value, const std::string& what) {
+    CheckpointFile crafted = file;
+    crafted.field(name).set(index, value);
+    refused(crafted, name, what);
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+
+  SECTION("a stored action outside the box") { with("replay.action", 7, 1.5f, "1.5"); }
+  SECTION("a stored action that is not finite") { with("replay.action", 7, nan, "nan"); }
+  SECTION("a stored head outside [0, M)") {
+    with("replay.head", 3, std::int64_t{4}, "4");
+    with("replay.head", 3, std::int64_t{-1}, "-1");
+  }
+  SECTION("a stored observation, next observation or reward that is not finite") {
+    with("replay.observation", 5, nan, "not finite");
+    with("replay.next_observation", 5, std::numeric_limits<float>::infinity(), "not finite");
+    with("replay.reward", 5, nan, "not finite");
+  }
+  SECTION("a continuation other than 0 or 1") { with("replay.continuation", 2, 0.5f, "0.5"); }
+  SECTION("a replay size that the arrays do not hold") { with("replay.size", 0, std::int64_t{149}, "149"); }
+  SECTION("an engine state of zeros, which xoshiro256++ never leaves") {
+    CheckpointFile crafted = file;
+    for (int i = 0; i < 4; ++i) crafted.field("rng." + std::to_string(i)).set(0, std::uint64_t{0});
+    refused(crafted, "rng.0", "zero");
+  }
+  SECTION("a last head outside [0, M)") { with("last_head", 0, std::int64_t{4}, "4"); }
+  SECTION("negative counts") {
+    with("updates", 0, std::int64_t{-1}, "-1");
+    with("actor.adam.steps", 0, std::int64_t{-3}, "-3");
+    with("critic0.adam.steps", 0, std::int64_t{-3}, "-3");
+  }
+  SECTION("a negative second moment, a non-finite parameter or noise state") {
+    with("critic0.adam.v", 9, -1.0f, "-1");
+    with("actor.target", 9, nan, "not finite");
+    with("noise.state", 0, std::numeric_limits<double>::quiet_NaN(), "not finite");
+  }
+  SECTION("observation statistics of no observations") {
+    with("observation_statistics.count", 0, 0.0, "0");
+    with("observation_statistics.sum_squares", 1, -1.0, "-1");
+  }
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("a checkpoint of another noise type is refused, naming both", "[checkpoint][errors]") {
+  const auto path = scratch("noise.ckpt");
+  SavedRun saved(path, 14, 100);  // Ornstein-Uhlenbeck
+  Trained<mapg::Mapg<Env, 4, mapg::NoNoise>> quiet(small_config(), 15, 80);
+  check_refused(quiet.agent, quiet.rng, [&] { mapg::load_checkpoint(path, quiet.agent, quiet.rng, saved.env.name()); },
+                Catch::Contains("noise = ornstein_uhlenbeck") && Catch::Contains("noise = none"));
+
+  mapg::Td3Config config{};
+  config.actor_critic.replay_capacity = 1000;
+  Trained<mapg::Td3<Env, 2>> gaussian(config, 16, 80);
+  mapg::save_checkpoint(path, gaussian.agent, gaussian.rng, saved.env.name());
+  Trained<mapg::Td3<Env, 2, mapg::OrnsteinUhlenbeck>> ou(config, 17, 80);
+  check_refused(ou.agent, ou.rng, [&] { mapg::load_checkpoint(path, ou.agent, ou.rng, saved.env.name()); },
+                Catch::Contains("noise = gaussian") && Catch::Contains("noise = ornstein_uhlenbeck"));
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("a version 2 checkpoint, which records no noise type, is still read", "[checkpoint]") {
+  const auto path = scratch("v2.ckpt");
+  SavedRun saved(path, 18, 120);
+  CheckpointFile file(read_bytes(path));
+  REQUIRE(file.version == mapg::checkpoint_version);
+  file.version = 2;
+  file.erase_header("noise");
+  const auto old = write_bytes(scratch("old.ckpt"), file.bytes());
+
+  Trained<mapg::Mapg<Env, 4>> target(small_config(), 19, 80);
+  REQUIRE(mapg::load_checkpoint(old, target.agent, target.rng, saved.env.name()));
+  CHECK(changes_since(learning_state(saved.agent, saved.rng), target.agent, target.rng) == "");
+
+  file.version = 1;
+  const auto older = write_bytes(scratch("older.ckpt"), file.bytes());
+  check_refused(target.agent, target.rng, [&] { mapg::load_checkpoint(older, target.agent, target.rng, saved.env.name()); },
+                Catch::Contains("format version 1"));
   std::filesystem::remove_all(path.parent_path());
 }
 

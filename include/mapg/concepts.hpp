@@ -182,6 +182,9 @@ concept ActorValueNetworks =
 /// Required, for `N noise`, `Rng rng`, `Index n`:
 /// - `noise.reset(n)`: starts a new episode for an action of size n (OU returns to its mean).
 /// - `noise.sample(rng)`: the next noise vector (size n from the last reset), by const reference.
+/// Optional: `N::checkpoint_kind`, a std::string_view naming the type, which a checkpoint records and a load
+/// compares (a noise without one is recorded as "custom"); `noise.state()` and `noise.set_state(x)`, a
+/// Vector<double> state that checkpoints keep (Ornstein–Uhlenbeck's x).
 template <class N>
 concept Noise = requires(N& noise, Rng& rng, Index size) {
   noise.reset(size);

@@ -199,8 +199,8 @@ public:
     detail::archive_adam(archive, "actor.adam", actor_optimizer_);
     detail::archive_adam(archive, "sigma.adam", sigma_optimizer_);
     detail::archive_adam(archive, "critic.adam", critic_optimizer_);
-    archive.field("updates", updates_);
-    stream_fields(archive, detail::archive_applies(archive));
+    detail::archive_integer(archive, "updates", updates_, 0);
+    stream_fields(archive);
   }
 
 private:
@@ -238,9 +238,10 @@ private:
   }
 
   // The workers' streams as one 4 x workers field of engine state words. Any number of workers fits: a
-  // checkpoint may be loaded into an agent that has trained with another thread count, or not at all.
+  // checkpoint may be loaded into an agent that has trained with another thread count, or not at all. A reader
+  // refuses a stream of four zero words, a state the engine never leaves.
   template <class Archive>
-  void stream_fields(Archive& archive, bool apply) {
+  void stream_fields(Archive& archive) {
     Eigen::Matrix<std::uint64_t, 4, Eigen::Dynamic> words;  // 4 x 0 when reading: no shape to compare
     if constexpr (!Archive::reading) {
       words.resize(4, static_cast<Index>(worker_streams_.size()));
@@ -250,7 +251,11 @@ private:
       }
     }
     archive.field("worker_streams", words);
-    if (!apply) return;
+    for (Index w = 0; w < words.cols(); ++w) {
+      detail::check_field(archive, Rng::valid_state({words(0, w), words(1, w), words(2, w), words(3, w)}),
+                          "worker_streams", "column ", w, " is all zero, a state the engine (xoshiro256++) never leaves");
+    }
+    if (!detail::archive_applies(archive)) return;
     worker_streams_.assign(static_cast<std::size_t>(words.cols()), Rng());
     for (std::size_t w = 0; w < worker_streams_.size(); ++w) {
       std::array<std::uint64_t, 4> state{};

@@ -110,7 +110,7 @@ public:
   void checkpoint_fields(Archive& archive, bool include_replay) {
     core_.checkpoint_fields(archive, include_replay);
     checkpoint_noise(archive, noise_);
-    archive.field("last_head", last_head_);
+    detail::archive_integer(archive, "last_head", last_head_, 0, core_.heads() - 1);
   }
 
 protected:

@@ -5,6 +5,7 @@
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/types.hpp"
+#include "mapg/nn/archive.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -63,7 +64,8 @@ public:
     }
   }
 
-  /// The sums as checkpoint fields `name.sum`, `name.sum_squares`, `name.count` (train/checkpoint.hpp).
+  /// The sums as checkpoint fields `name.sum`, `name.sum_squares`, `name.count` (train/checkpoint.hpp); a reader
+  /// refuses sums that are not finite, a negative sum of squares and a count that is not positive.
   template <class Archive>
   void checkpoint_fields(Archive& archive, const std::string& name) {
     Vector<double> sum = sum_, sum_squares = sum_squares_;
@@ -71,13 +73,17 @@ public:
     archive.field(name + ".sum", sum);
     archive.field(name + ".sum_squares", sum_squares);
     archive.field(name + ".count", count);
-    if constexpr (Archive::reading) {
-      if (archive.checking()) return;  // that pass has checked the shapes; the checksum covers the values
-      sum_ = sum;
-      sum_squares_ = sum_squares;
-      count_ = count[0];
-      refresh();
-    }
+    detail::check_finite(archive, name + ".sum", sum);
+    detail::check_finite(archive, name + ".sum_squares", sum_squares);
+    detail::check_entries(archive, name + ".sum_squares", sum_squares, [](double x) { return x >= 0; },
+                          "but a sum of squares is never negative");
+    detail::check_field(archive, std::isfinite(count[0]) && count[0] > 0, name + ".count", "is ", count[0],
+                        "; a count of observations (with the prior's ", prior, ") is positive and finite");
+    if (!detail::archive_applies(archive)) return;
+    sum_ = sum;
+    sum_squares_ = sum_squares;
+    count_ = count[0];
+    refresh();
   }
 
 private:

@@ -315,7 +315,7 @@ public:
   /// Visits every piece of learning state with a CheckpointWriter or CheckpointReader (train/checkpoint.hpp):
   /// parameters of the actor, the critics and their targets, the Adam moments and step counts, the update
   /// count, the observation statistics and, if asked, the replay (by age, so sampling after a restore is the same
-  /// as before).
+  /// as before). A reader's checking pass refuses what does not fit (nn/archive.hpp) before anything is stored.
   template <class Archive>
   void checkpoint_fields(Archive& archive, bool include_replay) {
     detail::archive_buffer<S>(archive, "actor", actor_.parameters());
@@ -327,40 +327,60 @@ public:
       detail::archive_buffer<S>(archive, name + ".target", critics_[k].target.parameters());
       detail::archive_adam(archive, name + ".adam", critics_[k].optimizer);
     }
-    archive.field("updates", updates_);
+    detail::archive_integer(archive, "updates", updates_, 0);
     normalizer_.checkpoint_fields(archive, "observation_statistics");
-    if (include_replay) replay_fields(archive, archive_applies(archive));
+    if (include_replay) replay_fields(archive);
   }
 
 
 private:
+  // The replay as arrays of `replay.size` columns (entries for `replay.head`), the oldest transition first. A
+  // reader refuses a size beyond the capacity, arrays of other shapes, values remember() would not have stored
+  // and heads outside [0, M).
   template <class Archive>
-  void replay_fields(Archive& archive, bool apply) {
+  void replay_fields(Archive& archive) {
     std::int64_t size = replay_.size();
     typename ReplayBuffer<S>::Batch all;
-    Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> heads;
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> stored_heads;
     if constexpr (!Archive::reading) {
       std::vector<Index> ages(static_cast<std::size_t>(size));
       for (Index i = 0; i < size; ++i) ages[static_cast<std::size_t>(i)] = i;
-      if (size > 0) replay_.gather(all, ages);
-      heads.resize(size);
-      for (Index i = 0; i < size; ++i) heads[i] = all.head[static_cast<std::size_t>(i)];
+      replay_.gather(all, ages);
+      stored_heads.resize(size);
+      for (Index i = 0; i < size; ++i) stored_heads[i] = all.head[static_cast<std::size_t>(i)];
     }
-    archive.field("replay.size", size);
+    detail::integer_field(archive, "replay.size", size, 0);
+    detail::check_field(archive, size <= replay_.capacity(), "replay.size", "is ", size,
+                        " transitions, more than the agent's replay capacity of ", replay_.capacity());
     archive.field("replay.observation", all.observation);
     archive.field("replay.action", all.action);
     archive.field("replay.next_observation", all.next_observation);
     archive.field("replay.reward", all.reward);
     archive.field("replay.continuation", all.continuation);
-    archive.field("replay.head", heads);
-    if (!apply) return;
-    if (size > replay_.capacity() || all.observation.cols() != size || heads.size() != size) {
-      fail("load_checkpoint", "the saved replay holds ", size, " transitions, the agent's capacity is ",
-           replay_.capacity());
-    }
+    archive.field("replay.head", stored_heads);
+    const auto check_shape = [&](std::string_view name, const auto& values, Index rows, Index cols) {
+      if (size == 0 && values.size() == 0) return;  // an empty replay's arrays, of any row count
+      detail::check_shape(archive, name, values, rows, cols, "but 'replay.size' = ", size, " asks for");
+    };
+    check_shape("replay.observation", all.observation, observation_size_, size);
+    check_shape("replay.action", all.action, action_size_, size);
+    check_shape("replay.next_observation", all.next_observation, observation_size_, size);
+    check_shape("replay.reward", all.reward, 1, size);
+    check_shape("replay.continuation", all.continuation, 1, size);
+    check_shape("replay.head", stored_heads, size, 1);
+    detail::check_finite(archive, "replay.observation", all.observation);
+    detail::check_finite(archive, "replay.next_observation", all.next_observation);
+    detail::check_finite(archive, "replay.reward", all.reward);
+    detail::check_entries(archive, "replay.action", all.action, [](S a) { return a >= S(-1) && a <= S(1); },
+                          "outside the normalised action box [-1, 1]");
+    detail::check_entries(archive, "replay.continuation", all.continuation,
+                          [](S c) { return c == S(0) || c == S(1); }, "but a continuation is 0 (terminated) or 1");
+    detail::check_entries(archive, "replay.head", stored_heads, [&](std::int64_t j) { return j >= 0 && j < heads(); },
+                          detail::concat("outside the agent's heads [0, ", heads(), ")"));
+    if (!detail::archive_applies(archive)) return;
     replay_.clear();
     for (Index i = 0; i < size; ++i) {
-      replay_.push(all.observation.col(i), all.action.col(i), static_cast<int>(heads[i]), all.reward[i],
+      replay_.push(all.observation.col(i), all.action.col(i), static_cast<int>(stored_heads[i]), all.reward[i],
                    all.next_observation.col(i), all.continuation[i] == S(0));
     }
   }
@@ -399,9 +419,8 @@ void checkpoint_noise(Archive& archive, N& noise) {
                 }) {
     Vector<double> state = noise.state();
     archive.field("noise.state", state);
-    if constexpr (Archive::reading) {
-      if (!archive.checking()) noise.set_state(state);
-    }
+    check_finite(archive, "noise.state", state);
+    if (archive_applies(archive)) noise.set_state(state);
   }
 }
 

@@ -50,6 +50,11 @@ public:
   void set_state(const std::array<std::uint64_t, 4>& words) noexcept {
     for (std::size_t i = 0; i < 4; ++i) state_[i] = words[i];
   }
+  /// Whether `words` can be an engine's state: all zero is the one state xoshiro256++ never leaves (and never
+  /// reaches from another), its stream zeros for ever.
+  [[nodiscard]] static constexpr bool valid_state(const std::array<std::uint64_t, 4>& words) noexcept {
+    return (words[0] | words[1] | words[2] | words[3]) != 0;
+  }
 
   /// A new engine whose stream is independent of this one's (for a worker or an evaluation env).
   [[nodiscard]] Rng split() { return Rng((*this)()); }

@@ -8,6 +8,7 @@
 #include "mapg/core/types.hpp"
 
 #include <cmath>
+#include <string_view>
 
 namespace mapg {
 
@@ -28,6 +29,8 @@ struct GaussianNoiseConfig {
 /// Call `reset(action_size)` at episode start (it only sets the size), `sample(rng)` per step.
 class GaussianNoise {
 public:
+  static constexpr std::string_view checkpoint_kind = "gaussian";  ///< recorded and checked in checkpoints
+
   explicit GaussianNoise(GaussianNoiseConfig config = {}) : config_(config) { config_.validate(); }
 
   /// Sets the action size; there is no state to clear.

@@ -7,12 +7,16 @@
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
 
+#include <string_view>
+
 namespace mapg {
 
 /// A Noise that is always zero and draws nothing from the engine.
 /// Use it as the agent's noise type, e.g. `Mapg<Env, 10, NoNoise>`; `reset`/`sample` as for any Noise.
 class NoNoise {
 public:
+  static constexpr std::string_view checkpoint_kind = "none";  ///< recorded and checked in checkpoints
+
   /// Sets the action size of the zero vector.
   void reset(Index size) {
     require(size > 0, "NoNoise.reset", "size must be > 0", size);

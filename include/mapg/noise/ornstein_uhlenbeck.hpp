@@ -9,6 +9,7 @@
 #include "mapg/core/types.hpp"
 
 #include <cmath>
+#include <string_view>
 
 namespace mapg {
 
@@ -48,6 +49,8 @@ struct OrnsteinUhlenbeckConfig {
 /// 1 − θdt. `reset` puts x back at μ; dimensions are independent.
 class OrnsteinUhlenbeck {
 public:
+  static constexpr std::string_view checkpoint_kind = "ornstein_uhlenbeck";  ///< recorded and checked in checkpoints
+
   explicit OrnsteinUhlenbeck(OrnsteinUhlenbeckConfig config = {}) : config_(config) { config_.validate(); }
 
   /// Starts a new episode for an action of `size` dimensions, with every component at μ.

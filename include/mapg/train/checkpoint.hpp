@@ -1,15 +1,19 @@
 #pragma once
 // Checkpoints: an agent's complete learning state (networks, targets, optimiser moments, counters, noise state,
 // the caller's engine and, optionally, the replay) in a versioned binary file with a checksum.
-// `save_checkpoint(path, agent, rng)` writes it atomically; `load_checkpoint(path, agent, rng)` restores it.
+// `save_checkpoint(path, agent, rng)` writes it atomically; `load_checkpoint(path, agent, rng)` restores it, or
+// refuses a file that does not fit or holds an unusable value, and then has changed nothing.
 
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
 #include "mapg/core/types.hpp"
+#include "mapg/nn/archive.hpp"
 #include "mapg/train/atomic_file.hpp"
 #include "mapg/train/train_position.hpp"
 
 #include <array>
+#include <bit>
+#include <concepts>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -24,12 +28,20 @@
 
 namespace mapg {
 
-/// Checkpoint file layout (all integers little-endian):
+/// Checkpoint file layout (all numbers little-endian, IEEE 754 floats):
 ///   "MAPGCKPT" · u32 version · u32 header bytes · header (`key=value\n` lines: agent, env, scalar, heads,
-///   observation_size, action_size, replay) · u32 field count · fields · u64 FNV-1a of everything before.
+///   observation_size, action_size, noise (off-policy agents), replay) · u32 field count · fields · u64 FNV-1a of
+///   everything before.
 /// A field is u32 name length · name · u8 kind (1 = float, 2 = double, 3 = int64, 4 = uint64) · u64 rows ·
-/// u64 cols · the values, column-major. Version 2 added the off-policy agents' observation statistics.
-inline constexpr std::uint32_t checkpoint_version = 2;
+/// u64 cols · the values, column-major. Version 2 added the off-policy agents' observation statistics; version 3
+/// the noise type. This mapg reads versions 2 and 3 (a version 2 file is read without a noise type to compare).
+inline constexpr std::uint32_t checkpoint_version = 3;
+inline constexpr std::uint32_t oldest_checkpoint_version = 2;
+
+// Files are written and read in host byte order, which the layout above fixes as little-endian.
+static_assert(std::endian::native == std::endian::little,
+              "mapg checkpoints are little-endian and mapg writes them in host byte order: big-endian hosts are not "
+              "supported (train/checkpoint.hpp)");
 
 struct CheckpointOptions {
   bool include_replay = false;  ///< the replay can be large (obs·capacity); without it, training resumes empty
@@ -114,8 +126,10 @@ private:
 };
 
 /// Reads and verifies a checkpoint file (magic, version, checksum, structure) on construction; then the agent's
-/// fields are visited twice: `checking` (every field present, of the right kind and shape) and applying, so a
-/// checkpoint that does not fit leaves the agent untouched.
+/// fields are visited twice, each time read into the visitor's copies: `checking`, in which every field must be
+/// present, of the right kind and shape, and every value usable (the visitor refuses one that is not, through
+/// `refuse`), then applying, in which the visitor stores its copies. A checkpoint that does not fit is refused in
+/// the first pass and leaves the agent untouched.
 class CheckpointReader {
 public:
   static constexpr bool reading = true;
@@ -129,6 +143,7 @@ public:
   }
 
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+  [[nodiscard]] std::uint32_t version() const noexcept { return version_; }
   [[nodiscard]] bool checking() const noexcept { return checking_; }
   void set_checking(bool checking) noexcept { checking_ = checking; }
 
@@ -146,6 +161,14 @@ public:
     if (found != value) fail(where(), "it was saved with ", key, " = ", found, ", this agent has ", key, " = ", value);
   }
 
+  /// Throws mapg::Error: field `name` of this checkpoint cannot be used, for the reason `parts` give.
+  template <class... Parts>
+  [[noreturn]] void refuse(std::string_view name, const Parts&... parts) const {
+    fail(where(), "field '", name, "' ", parts...);
+  }
+
+  /// Reads field `name` into `values`, which it resizes; refuses another number type, and another shape than
+  /// `values` has unless `values` is empty.
   template <class Derived>
   void field(std::string_view name, Eigen::PlainObjectBase<Derived>& values) {
     using T = typename Derived::Scalar;
@@ -154,25 +177,21 @@ public:
     constexpr bool fixed_cols = Derived::ColsAtCompileTime != Eigen::Dynamic;
     if ((fixed_rows && f.rows != static_cast<std::uint64_t>(Derived::RowsAtCompileTime)) ||
         (fixed_cols && f.cols != static_cast<std::uint64_t>(Derived::ColsAtCompileTime))) {
-      fail(where(), "field '", name, "' has shape ", f.rows, "x", f.cols, ", which does not fit");
+      refuse(name, "has shape ", f.rows, "x", f.cols, ", which does not fit");
     }
-    if (checking_) {
-      if (values.size() != 0 && (static_cast<std::uint64_t>(values.rows()) != f.rows ||
-                                 static_cast<std::uint64_t>(values.cols()) != f.cols)) {
-        fail(where(), "field '", name, "' is ", f.rows, "x", f.cols, ", the agent's is ", values.rows(), "x",
-             values.cols());
-      }
-      return;
+    if (values.size() != 0 &&
+        (static_cast<std::uint64_t>(values.rows()) != f.rows || static_cast<std::uint64_t>(values.cols()) != f.cols)) {
+      refuse(name, "is ", f.rows, "x", f.cols, ", the agent's is ", values.rows(), "x", values.cols());
     }
     values.resize(static_cast<Index>(f.rows), static_cast<Index>(f.cols));
     std::memcpy(values.data(), bytes_.data() + f.offset, sizeof(T) * static_cast<std::size_t>(values.size()));
   }
+  /// Reads the single number of field `name` into `value` (std::int64_t or std::uint64_t, the stored kinds).
   template <class T>
-    requires std::is_integral_v<T>
+    requires std::same_as<T, std::int64_t> || std::same_as<T, std::uint64_t>
   void field(std::string_view name, T& value) {
     const Field& f = lookup(name, std::is_signed_v<T> ? 3 : 4);
-    if (f.rows != 1 || f.cols != 1) fail(where(), "field '", name, "' is not a single number");
-    if (checking_) return;
+    if (f.rows != 1 || f.cols != 1) refuse(name, "is not a single number");
     std::uint64_t raw = 0;
     std::memcpy(&raw, bytes_.data() + f.offset, sizeof raw);
     value = static_cast<T>(raw);
@@ -191,8 +210,8 @@ private:
     const auto it = fields_.find(std::string(name));
     if (it == fields_.end()) fail(where(), "has no field '", name, "'");
     if (it->second.kind != kind) {
-      fail(where(), "field '", name, "' holds another number type (kind ", int{it->second.kind}, ", expected ",
-           int{kind}, "): saved with another scalar?");
+      refuse(name, "holds another number type (kind ", int{it->second.kind}, ", expected ", int{kind},
+             "): saved with another scalar?");
     }
     return it->second;
   }
@@ -219,9 +238,10 @@ private:
       fail(where(), "is corrupt or truncated: its checksum does not match");
     }
     std::size_t at = sizeof detail::checkpoint_magic;
-    const auto version = take<std::uint32_t>(at, end, "version");
-    if (version != checkpoint_version) {
-      fail(where(), "has format version ", version, "; this mapg reads version ", checkpoint_version);
+    version_ = take<std::uint32_t>(at, end, "version");
+    if (version_ < oldest_checkpoint_version || version_ > checkpoint_version) {
+      fail(where(), "has format version ", version_, "; this mapg reads versions ", oldest_checkpoint_version, " to ",
+           checkpoint_version);
     }
     const auto header_size = take<std::uint32_t>(at, end, "header");
     if (end - at < header_size) fail(where(), "is truncated (in the header)");
@@ -259,21 +279,38 @@ private:
   std::vector<char> bytes_;
   std::map<std::string, std::string> header_;
   std::map<std::string, Field> fields_;
+  std::uint32_t version_ = 0;
   bool checking_ = true;
 };
 
 namespace detail {
 
-/// The headers that say what a checkpoint is for (agent kind, env, scalar, head count, sizes), as key and value in
-/// file order: save_checkpoint writes them, and load_checkpoint refuses a file in which one differs.
+/// The name a checkpoint records for the noise type N: its `checkpoint_kind`, or "custom" for a noise without one.
+template <class N>
+constexpr std::string_view noise_kind() {
+  if constexpr (requires { N::checkpoint_kind; }) {
+    return N::checkpoint_kind;
+  } else {
+    return "custom";
+  }
+}
+
+/// The headers that say what a checkpoint is for (agent kind, env, scalar, head count, sizes and, for an agent
+/// with exploration noise, its type), as key and value in file order: save_checkpoint writes them, and
+/// load_checkpoint refuses a file in which one differs.
 template <class Agent>
-std::array<std::pair<std::string, std::string>, 6> checkpoint_identity(const Agent& agent, std::string_view env_name) {
-  return {{{"agent", std::string(Agent::checkpoint_kind)},
-           {"env", std::string(env_name)},
-           {"scalar", std::is_same_v<typename Agent::Scalar, float> ? "float" : "double"},
-           {"heads", std::to_string(agent.heads())},
-           {"observation_size", std::to_string(agent.observation_size())},
-           {"action_size", std::to_string(agent.action_size())}}};
+std::vector<std::pair<std::string, std::string>> checkpoint_identity(const Agent& agent, std::string_view env_name) {
+  std::vector<std::pair<std::string, std::string>> identity{
+      {"agent", std::string(Agent::checkpoint_kind)},
+      {"env", std::string(env_name)},
+      {"scalar", std::is_same_v<typename Agent::Scalar, float> ? "float" : "double"},
+      {"heads", std::to_string(agent.heads())},
+      {"observation_size", std::to_string(agent.observation_size())},
+      {"action_size", std::to_string(agent.action_size())}};
+  if constexpr (requires { typename Agent::NoiseType; }) {
+    identity.emplace_back("noise", std::string(noise_kind<typename Agent::NoiseType>()));
+  }
+  return identity;
 }
 
 template <class Agent>
@@ -305,14 +342,19 @@ void save_checkpoint(const std::filesystem::path& path, Agent& agent, const Rng&
 }
 
 /// Restores what save_checkpoint wrote into `agent` and `rng`. A file that is corrupt, truncated, of another
-/// version, or saved for another agent kind, env, scalar, head count or size is refused with mapg::Error, and
-/// then neither `agent` nor `rng` has changed. With `position`, the train loop's position is read too (the
-/// file must have one). Returns whether the replay was restored.
+/// version, saved for another agent kind, env, scalar, head count, noise type or size, or holding a value the
+/// agent cannot use (an array of another shape, a replay beyond the agent's capacity, an action outside the box, a
+/// head outside [0, M), a value that is not finite, a negative count, an engine state of zeros) is refused with
+/// mapg::Error naming the field, and then neither `agent` nor `rng` has changed. With `position`, the train
+/// loop's position is read too (the file must have one). Returns whether the replay was restored.
 template <class Agent>
 bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, std::string_view env_name,
                      TrainPosition* position = nullptr) {
   CheckpointReader reader(path);
-  for (const auto& [key, value] : detail::checkpoint_identity(agent, env_name)) reader.expect(key, value);
+  for (const auto& [key, value] : detail::checkpoint_identity(agent, env_name)) {
+    if (key == "noise" && reader.version() < 3) continue;  // version 2 recorded no noise type
+    reader.expect(key, value);
+  }
   const bool with_replay = reader.header("replay") == "1";
   std::array<std::uint64_t, 4> words{};
   TrainPosition saved;
@@ -320,10 +362,12 @@ bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, 
     reader.set_checking(checking);
     agent.checkpoint_fields(reader, with_replay);
     for (std::size_t i = 0; i < words.size(); ++i) reader.field("rng." + std::to_string(i), words[i]);
+    detail::check_field(reader, Rng::valid_state(words), "rng.0",
+                        "and the three after it are all zero, a state the engine (xoshiro256++) never leaves");
     if (position != nullptr) {
-      reader.field("train.steps", saved.steps);
-      reader.field("train.episodes", saved.episodes);
-      reader.field("train.updates", saved.updates);
+      detail::integer_field(reader, "train.steps", saved.steps, 0);
+      detail::integer_field(reader, "train.episodes", saved.episodes, 0);
+      detail::integer_field(reader, "train.updates", saved.updates, 0);
     }
   }
   rng.set_state(words);
