@@ -5,6 +5,7 @@
 // tests/tsan builds this file alone with ThreadSanitizer.
 
 #include "finite_differences.hpp"
+#include "learning_state.hpp"
 
 #include <mapg/agents/a3c.hpp>
 #include <mapg/envs/pendulum.hpp>
@@ -17,6 +18,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <cstdio>
 #include <memory>
 #include <thread>
@@ -99,6 +102,28 @@ void constant_critic(Worker& worker, double c) {
 
 const auto always = [] { return true; };
 const auto ignore_episode = [](const mapg::A3cEpisode&) {};
+
+// An agent on a 10-step ScriptEnv<double> with rollouts of 10 steps, and a worker that has collected its first.
+struct FirstRollout {
+  using Agent = mapg::A3c<ScriptEnv<double>>;
+
+  ScriptEnv<double> env;
+  mapg::Rng rng;
+  Agent agent;
+  Agent::Worker worker;
+
+  FirstRollout(mapg::A3cConfig config, std::uint64_t seed)
+      : env(ten_steps()), rng(seed), agent(env, (config.n_steps = 10, config), rng),
+        worker(agent.make_worker(env, mapg::Rng(seed + 1))) {
+    REQUIRE(worker.collect(always, ignore_episode) == 10);
+  }
+
+  static ScriptEnv<double> ten_steps() {
+    ScriptEnv<double> env;
+    env.length = 10;
+    return env;
+  }
+};
 
 template <class V>
 std::vector<double> to_std(const V& v) {
@@ -225,19 +250,38 @@ TEST_CASE("a3c loss gradients match finite differences", "[a3c]") {
 }
 
 TEST_CASE("a3c clips the gradient norm when asked", "[a3c]") {
-  ScriptEnv<double> env;
-  env.length = 10;
   mapg::A3cConfig config = small_config<double>();
-  config.n_steps = 10;
   config.max_gradient_norm = 1e-3;
-  mapg::Rng rng(7);
-  mapg::A3c<ScriptEnv<double>> agent(env, config, rng);
-  auto worker = agent.make_worker(env, mapg::Rng(8));
-  REQUIRE(worker.collect(always, ignore_episode) == 10);
+  FirstRollout run(config, 7);
+  auto& worker = run.worker;
   worker.compute_gradients();
   const double norm = std::sqrt(worker.actor().gradients().squaredNorm() + worker.critic().gradients().squaredNorm() +
                                 worker.sigma_gradient().squaredNorm());
   CHECK(norm == Approx(1e-3).epsilon(1e-9));
+}
+
+TEST_CASE("a3c refuses a rollout whose loss or gradient is not finite before it reaches the global parameters",
+          "[a3c][errors]") {
+  FirstRollout run(small_config<double>(), 9);
+  auto& worker = run.worker;
+  worker.compute_gradients();
+  worker.synchronize();
+  REQUIRE(worker.collect(always, ignore_episode) == 10);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto refused = [&](const char* what) {
+    check_refused(run.agent, run.rng, [&] {
+      worker.compute_gradients();
+      worker.synchronize();
+    }, Catch::Contains(what));
+  };
+  SECTION("the critic's loss") {
+    worker.critic().parameters().setConstant(nan);
+    refused("critic loss is not finite");
+  }
+  SECTION("the policy's gradient") {
+    worker.actor().parameters().setConstant(nan);
+    refused("gradient is not finite");
+  }
 }
 
 TEST_CASE("a3c workers lose no update and see no torn parameters", "[a3c][threads]") {

@@ -14,8 +14,10 @@
 #include <catch2/catch.hpp>
 
 #include "bounds_only_env.hpp"
+#include "learning_state.hpp"
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -455,6 +457,43 @@ TEST_CASE("a diverged critic stops the update before training on it", "[agent][e
   const Vec before = agent.critic().parameters();
   CHECK_THROWS_WITH(agent.update(rng), Catch::Contains("not finite"));
   CHECK(Vec(agent.critic().parameters()) == before);
+}
+
+// Fills the replay of a lockstep_config() agent with 64 transitions of reward `reward`.
+template <class Agent>
+void remember_transitions(Agent& agent, mapg::Rng& rng, double reward) {
+  for (int t = 0; t < 64; ++t) {
+    const Vec s = fill(2, mapg::uniform(rng, -1, 1), 0.1), s2 = fill(2, mapg::uniform(rng, -1, 1), 0.2);
+    agent.remember(s, Vec::Constant(1, mapg::uniform(rng, -2, 2)), t % agent.heads(), reward, s2, t % 9 == 0);
+  }
+}
+
+// An agent of lockstep_config() after one update, its replay then refilled with transitions of reward `reward`.
+template <class Agent>
+Agent updated_agent(mapg::Rng& rng, double reward = 1.0) {
+  TinyEnv env;
+  Agent agent(env, lockstep_config(), rng);
+  remember_transitions(agent, rng, 1.0);
+  agent.update(rng);
+  remember_transitions(agent, rng, reward);
+  return agent;
+}
+
+using ThreeHeads = mapg::Mapg<TinyEnv, 3>;
+
+TEMPLATE_TEST_CASE("an update refused for a value that is not finite changes no learning state", "[agent][errors]",
+                   mapg::Ddpg<TinyEnv>, ThreeHeads) {
+  mapg::Rng rng(21);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  SECTION("a reward so large that the critic's loss overflows") {
+    auto agent = updated_agent<TestType>(rng, 1e300);
+    check_refused(agent, rng, [&] { agent.update(rng); }, Catch::Contains("critic loss is not finite"));
+  }
+  SECTION("a policy value that is not finite, checked before the critic's step is applied") {
+    auto agent = updated_agent<TestType>(rng);
+    agent.actor().parameters().setConstant(nan);
+    check_refused(agent, rng, [&] { agent.update(rng); }, Catch::Contains("policy value is not finite"));
+  }
 }
 
 TEST_CASE("the same seed gives the same agent, bit for bit", "[agent]") {

@@ -11,8 +11,10 @@
 #include <catch2/catch.hpp>
 
 #include "bounds_only_env.hpp"
+#include "learning_state.hpp"
 
 #include <cmath>
+#include <limits>
 #include <string_view>
 #include <type_traits>
 #include <vector>
@@ -245,4 +247,34 @@ TEST_CASE("TD3's episode records average Q over the updates that measured it", "
     CHECK(std::isfinite(record.mean_q));  // half of TD3's updates have no actor step (mean_q NaN): skipped
     CHECK(std::isfinite(record.mean_critic_loss));
   }
+}
+
+TEST_CASE("TD3 with heads refuses a non-finite twin or policy value before any step is applied",
+          "[agent][td3][errors]") {
+  BoxEnv env;
+  mapg::Rng rng(31);
+  mapg::Td3Config config{.actor_critic = small(mapg::td3_actor_critic_defaults())};
+  mapg::Td3<BoxEnv, 3> agent(env, config, rng);
+  fill(agent, rng, 40);
+  agent.update(rng);  // a critic-only update: the next one steps the actor as well
+  REQUIRE((agent.updates() + 1) % config.policy_delay == 0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  SECTION("the second twin's loss, computed after the first twin's") {
+    agent.critic(1).parameters().setConstant(nan);
+    check_refused(agent, rng, [&] { agent.update(rng); }, Catch::Contains("critic loss is not finite"));
+  }
+  SECTION("the policy value, computed after both twins'") {
+    agent.actor().parameters().setConstant(nan);
+    check_refused(agent, rng, [&] { agent.update(rng); }, Catch::Contains("policy value is not finite"));
+  }
+}
+
+TEST_CASE("SVG(0) refuses a non-finite policy value before the critic's step is applied", "[agent][svg0][errors]") {
+  BoxEnv env;
+  mapg::Rng rng(32);
+  mapg::Svg0<BoxEnv, 2> agent(env, {.actor_critic = small({})}, rng);
+  fill(agent, rng, 40);
+  agent.update(rng);
+  agent.actor().parameters().setConstant(std::numeric_limits<double>::quiet_NaN());
+  check_refused(agent, rng, [&] { agent.update(rng); }, Catch::Contains("policy value is not finite"));
 }

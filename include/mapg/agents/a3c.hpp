@@ -357,7 +357,8 @@ public:
   }
 
   /// The A3C loss gradients of the last rollout into the local gradients (actor, σ's parameter, critic),
-  /// clipped to `max_gradient_norm` when that is set. Throws mapg::Error if the loss is not finite.
+  /// clipped to `max_gradient_norm` when that is set. Throws mapg::Error if the critic's loss or the gradients
+  /// are not finite, so that `synchronize` never takes them to the global parameters.
   A3cStats compute_gradients() {
     require(steps_ > 0, "A3cWorker::compute_gradients", "needs a rollout; steps collected", steps_);
     const A3cConfig& config = agent_->config();
@@ -388,7 +389,17 @@ public:
     detail::backward_parameters(actor_, mean_gradient_);
     sigma_gradient_[0] = static_cast<Scalar>(d_sigma * agent_->sigma_map().derivative(static_cast<double>(rho_[0])));
 
-    if (config.max_gradient_norm > 0.0) clip_gradients(config.max_gradient_norm);
+    const double norm = gradient_norm();
+    if (!std::isfinite(norm)) {
+      fail("A3cWorker::compute_gradients", "the gradient is not finite (norm ", norm,
+           "); the worker stopped before applying it");
+    }
+    if (config.max_gradient_norm > 0.0 && norm > config.max_gradient_norm) {
+      const auto factor = static_cast<Scalar>(config.max_gradient_norm / norm);
+      actor_.gradients() *= factor;
+      critic_.gradients() *= factor;
+      sigma_gradient_ *= factor;
+    }
     return stats;
   }
 
@@ -451,17 +462,11 @@ private:
     sigma_gradient_ = Vector<Scalar>::Zero(1);
   }
 
-  void clip_gradients(double max_norm) {
-    const double squared = static_cast<double>(actor_.gradients().squaredNorm()) +
-                           static_cast<double>(critic_.gradients().squaredNorm()) +
-                           static_cast<double>(sigma_gradient_.squaredNorm());
-    const double norm = std::sqrt(squared);
-    if (norm > max_norm) {
-      const auto factor = static_cast<Scalar>(max_norm / norm);
-      actor_.gradients() *= factor;
-      critic_.gradients() *= factor;
-      sigma_gradient_ *= factor;
-    }
+  // The norm of all local gradients together (actor, critic and σ's parameter).
+  [[nodiscard]] double gradient_norm() {
+    return std::sqrt(static_cast<double>(actor_.gradients().squaredNorm()) +
+                     static_cast<double>(critic_.gradients().squaredNorm()) +
+                     static_cast<double>(sigma_gradient_.squaredNorm()));
   }
 
   Agent* agent_;

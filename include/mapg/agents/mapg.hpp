@@ -52,15 +52,18 @@ public:
 
   /// One gradient update on a batch sampled from the replay (Algorithm 1's inner step): the critic towards
   /// y = r + γ c · (1/M) Σ_m Q'(s', ρ'_m(s')) (Eq. 4.2, or one sampled head), then the actor through the
-  /// stored heads only, then the soft target update. Allocates nothing after the first call.
+  /// stored heads only under the updated critic, then the soft target update. A critic loss or policy value
+  /// that is not finite throws mapg::Error, and then neither the agent nor `rng` has changed. Allocates nothing
+  /// after the first call.
   UpdateStats update(Rng& rng) {
     auto& core = this->core_;
-    core.sample_batch(rng, "Mapg::update");
-    core.set_targets(core.target_proposals(core.batch().next_observation), 1, rng);
-    const double critic_loss = core.critic_step(0, "Mapg::update");
-    const double mean_q = core.actor_step(core.batch().observation, "Mapg::update");
-    core.soft_update_targets();
-    core.count_update();
+    Rng draws = rng;  // the caller's engine advances with an applied update only
+    core.sample_batch(draws, "Mapg::update");
+    core.set_targets(core.target_proposals(core.batch().next_observation), 1, draws);
+    const double critic_loss = core.prepare_critic(0, "Mapg::update");
+    const double mean_q = core.prepare_actor(core.batch().observation, "Mapg::update");
+    core.apply_update(true);
+    rng = draws;
     return {critic_loss, mean_q};
   }
 };

@@ -35,10 +35,11 @@ struct UpdateStats {
 
 namespace detail {
 
-/// A critic with its target network, optimiser and inference workspace.
+/// A critic with its target network, optimiser and inference workspace, and `updated`: the critic as the pending
+/// update's Adam step leaves it, through which the actor's gradient is taken before anything is applied.
 template <ActionValueNetwork C>
 struct CriticSet {
-  C net, target;
+  C net, target, updated;
   Adam<typename C::Scalar> optimizer;
   typename C::Workspace workspace{};
 };
@@ -103,7 +104,7 @@ public:
     for (int k = 0; k < critics; ++k) {
       Critic critic = build_critic(networks, {observation_size_, action_size_}, config_, rng);
       const Index count = critic.parameter_count();
-      critics_.push_back({critic, critic, Adam<S>(count, config_.critic_lr, config_.adam)});
+      critics_.push_back({critic, critic, critic, Adam<S>(count, config_.critic_lr, config_.adam)});
     }
     q_heads_.resize(heads);
     sampled_heads_.resize(static_cast<std::size_t>(config_.batch_size));
@@ -201,6 +202,8 @@ public:
   }
 
   // --- The steps of an update ----------------------------------------------------------------------------
+  // An update computes and checks everything first (prepare_critic for each critic, then prepare_actor), and
+  // only then applies it (apply_update): a value that is not finite throws before any learning state changes.
 
   /// Draws the update's batch from the replay; with `normalize_observations` its observations and next
   /// observations are normalised by the current statistics (the replay keeps the raw ones).
@@ -254,10 +257,11 @@ public:
     targets_.array() = batch_.reward.array() + static_cast<S>(config_.gamma) * batch_.continuation.array() * targets_.array();
   }
 
-  /// One Adam step of critic k on (1/B) Σ (y − Q_k(s, a))² + critic_l2 · ½‖W‖² (W: the critic's hidden weight
-  /// matrices, and its output weights with critic_l2_output); returns the squared-error part. Throws, changing
-  /// nothing, if it is not finite.
-  double critic_step(std::size_t k, const char* where) {
+  /// The gradient of critic k's loss (1/B) Σ (y − Q_k(s, a))² + critic_l2 · ½‖W‖² (W: the critic's hidden weight
+  /// matrices, and its output weights with critic_l2_output) and the critic one Adam step on it gives
+  /// (`CriticSet::updated`), the step itself staged for apply_update. Returns the squared-error part; throws if it
+  /// is not finite.
+  double prepare_critic(std::size_t k, const char* where) {
     auto& critic = critics_[k];
     const S inverse_batch = S(1) / static_cast<S>(config_.batch_size);
     critic.net.zero_gradients();
@@ -275,40 +279,52 @@ public:
         critic.net.add_weight_decay(static_cast<S>(config_.critic_l2), config_.critic_l2_output);
       }
     }
-    critic.optimizer.step(critic.net.parameters(), critic.net.gradients());
+    critic.optimizer.stage(critic.net.parameters(), critic.net.gradients(), critic.updated.parameters());
     return loss;
   }
 
-  /// One Adam step of the actor ascending (1/B) Σ Q_0(s, ρ_j(actor_input)), j the stored head: only head j's
-  /// branch of the last layer gets the gradient (thesis §4.3). Returns the batch's mean Q.
+  /// The actor's gradient for ascending (1/B) Σ Q_0(s, ρ_j(actor_input)), j the stored head, under the first
+  /// critic as its prepared step leaves it (prepare_critic(0) first): only head j's branch of the last layer gets
+  /// it (thesis §4.3). Returns the batch's mean Q; throws if it is not finite.
   template <class Derived>
-  double actor_step(const Eigen::MatrixBase<Derived>& actor_input, const char* where) {
+  double prepare_actor(const Eigen::MatrixBase<Derived>& actor_input, const char* where) {
     const Index batch = config_.batch_size;
     const S inverse_batch = S(1) / static_cast<S>(batch);
-    auto& critic = critics_[0].net;
+    auto& critic = critics_[0].updated;
     actor_.zero_gradients();
     const Matrix<S>& stacked = actor_.forward(actor_input);
     selected_.resize(action_size_, batch);
     heads_.select(stacked, batch_.head, selected_);
     const Matrix<S>& q = critic.forward(batch_.observation, selected_);
     const double mean_q = static_cast<double>(q.mean());
-    if (!std::isfinite(mean_q)) fail(where, "policy value is not finite at update ", updates_, " (", mean_q, ")");
+    if (!std::isfinite(mean_q)) {
+      fail(where, "policy value is not finite at update ", updates_, " (", mean_q,
+           "); the agent stopped before training on it");
+    }
     policy_gradient_.setConstant(1, batch, -inverse_batch);
     const Matrix<S>& action_gradient = critic.action_gradient(policy_gradient_);
     stacked_gradient_.resize(heads_.output_size(), batch);
     heads_.scatter(action_gradient, batch_.head, stacked_gradient_);
     detail::backward_parameters(actor_, stacked_gradient_);
-    actor_optimizer_.step(actor_.parameters(), actor_.gradients());
     return mean_q;
   }
 
-  /// Eq. 2.10 on the actor's target and every critic's.
-  void soft_update_targets() {
-    soft_update(target_actor_.parameters(), actor_.parameters(), config_.tau);
-    for (auto& critic : critics_) soft_update(critic.target.parameters(), critic.net.parameters(), config_.tau);
+  /// Applies the prepared update, once every check has passed: each critic's staged Adam step (every critic is
+  /// prepared in every update); with `with_actor`
+  /// the actor's Adam step and then Eq. 2.10 on the actor's target and every critic's (TD3 delays both); then
+  /// counts the update.
+  void apply_update(bool with_actor) {
+    for (auto& critic : critics_) {
+      critic.optimizer.commit();
+      critic.net.parameters() = critic.updated.parameters();
+    }
+    if (with_actor) {
+      actor_optimizer_.step(actor_.parameters(), actor_.gradients());
+      soft_update(target_actor_.parameters(), actor_.parameters(), config_.tau);
+      for (auto& critic : critics_) soft_update(critic.target.parameters(), critic.net.parameters(), config_.tau);
+    }
+    ++updates_;
   }
-
-  void count_update() noexcept { ++updates_; }
 
   // --- Checkpoints -------------------------------------------------------------------------------------------
 

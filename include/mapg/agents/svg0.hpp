@@ -105,17 +105,19 @@ public:
   }
 
   /// Critic towards y = r + γ c · mean_m Q'(s', π'_m(s', ε')), then the actor along ∇θ Q(s, π_j(s, ε)) with
-  /// fresh ε, then the soft target update.
+  /// fresh ε under the updated critic, then the soft target update. A critic loss or policy value that is not
+  /// finite throws mapg::Error, and then neither the agent nor `rng` has changed.
   UpdateStats update(Rng& rng) {
     auto& core = this->core_;
-    core.sample_batch(rng, "Svg0::update");
-    set_inputs(next_input_, core.batch().next_observation, rng);
-    core.set_targets(core.target_proposals(next_input_), 1, rng);
-    const double critic_loss = core.critic_step(0, "Svg0::update");
-    set_inputs(actor_input_, core.batch().observation, rng);
-    const double mean_q = core.actor_step(actor_input_, "Svg0::update");
-    core.soft_update_targets();
-    core.count_update();
+    Rng draws = rng;  // the caller's engine advances with an applied update only
+    core.sample_batch(draws, "Svg0::update");
+    set_inputs(next_input_, core.batch().next_observation, draws);
+    core.set_targets(core.target_proposals(next_input_), 1, draws);
+    const double critic_loss = core.prepare_critic(0, "Svg0::update");
+    set_inputs(actor_input_, core.batch().observation, draws);
+    const double mean_q = core.prepare_actor(actor_input_, "Svg0::update");
+    core.apply_update(true);
+    rng = draws;
     return {critic_loss, mean_q};
   }
 

@@ -84,22 +84,23 @@ public:
   [[nodiscard]] const Td3Config& config() const noexcept { return config_; }
 
   /// One critic update of both twins towards y = r + γ c · mean_m min_k Q'_k(s', clip(ρ'_m(s') + clip(ε, ±c))),
-  /// and every `policy_delay`-th time an actor update (through Q_1, stored heads only) and the soft target
-  /// update. `mean_q` is NaN on the updates without an actor step.
+  /// and every `policy_delay`-th time an actor update (through the updated Q_1, stored heads only) and the soft
+  /// target update. `mean_q` is NaN on the updates without an actor step. Either twin's loss or the policy value
+  /// not finite throws mapg::Error, and then neither the agent nor `rng` has changed.
   UpdateStats update(Rng& rng) {
     auto& core = this->core_;
-    core.sample_batch(rng, "Td3::update");
+    Rng draws = rng;  // the caller's engine advances with an applied update only
+    core.sample_batch(draws, "Td3::update");
     smoothed_ = core.target_proposals(core.batch().next_observation);
-    smooth(rng);
-    core.set_targets(smoothed_, 2, rng);
-    const double critic_loss = core.critic_step(0, "Td3::update");
-    core.critic_step(1, "Td3::update");
+    smooth(draws);
+    core.set_targets(smoothed_, 2, draws);
+    const double critic_loss = core.prepare_critic(0, "Td3::update");
+    core.prepare_critic(1, "Td3::update");
+    const bool with_actor = (core.updates() + 1) % config_.policy_delay == 0;
     double mean_q = std::numeric_limits<double>::quiet_NaN();
-    if ((core.updates() + 1) % config_.policy_delay == 0) {
-      mean_q = core.actor_step(core.batch().observation, "Td3::update");
-      core.soft_update_targets();
-    }
-    core.count_update();
+    if (with_actor) mean_q = core.prepare_actor(core.batch().observation, "Td3::update");
+    core.apply_update(with_actor);
+    rng = draws;
     return {critic_loss, mean_q};
   }
 

@@ -29,7 +29,8 @@ struct AdamConfig {
 };
 
 /// Adam state (first and second moments, step count) for a buffer of fixed size. One pass over the buffer
-/// per step, no allocation.
+/// per step, no allocation. `step` takes a step at once; `stage` computes one without taking it, and `commit`
+/// takes the staged step, so that an update can check everything before it changes anything.
 template <class S>
 class Adam {
 public:
@@ -41,6 +42,8 @@ public:
     config.validate();
     m_ = Vector<S>::Zero(size);
     v_ = Vector<S>::Zero(size);
+    staged_m_ = Vector<S>::Zero(size);
+    staged_v_ = Vector<S>::Zero(size);
   }
 
   /// θ ← θ − lr · m̂ / (√v̂ + ε), with the bias corrections folded into the step size.
@@ -50,20 +53,43 @@ public:
   }
   template <class DerivedP, class DerivedG>
   void step(Eigen::MatrixBase<DerivedP>& parameters, const Eigen::MatrixBase<DerivedG>& gradients) {
-    if (parameters.size() != m_.size() || gradients.size() != m_.size()) {
-      fail("Adam::step", "buffer sizes ", parameters.size(), "/", gradients.size(), " differ from the optimiser's ",
-           m_.size());
+    stage(parameters, gradients, parameters);
+    commit();
+  }
+
+  /// The step `step(parameters, gradients)` would take, without taking it: the parameters it would give into
+  /// `updated` (which may be `parameters` itself), its moments kept aside. The optimiser is unchanged until
+  /// `commit`; a second `stage` replaces the first.
+  template <class DerivedP, class DerivedG, class DerivedU>
+  void stage(const Eigen::MatrixBase<DerivedP>& parameters, const Eigen::MatrixBase<DerivedG>& gradients,
+             Eigen::MatrixBase<DerivedU>&& updated) {
+    stage(parameters, gradients, updated);
+  }
+  template <class DerivedP, class DerivedG, class DerivedU>
+  void stage(const Eigen::MatrixBase<DerivedP>& parameters, const Eigen::MatrixBase<DerivedG>& gradients,
+             Eigen::MatrixBase<DerivedU>& updated) {
+    if (parameters.size() != m_.size() || gradients.size() != m_.size() || updated.size() != m_.size()) {
+      fail("Adam::step", "buffer sizes ", parameters.size(), "/", gradients.size(), "/", updated.size(),
+           " differ from the optimiser's ", m_.size());
     }
-    ++steps_;
-    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
-    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
+    const auto steps = static_cast<double>(steps_ + 1);
+    const double correction1 = 1.0 - std::pow(config_.beta1, steps);
+    const double correction2 = 1.0 - std::pow(config_.beta2, steps);
     const S b1 = static_cast<S>(config_.beta1);
     const S b2 = static_cast<S>(config_.beta2);
     const S rate = static_cast<S>(learning_rate_ * std::sqrt(correction2) / correction1);
     const S eps = static_cast<S>(config_.epsilon * std::sqrt(correction2));
-    m_.array() = b1 * m_.array() + (S(1) - b1) * gradients.array();
-    v_.array() = b2 * v_.array() + (S(1) - b2) * gradients.array().square();
-    parameters.array() -= rate * m_.array() / (v_.array().sqrt() + eps);
+    staged_m_.array() = b1 * m_.array() + (S(1) - b1) * gradients.array();
+    staged_v_.array() = b2 * v_.array() + (S(1) - b2) * gradients.array().square();
+    updated.array() = parameters.array() - rate * staged_m_.array() / (staged_v_.array().sqrt() + eps);
+  }
+
+  /// Takes the step of the last `stage`: its moments become the optimiser's and the step count advances
+  /// (the parameters are the caller's to replace by what `stage` gave).
+  void commit() noexcept {
+    m_.swap(staged_m_);
+    v_.swap(staged_v_);
+    ++steps_;
   }
 
   [[nodiscard]] long long steps() const noexcept { return steps_; }
@@ -87,6 +113,7 @@ private:
   AdamConfig config_{};
   Vector<S> m_;
   Vector<S> v_;
+  Vector<S> staged_m_, staged_v_;  // the moments of a staged step, until it is committed
   long long steps_ = 0;
 };
 
