@@ -231,7 +231,8 @@ TEST_CASE("every field of a checkpoint, reshaped behind a recomputed checksum, i
   const auto path = scratch("reshaped.ckpt");
   SavedRun saved(path, 10, 150);
   const mapg::TrainPosition position{.steps = 150, .episodes = 0, .updates = 87};
-  mapg::save_checkpoint(path, saved.agent, saved.rng, saved.env.name(), {.include_replay = true, .position = &position});
+  mapg::save_checkpoint(path, saved.agent, saved.rng, saved.env.name(),
+                        {.include_replay = true, .position = &position});
   const CheckpointFile file(read_bytes(path));
   REQUIRE(file.field("replay.reward").cols == 150);
   REQUIRE(file.field("train.steps").rows == 1);
@@ -337,7 +338,8 @@ TEST_CASE("a version 2 checkpoint, which records no noise type, is still read", 
 
   file.version = 1;
   const auto older = write_bytes(scratch("older.ckpt"), file.bytes());
-  check_refused(target.agent, target.rng, [&] { mapg::load_checkpoint(older, target.agent, target.rng, saved.env.name()); },
+  check_refused(target.agent, target.rng,
+                [&] { mapg::load_checkpoint(older, target.agent, target.rng, saved.env.name()); },
                 Catch::Contains("format version 1"));
   std::filesystem::remove_all(path.parent_path());
 }

@@ -253,7 +253,8 @@ private:
     archive.field("worker_streams", words);
     for (Index w = 0; w < words.cols(); ++w) {
       detail::check_field(archive, Rng::valid_state({words(0, w), words(1, w), words(2, w), words(3, w)}),
-                          "worker_streams", "column ", w, " is all zero, a state the engine (xoshiro256++) never leaves");
+                          "worker_streams", "column ", w,
+                          " is all zero, a state the engine (xoshiro256++) never leaves");
     }
     if (!detail::archive_applies(archive)) return;
     worker_streams_.assign(static_cast<std::size_t>(words.cols()), Rng());

@@ -49,7 +49,9 @@ void check_entries(const Archive& archive, std::string_view name, const Eigen::D
   if constexpr (Archive::reading) {
     for (Index c = 0; c < values.cols(); ++c) {
       for (Index r = 0; r < values.rows(); ++r) {
-        if (!usable(values(r, c))) archive.refuse(name, "holds ", values(r, c), " at [", r, ", ", c, "], ", requirement);
+        if (!usable(values(r, c))) {
+          archive.refuse(name, "holds ", values(r, c), " at [", r, ", ", c, "], ", requirement);
+        }
       }
     }
   }
