@@ -199,8 +199,8 @@ public:
     detail::archive_adam(archive, "actor.adam", actor_optimizer_);
     detail::archive_adam(archive, "sigma.adam", sigma_optimizer_);
     detail::archive_adam(archive, "critic.adam", critic_optimizer_);
-    archive.field("updates", updates_);
-    stream_fields(archive, detail::archive_applies(archive));
+    detail::archive_integer(archive, "updates", updates_, 0);
+    stream_fields(archive);
   }
 
 private:
@@ -238,9 +238,10 @@ private:
   }
 
   // The workers' streams as one 4 x workers field of engine state words. Any number of workers fits: a
-  // checkpoint may be loaded into an agent that has trained with another thread count, or not at all.
+  // checkpoint may be loaded into an agent that has trained with another thread count, or not at all. A reader
+  // refuses a stream of four zero words, a state the engine never leaves.
   template <class Archive>
-  void stream_fields(Archive& archive, bool apply) {
+  void stream_fields(Archive& archive) {
     Eigen::Matrix<std::uint64_t, 4, Eigen::Dynamic> words;  // 4 x 0 when reading: no shape to compare
     if constexpr (!Archive::reading) {
       words.resize(4, static_cast<Index>(worker_streams_.size()));
@@ -250,7 +251,12 @@ private:
       }
     }
     archive.field("worker_streams", words);
-    if (!apply) return;
+    for (Index w = 0; w < words.cols(); ++w) {
+      detail::check_field(archive, Rng::valid_state({words(0, w), words(1, w), words(2, w), words(3, w)}),
+                          "worker_streams", "column ", w,
+                          " is all zero, a state the engine (xoshiro256++) never leaves");
+    }
+    if (!detail::archive_applies(archive)) return;
     worker_streams_.assign(static_cast<std::size_t>(words.cols()), Rng());
     for (std::size_t w = 0; w < worker_streams_.size(); ++w) {
       std::array<std::uint64_t, 4> state{};
@@ -352,7 +358,8 @@ public:
   }
 
   /// The A3C loss gradients of the last rollout into the local gradients (actor, σ's parameter, critic),
-  /// clipped to `max_gradient_norm` when that is set. Throws mapg::Error if the loss is not finite.
+  /// clipped to `max_gradient_norm` when that is set. Throws mapg::Error if the critic's loss or the gradients
+  /// are not finite, so that `synchronize` never takes them to the global parameters.
   A3cStats compute_gradients() {
     require(steps_ > 0, "A3cWorker::compute_gradients", "needs a rollout; steps collected", steps_);
     const A3cConfig& config = agent_->config();
@@ -383,7 +390,17 @@ public:
     detail::backward_parameters(actor_, mean_gradient_);
     sigma_gradient_[0] = static_cast<Scalar>(d_sigma * agent_->sigma_map().derivative(static_cast<double>(rho_[0])));
 
-    if (config.max_gradient_norm > 0.0) clip_gradients(config.max_gradient_norm);
+    const double norm = gradient_norm();
+    if (!std::isfinite(norm)) {
+      fail("A3cWorker::compute_gradients", "the gradient is not finite (norm ", norm,
+           "); the worker stopped before applying it");
+    }
+    if (config.max_gradient_norm > 0.0 && norm > config.max_gradient_norm) {
+      const auto factor = static_cast<Scalar>(config.max_gradient_norm / norm);
+      actor_.gradients() *= factor;
+      critic_.gradients() *= factor;
+      sigma_gradient_ *= factor;
+    }
     return stats;
   }
 
@@ -446,17 +463,11 @@ private:
     sigma_gradient_ = Vector<Scalar>::Zero(1);
   }
 
-  void clip_gradients(double max_norm) {
-    const double squared = static_cast<double>(actor_.gradients().squaredNorm()) +
-                           static_cast<double>(critic_.gradients().squaredNorm()) +
-                           static_cast<double>(sigma_gradient_.squaredNorm());
-    const double norm = std::sqrt(squared);
-    if (norm > max_norm) {
-      const auto factor = static_cast<Scalar>(max_norm / norm);
-      actor_.gradients() *= factor;
-      critic_.gradients() *= factor;
-      sigma_gradient_ *= factor;
-    }
+  // The norm of all local gradients together (actor, critic and σ's parameter).
+  [[nodiscard]] double gradient_norm() {
+    return std::sqrt(static_cast<double>(actor_.gradients().squaredNorm()) +
+                     static_cast<double>(critic_.gradients().squaredNorm()) +
+                     static_cast<double>(sigma_gradient_.squaredNorm()));
   }
 
   Agent* agent_;
