@@ -310,8 +310,9 @@ TEST_CASE("the shipped experiment files load in every size they offer, with thei
     if (entry.path().extension() == ".json") files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
-  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study; the Hopper ablation, TD3 modern.
-  REQUIRE(files.size() == 7);
+  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study; the Hopper ablation, the TORCS
+  // study, TD3 modern.
+  REQUIRE(files.size() == 8);
   for (const auto& file : files) {
     const auto full = mapg::experiment::load_experiment(file);
     if (full.preset == "baselines2018") {  // the thesis's own experiments, at its budget (§5.2.1)
@@ -360,7 +361,6 @@ for arg in "$@"; do
   case "$arg" in
     --agent.heads=5000) echo "train: --agent.heads: must be in [0, 1000] (got 5000)" >&2; echo "usage" >&2; exit 2;;
     --agent.heads=4) samplers='["uniform", "fixed:3"]';;
-    --agent.heads=7) samplers='["greedy", "uniform"]';;
   esac
 done
 echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": '"$samplers"'}}'
@@ -373,7 +373,10 @@ echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": '"$sa
   const auto configs = mapg::experiment::check_with_train(train.string(), experiment, runs);
   REQUIRE(configs.size() == runs.size());
   CHECK(configs[5]["train"]["steps"] == 5000);
-  CHECK(configs[5]["evaluation"]["samplers"] == Json::parse(R"(["uniform", "fixed:3"])"));  // samplers of its own
+  const auto own_samplers = [](const Json& config) {  // M = 4 adds a sampler after the common first one
+    return config["evaluation"]["samplers"] == Json::parse(R"(["uniform", "fixed:3"])");
+  };
+  CHECK(std::count_if(configs.begin(), configs.end(), own_samplers) == static_cast<long>(runs.size()) / 2);
   std::ifstream in(calls);
   Strings lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
@@ -387,13 +390,6 @@ echo '{"train": {"steps": 5000}, "evaluation": {"episodes": 1, "samplers": '"$sa
   CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), refused, expand(refused)); }),
              EndsWith(bad.string() + ": agents[1] ('M = 5000') on env 'pendulum': --agent.heads: must be in [0, 1000] "
                                      "(got 5000)"));
-  // An agent may add samplers, but the first, the one the report compares the agents on, must be the same.
-  const auto other_first = write_file("other-first.json", experiment_text(R"([
-      {"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
-      {"label": "M = 7", "settings": {"agent": {"name": "mapg", "heads": 7}}}])"));
-  const auto greedy_first = mapg::experiment::load_experiment(other_first);
-  CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), greedy_first, expand(greedy_first)); }),
-             Contains("agents[1] ('M = 7') is evaluated first with the sampler \"greedy\", agents[0] with \"uniform\""));
   const auto no_train = (dir / "no-train").string();
   CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(no_train, refused, expand(refused)); }),
              Contains("cannot run '" + no_train + "': No such file or directory"));
@@ -407,9 +403,10 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   const Json config = Json::parse(R"({"train": {"steps": 5000}, "evaluation": {"episodes": 3,
                                       "samplers": "uniform,greedy", "trace_episodes": 0, "head_spread": true}})");
   // Another run's, which adds a sampler of its own.
-  const Json other = Json::parse(R"({"train": {"steps": 5000}, "evaluation": {"episodes": 3,
-                                     "samplers": ["uniform", "fixed:1", "greedy"]}})");
-  const Json record = mapg::experiment::experiment_record(experiment, runs, {config, other});
+  const Json with_own_samplers = Json::parse(R"({"train": {"steps": 5000}, "evaluation": {"episodes": 3,
+                                                 "samplers": ["uniform", "fixed:1", "greedy"]}})");
+  const std::vector<Json> configs{config, with_own_samplers};
+  const Json record = mapg::experiment::experiment_record(experiment, runs, configs);
   CHECK(record["format"] == "mapg.experiment");
   CHECK(record["version"] == 2);
   CHECK(record["steps"] == 5000);
@@ -420,7 +417,7 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   CHECK(record["runs"].size() == runs.size());
   CHECK(record["runs"][3]["dir"] == "runs/pendulum-mapg-M4-s2");
   CHECK(record["runs"][3]["agent"] == "M = 4");
-  CHECK_THAT(error_of([&] { mapg::experiment::experiment_record(experiment, runs, {Json::object()}); }),
+  CHECK_THAT(error_of([&] { mapg::experiment::experiment_record(experiment, runs, std::vector<Json>{Json::object()}); }),
              Contains("train's config.json has no evaluation"));
 
   const auto dir = scratch() / "runs" / runs[3].id;
@@ -442,11 +439,11 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
                  Contains(R"(it was started with "--agent.heads=4" where the experiment now has "--agent.heads=5")"));
 }
 
-TEST_CASE("agents evaluated with different samplers are refused: the report compares them sampler by sampler",
+TEST_CASE("agents evaluated first with different samplers are refused: the report compares them on their first",
           "[experiment]") {
   const auto train = write_file("train-samplers", R"sh(#!/bin/sh
 case "$*" in
-  *--evaluation.samplers=greedy*) echo '{"evaluation": {"samplers": "greedy"}}';;
+  *--evaluation.samplers=greedy,uniform*) echo '{"evaluation": {"samplers": "greedy,uniform"}}';;
   *) echo '{"evaluation": {"samplers": ["uniform"]}}';;
 esac
 )sh");
@@ -454,11 +451,11 @@ esac
   const auto path = write_file("samplers.json", experiment_text(R"([
       {"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},
       {"label": "greedy M = 4", "settings": {"agent": {"name": "mapg", "heads": 4},
-                                             "evaluation": {"samplers": ["greedy"]}}}])"));
+                                             "evaluation": {"samplers": ["greedy", "uniform"]}}}])"));
   const auto experiment = mapg::experiment::load_experiment(path);
   CHECK_THAT(error_of([&] { mapg::experiment::check_with_train(train.string(), experiment, expand(experiment)); }),
-             Contains(path.string() + ": agents[1] ('greedy M = 4') is evaluated with the samplers [\"greedy\"], "
-                                      "agents[0] with [\"uniform\"]"));
+             Contains(path.string() + ": agents[1] ('greedy M = 4') is evaluated first with the sampler \"greedy\", "
+                                      "agents[0] with \"uniform\""));
 }
 
 TEST_CASE("runs whose ids come out alike would share a directory: refused, naming both", "[experiment]") {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -133,7 +134,7 @@ inline std::string tail_of(const fs::path& path, std::size_t lines) {
 /// script. `configs` are train's config.json of the runs (from `train --dry-run`): the step budget and the
 /// evaluation it records are the first run's resolved values, defaults included; its samplers are every run's,
 /// the common first one first.
-inline Json experiment_record(const Experiment& e, const std::vector<Run>& runs, const std::vector<Json>& configs) {
+inline Json experiment_record(const Experiment& e, const std::vector<Run>& runs, std::span<const Json> configs) {
   const std::string where = e.file + " (train --dry-run)";
   if (configs.empty()) fail(where, "no run's config.json to record");
   const Json& first_config = configs.front();

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -122,12 +123,12 @@ inline std::vector<Json> check_with_train(const std::string& train, const Experi
 /// experiment.json), before any run starts: mapg::Error naming the file and the script's message when it refuses
 /// them. A script that cannot be run is only warned about (the runs are still worth their time).
 inline void check_reports(const std::string& python, const std::string& script, const Experiment& experiment,
-                          const std::vector<Run>& runs, const Json& first_config) {
+                          const std::vector<Run>& runs, std::span<const Json> configs) {
   const fs::path dir = fs::temp_directory_path() / ("mapg-experiment-check-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   examples::ProcessResult result;
   try {
-    write_json_file(dir / "experiment.json", experiment_record(experiment, runs, first_config));
+    write_json_file(dir / "experiment.json", experiment_record(experiment, runs, configs));
     result = examples::run_captured({python, script, "--check", dir.string()});
   } catch (const Error& e) {
     std::error_code ignored;
@@ -183,7 +184,7 @@ inline int run_experiment(const RunnerOptions& o) {
   const std::vector<Run> runs = expand(experiment);
   const fs::path dir = o.out.empty() ? fs::path("runs") / (experiment.name + "-" + experiment.size) : fs::path(o.out);
   const std::vector<Json> configs = check_with_train(o.train, experiment, runs);
-  if (o.report) check_reports(o.python, o.report_script, experiment, runs, configs.front());
+  if (o.report) check_reports(o.python, o.report_script, experiment, runs, configs);
   if (!o.dry_run) {
     // The runs' states are read under the lock: with --wait, another runner may have moved them on meanwhile.
     fs::create_directories(dir / "runs");
