@@ -310,9 +310,8 @@ public:
   }
 
   /// Applies the prepared update, once every check has passed: each critic's staged Adam step (every critic is
-  /// prepared in every update); with `with_actor`
-  /// the actor's Adam step and then Eq. 2.10 on the actor's target and every critic's (TD3 delays both); then
-  /// counts the update.
+  /// prepared in every update); with `with_actor` the actor's Adam step and then Eq. 2.10 on the actor's target
+  /// and every critic's (TD3 delays both); then counts the update.
   void apply_update(bool with_actor) {
     for (auto& critic : critics_) {
       critic.optimizer.commit();
