@@ -173,6 +173,8 @@ TEST_CASE("bad checkpoints are refused and leave the agent and engine untouched"
     check_refused(target.agent, target.rng, [&] { load(write_bytes(scratch("text.ckpt"), "hello")); },
                   Catch::Contains("not a mapg checkpoint"));
     check_refused(target.agent, target.rng, [&] { load(scratch("missing.ckpt")); }, Catch::Contains("cannot open"));
+    check_refused(target.agent, target.rng, [&] { load(path.parent_path()); },
+                  Catch::Contains("cannot read '" + path.parent_path().string() + "': it is a directory"));
   }
   SECTION("another env") {
     check_refused(target.agent, target.rng, [&] { mapg::load_checkpoint(path, target.agent, target.rng, "hopper"); },
@@ -201,7 +203,16 @@ TEST_CASE("bad checkpoints are refused and leave the agent and engine untouched"
     check_refused(narrow.agent, narrow.rng, [&] { mapg::load_checkpoint(path, narrow.agent, narrow.rng, env.name()); },
                   Catch::Contains("field 'actor'"));
   }
-  SECTION("a failed save leaves the previous file in place") {
+  SECTION("a save that fails part way leaves the previous file in place, whole") {
+    // The save writes `path.tmp` and renames it over `path`; a directory in the temporary's place makes it fail
+    // after the checkpoint has been assembled, where a crash or a full disk would.
+    auto temporary = path;
+    temporary += ".tmp";
+    std::filesystem::create_directory(temporary);
+    CHECK_THROWS_WITH(mapg::save_checkpoint(path, target.agent, target.rng, env.name()),
+                      Catch::Contains("save_checkpoint") && Catch::Contains(temporary.string()));
+    CHECK(read_bytes(path) == bytes);
+    std::filesystem::remove(temporary);
     CHECK_THROWS(mapg::save_checkpoint(path.parent_path() / "no_such_dir" / "x.ckpt", agent, rng, env.name()));
     CHECK(read_bytes(path) == bytes);
   }

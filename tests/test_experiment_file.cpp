@@ -283,8 +283,9 @@ TEST_CASE("a syntax error names the line and column, and a duplicate key and a m
   CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(twice); }),
              Contains(twice.string() + ": the key 'seeds' appears twice"));
   CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(scratch() / "absent.json"); }),
-             Contains("absent.json: cannot open the experiment file: No such file"));
-  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(scratch()); }), Contains("is a directory"));
+             Contains("experiment file: cannot open '" + (scratch() / "absent.json").string() + "': No such file"));
+  CHECK_THAT(error_of([&] { mapg::experiment::load_experiment(scratch()); }),
+             Contains("cannot read '" + scratch().string() + "': it is a directory"));
 }
 
 TEST_CASE("a size's own mistakes are named in the size", "[experiment]") {

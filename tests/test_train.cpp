@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
 
 namespace {
 
@@ -698,6 +699,15 @@ TEST_CASE("file errors name the path", "[train]") {
   mapg::write_file_atomically(dir / "f.txt", "new content");
   CHECK(read_text(dir / "f.txt") == "new content");
   CHECK(!std::filesystem::exists(dir / "f.txt.tmp"));
+
+  // Reading: the whole file, byte for byte (a NUL included); a missing file or a directory named by its path.
+  const std::string binary("a\0b\r\n", 5);
+  mapg::write_file_atomically(dir / "binary", binary);
+  CHECK(mapg::read_file(dir / "binary") == binary);
+  CHECK_THROWS_WITH(mapg::read_file(missing, "reader"),
+                    StartsWith("mapg: reader: cannot open '" + missing.string() + "': No such file"));
+  CHECK_THROWS_WITH(mapg::read_file(dir / "occupied"),
+                    Contains("cannot read '" + (dir / "occupied").string() + "': it is a directory, not a file"));
   std::filesystem::remove_all(dir);
 }
 

@@ -17,10 +17,8 @@
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -44,11 +42,7 @@ inline void save_json(const std::filesystem::path& path, const Json& json, const
 
 /// Reads the JSON document at `path`; mapg::Error naming the file (and line and column for a syntax error).
 inline Json load_json(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path.string(), "cannot be read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string content = text.str();
+  const std::string content = read_file(path, "load_json");
   try {
     return Json::parse(content);
   } catch (const Json::parse_error& error) {

@@ -14,15 +14,12 @@
 
 #include <mapg/core/error.hpp>
 #include <mapg/core/settings.hpp>
+#include <mapg/train/atomic_file.hpp>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -425,12 +422,7 @@ inline Experiment parse_experiment(const Reader& r, const Json& root) {
 /// the file and the key path of the first problem (a syntax error: the file, line and column).
 inline Experiment load_experiment(const std::filesystem::path& path, const std::string& size = "full") {
   const std::string file = path.string();
-  if (std::filesystem::is_directory(path)) fail(file, "is a directory, not an experiment file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(file, "cannot open the experiment file: ", std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  const Json root = detail::parse_document(text.str(), file);
+  const Json root = detail::parse_document(read_file(path, "experiment file"), file);
 
   const detail::Reader file_reader(file, nullptr, "");
   const detail::KeyPath top;

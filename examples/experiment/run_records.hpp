@@ -23,11 +23,7 @@ namespace fs = std::filesystem;
 
 /// A JSON file as a value; mapg::Error naming the file when it cannot be read or parsed.
 inline Json read_json_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path.string(), "cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return detail::parse_document(text.str(), path.string());
+  return detail::parse_document(read_file(path, "mapg-experiment"), path.string());
 }
 
 /// `value` written to `path` atomically, indented, with a final newline.

@@ -3,11 +3,11 @@
 // TR_STR / TR_LFT / TR_RGT segments), read from a small text format and validated on load.
 
 #include "mapg/core/error.hpp"
+#include "mapg/train/atomic_file.hpp"
 
 #include <algorithm>
 #include <cstdint>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -183,11 +183,7 @@ public:
 
   /// Reads and parses a track file.
   static Track load(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) fail("torcs.Track", "cannot open track file '", path, "'");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parse(text.str(), path);
+    return parse(read_file(path, "torcs.Track"), path);
   }
 
   [[nodiscard]] const std::string& name() const noexcept { return name_; }

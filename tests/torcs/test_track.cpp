@@ -115,7 +115,8 @@ TEST_CASE("track files with bad values or that do not close are rejected with th
   // Closes, but the two straights are 10.2 m apart on a 10 m wide track.
   CHECK_THROWS_WITH(Track::parse("track 1\nwidth 10\nstraight 100\nleft 5.1 180\nstraight 100\nleft 5.1 180\n"),
                     Contains("overlaps itself"));
-  CHECK_THROWS_WITH(Track::load("no/such/file.trk"), Contains("cannot open track file 'no/such/file.trk'"));
+  CHECK_THROWS_WITH(Track::load("no/such/file.trk"), Contains("torcs.Track: cannot open 'no/such/file.trk'"));
+  CHECK_THROWS_WITH(Track::load(mapg::torcs::shipped_track_dir().string()), Contains("it is a directory"));
   CHECK_THROWS_WITH(mapg::torcs::load_track("nosuch", mapg::torcs::shipped_track_dir()),
                     Contains("no shipped track named 'nosuch'"));
 }

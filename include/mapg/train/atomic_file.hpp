@@ -1,6 +1,7 @@
 #pragma once
-// Writing a whole file so that a crash never leaves a half-written one in its place: write a temporary
-// file next to it, flush it to disk, then rename it over the target (DESIGN §6).
+// Whole files: reading one, with errors that name it, and writing one so that a crash never leaves a
+// half-written one in its place: write a temporary file next to it, flush it to disk, then rename it over the
+// target (DESIGN §6).
 
 #include "mapg/core/error.hpp"
 
@@ -36,6 +37,25 @@ inline std::string file_error(std::string_view what, const std::filesystem::path
 }
 
 }  // namespace detail
+
+/// The whole contents of the file at `path`. Throws mapg::Error naming `where` (the caller) and the path when
+/// it cannot be read: missing, a directory, unreadable, or a read error.
+inline std::string read_file(const std::filesystem::path& path, const std::string& where = "read_file") {
+  std::error_code status_error;
+  if (std::filesystem::is_directory(path, status_error)) {
+    fail(where, "cannot read '", path.string(), "': it is a directory, not a file");
+  }
+  std::FILE* file = std::fopen(path.string().c_str(), "rb");
+  if (file == nullptr) fail(where, detail::file_error("open", path, errno));
+  std::string contents;
+  char buffer[1 << 16];
+  std::size_t got = 0;
+  while ((got = std::fread(buffer, 1, sizeof buffer, file)) > 0) contents.append(buffer, got);
+  const int error = std::ferror(file) != 0 ? errno : 0;
+  std::fclose(file);
+  if (error != 0) fail(where, detail::file_error("read", path, error));
+  return contents;
+}
 
 /// Replaces the file at `path` with `contents`, all or nothing: the bytes go to `<path>.tmp` in the same
 /// directory, are flushed (and fsync'ed where POSIX offers it), then renamed over `path`.

@@ -17,8 +17,6 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <string>
 #include <string_view>
@@ -134,11 +132,8 @@ class CheckpointReader {
 public:
   static constexpr bool reading = true;
 
-  explicit CheckpointReader(std::filesystem::path path) : path_(std::move(path)) {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) fail(where(), "cannot open the file");
-    bytes_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (in.bad()) fail(where(), "read error");
+  explicit CheckpointReader(std::filesystem::path path)
+      : path_(std::move(path)), bytes_(read_file(path_, "checkpoint")) {
     parse();
   }
 
@@ -276,7 +271,7 @@ private:
   }
 
   std::filesystem::path path_;
-  std::vector<char> bytes_;
+  std::string bytes_;
   std::map<std::string, std::string> header_;
   std::map<std::string, Field> fields_;
   std::uint32_t version_ = 0;

@@ -11,8 +11,6 @@
 #include <concepts>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <span>
 #include <string>
 #include <string_view>
@@ -232,9 +230,7 @@ private:
 /// checkpoint taken after `rows` rows drops the rows a killed process wrote after it. Quoted fields may hold line
 /// breaks. mapg::Error with the path if the file cannot be read or written, or has fewer rows than `rows`.
 inline void truncate_csv_rows(const std::filesystem::path& path, std::size_t rows) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail("truncate_csv_rows", detail::file_error("open for reading", path, errno));
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = read_file(path, "truncate_csv_rows");
   std::size_t lines = 0;  // the header, then the rows
   std::size_t end = 0;
   bool quoted = false;
