@@ -36,6 +36,11 @@ foreach(example point_mass residual_actor point_mass_entry gaussian_mapg_entry)
       -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/${example}.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
   set_tests_properties(docs.guide_${example} PROPERTIES LABELS "checks")
 endforeach()
+# docs/guarantees.md cites tests as the evidence of each promise: every test it names must exist.
+add_test(NAME docs.guarantees_tests_exist
+  COMMAND /usr/bin/python3 -B ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_test_names.py
+    ${PROJECT_SOURCE_DIR}/docs/guarantees.md ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(docs.guarantees_tests_exist PROPERTIES LABELS "checks")
 # The report script (tables and figures of an experiment directory) on a synthetic experiment.
 add_test(NAME example.experiment_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py
