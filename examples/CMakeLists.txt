@@ -14,18 +14,20 @@ target_include_directories(mapg_programs INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mapg_programs INTERFACE MAPG_VERSION="${PROJECT_VERSION}")
 
 # The git commit of the sources, for config.json: regenerated at every build (written only when it changed, so that
-# an unchanged commit recompiles nothing); empty outside a git checkout.
+# an unchanged commit recompiles nothing); empty outside a git checkout. Only train/source_commit.cpp includes it,
+# so that a new commit or an edited work tree recompiles that small file and not train's instantiations.
 add_custom_target(mapg_git_commit
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
     -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
   COMMENT "mapg: recording the git commit for config.json" VERBATIM)
+add_library(mapg_source_commit STATIC train/source_commit.cpp)
+target_include_directories(mapg_source_commit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(mapg_source_commit mapg_git_commit)
 
 # One translation unit per env family, so that the program's instantiations compile in parallel.
 add_executable(train train.cpp train/train_pendulum.cpp)
-target_link_libraries(train PRIVATE mapg_programs)
-add_dependencies(train mapg_git_commit)
-target_include_directories(train PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(train PRIVATE mapg_programs mapg_source_commit)
 target_compile_definitions(train PRIVATE
   MAPG_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_learning_curve.py"
   MAPG_PYTHON="${MAPG_PYTHON}")

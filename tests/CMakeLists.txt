@@ -2,15 +2,30 @@
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
+# Catch2's main, compiled once for every test binary here and in the subdirectories.
+add_library(mapg_test_main STATIC main.cpp)
+target_link_libraries(mapg_test_main PUBLIC Catch2::Catch2)
+
+# ASan and UBSan for the test binaries (mapg_test_sanitizers, MAPG_SANITIZE_TESTS): tests/cmake/sanitizers.cmake.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/sanitizers.cmake)
+
 file(GLOB MAPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(mapg_tests main.cpp ${MAPG_TEST_SOURCES})
-target_link_libraries(mapg_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options)
+list(REMOVE_ITEM MAPG_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_learning.cpp)
+add_executable(mapg_tests ${MAPG_TEST_SOURCES})
+target_link_libraries(mapg_tests PRIVATE mapg::mapg mapg_test_main mapg_project_options mapg_test_sanitizers)
 # test_experiment_file.cpp and test_process.cpp check the experiment runner's file format and the programs' process
 # helper (examples/experiment/, examples/common/).
 target_include_directories(mapg_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(mapg_tests PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/examples/experiments")
 # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
 catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
+
+# The learning checks (agents trained on Pendulum, tests/test_learning.cpp): a binary of their own, without
+# sanitizers, so that they run at full speed.
+add_executable(mapg_learning_tests test_learning.cpp)
+target_link_libraries(mapg_learning_tests PRIVATE mapg::mapg mapg_test_main mapg_project_options)
+target_include_directories(mapg_learning_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+catch_discover_tests(mapg_learning_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS "learning")
 
 # The allocation tests (every heap allocation counted around updates and env steps), a binary of their own:
 # tests/allocation/. They interpose malloc, so a sanitizer build leaves them out (MAPG_ALLOCATION_TESTS, CMakeLists.txt).

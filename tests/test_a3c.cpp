@@ -522,26 +522,3 @@ TEST_CASE("A3cConfig and A3cTrainConfig reject bad values, naming the field", "[
   CHECK_THROWS_WITH(mapg::train_a3c(make, agent, {.steps = 10, .progress = {.redraw_seconds = 0.0}}, rng),
                     Catch::Contains("A3cTrainConfig.progress.redraw_seconds"));
 }
-
-TEST_CASE("A3C learns Pendulum within 1M steps", "[a3c][learning][slow]") {
-  // One thread, so the seed fixes the run; docs/a3c.md has the four-thread runs.
-  constexpr std::uint64_t seed = 1;
-  constexpr std::int64_t steps = 1'000'000;
-  mapg::Pendulum<float> env;
-  mapg::A3cConfig config;  // defaults: 64-64, n = 20, γ 0.99, lr 1e-4 / 1e-3, β 1e-4, σ₀ 0.5
-  config.threads = 1;
-  mapg::Rng rng(seed);
-  mapg::A3c<mapg::Pendulum<float>> agent(env, config, rng);
-  const mapg::TrainSummary summary = mapg::train_a3c([] { return mapg::Pendulum<float>(); }, agent,
-                                                     {.steps = steps}, rng);
-  mapg::Pendulum<float> eval_env;
-  mapg::Rng eval_rng(seed + 1000);
-  mapg::UniformHead sampler;
-  const mapg::Evaluation evaluation = mapg::evaluate(eval_env, agent, sampler, 100, eval_rng);
-  std::printf("learning: a3c on pendulum, seed %llu, 1 thread, %lld steps in %.1f s, sigma %.3f: %s\n",
-              static_cast<unsigned long long>(seed), static_cast<long long>(summary.steps), summary.seconds,
-              agent.sigma(), mapg::format_evaluation(evaluation, "mean action").c_str());
-  CHECK(summary.steps == steps);
-  CHECK(evaluation.returns.size() == 100);
-  CHECK(evaluation.mean >= -400.0);
-}

@@ -1,8 +1,8 @@
 # The programs' shared parts (examples/common/, examples/train/): settings on the command line and in config.json for
 # every env and agent of the registries. Their own binary: it needs the programs' header-only libraries and the envs.
-add_executable(mapg_program_tests ${CMAKE_CURRENT_SOURCE_DIR}/../main.cpp test_train_settings.cpp test_registry_entries.cpp
+add_executable(mapg_program_tests test_train_settings.cpp test_registry_entries.cpp
   test_presets.cpp)
-target_link_libraries(mapg_program_tests PRIVATE mapg_programs Catch2::Catch2)
+target_link_libraries(mapg_program_tests PRIVATE mapg_programs mapg_source_commit mapg_test_main mapg_test_sanitizers)
 target_include_directories(mapg_program_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 include(${PROJECT_SOURCE_DIR}/examples/mujoco/find_mujoco.cmake)
 if(mujoco_FOUND)
@@ -12,4 +12,5 @@ if(mujoco_FOUND)
 endif()
 target_link_libraries(mapg_program_tests PRIVATE mapg_torcs)
 target_compile_definitions(mapg_program_tests PRIVATE MAPG_WITH_TORCS)
+mapg_compile_unoptimized(test_train_settings.cpp test_registry_entries.cpp test_presets.cpp)  # settings walks: tests/cmake/sanitizers.cmake
 catch_discover_tests(mapg_program_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS "programs")

@@ -1,14 +1,15 @@
 # Tests of the TORCS-style simulator and its SCR protocol (examples/torcs): one Catch2 binary. The SCR
 # tests talk over loopback (127.0.0.1, ports picked by the system) with bounded loops and time-outs.
-add_executable(mapg_torcs_tests ${PROJECT_SOURCE_DIR}/tests/main.cpp
+add_executable(mapg_torcs_tests
   test_track.cpp test_car.cpp test_env.cpp test_scr.cpp test_picture.cpp test_settings.cpp)
 target_include_directories(mapg_torcs_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(mapg_torcs_tests PRIVATE MAPG_TORCS_TRACK_DIR="${PROJECT_SOURCE_DIR}/examples/torcs/tracks")
 # test_settings.cpp walks the settings through the programs' flags and config.json (header-only libraries).
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
-target_link_libraries(mapg_torcs_tests PRIVATE mapg::mapg Catch2::Catch2 mapg_project_options
+target_link_libraries(mapg_torcs_tests PRIVATE mapg::mapg mapg_test_main mapg_project_options mapg_test_sanitizers
   CLI11::CLI11 nlohmann_json::nlohmann_json)
+mapg_compile_unoptimized(test_settings.cpp)  # settings walks: tests/cmake/sanitizers.cmake
 catch_discover_tests(mapg_torcs_tests EXTRA_ARGS -w NoTests)
 
 # The drive program end to end: the scripted driver on the oval, with its CSV and pictures.

@@ -239,6 +239,7 @@ TEST_CASE("a silent client: the server reuses its last action after the time-out
   double last_speed = -1.0;
   bool shutdown = false;
   int messages = 0;
+  int moving_from = 0;  // the first message after the action took effect
   while (!shutdown && messages < 100) {
     auto d = raw.receive(std::chrono::seconds(5));
     REQUIRE(d.has_value());
@@ -248,12 +249,15 @@ TEST_CASE("a silent client: the server reuses its last action after the time-out
     }
     ++messages;
     const double speed = parse_scr_sensors(parse_scr_message(d->data)).speed_x;
-    // The action may miss the first tick's time-out; from then on the server keeps reusing it.
-    if (messages > 3) CHECK(speed > last_speed);
+    // On a loaded machine the action may miss the first ticks' time-outs; once it has arrived, the server reuses
+    // it on every later tick, so the car gains speed on each one (without the reuse it would coast and slow).
+    if (moving_from == 0 && speed > 0.0) moving_from = messages;
+    if (moving_from != 0 && messages > moving_from) CHECK(speed > last_speed);
     last_speed = speed;
   }
   CHECK(shutdown);
-  CHECK(last_speed > 10.0);  // 0.8 s of full throttle on the one action sent
+  REQUIRE(moving_from != 0);
+  CHECK(moving_from < messages - 10);  // ten ticks of reuse at least
   CHECK(messages == 39);
   s.join();
   CHECK(s.report.shutdown);

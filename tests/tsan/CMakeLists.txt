@@ -1,6 +1,7 @@
 # The A3C tests again, built with ThreadSanitizer: its workers share the agent's global parameters, and this
-# run shows that they do so without a data race. One small binary (tests/main.cpp + tests/test_a3c.cpp
-# only: instrumented code compiles slowly), registered as the ctest entry `tsan.a3c` (label "tsan").
+# run shows that they do so without a data race. One small binary (tests/test_a3c.cpp only, with the shared
+# Catch2 main, which starts no thread: instrumented code compiles slowly), registered as the ctest entry
+# `tsan.a3c` (label "tsan").
 # The learning check ([slow]) is left out: instrumented, it would take minutes and prove nothing more.
 # Skipped when the compiler cannot build and link with -fsanitize=thread (its runtime, libtsan, ships with
 # GCC and Clang on Linux).
@@ -18,10 +19,10 @@ if(NOT MAPG_HAS_TSAN)
   return()
 endif()
 
-add_executable(mapg_tsan_tests ../main.cpp ../test_a3c.cpp)
+add_executable(mapg_tsan_tests ../test_a3c.cpp)
 # Not mapg_project_options: the main test binary already holds test_a3c.cpp to the warning flags, and
 # without -march=native GCC 12 does not report its AVX-512 intrinsics as uninitialised at -O1.
-target_link_libraries(mapg_tsan_tests PRIVATE mapg::mapg Catch2::Catch2)
+target_link_libraries(mapg_tsan_tests PRIVATE mapg::mapg mapg_test_main)
 # -O1 keeps the instrumented run fast and its reports readable; -g gives the reports file and line.
 target_compile_options(mapg_tsan_tests PRIVATE -fsanitize=thread -g -O1)
 target_link_options(mapg_tsan_tests PRIVATE -fsanitize=thread)
