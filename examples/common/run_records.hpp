@@ -40,14 +40,10 @@ inline void save_json(const std::filesystem::path& path, const Json& json, const
   write_file_atomically(path, json.dump(2) + "\n", where);
 }
 
-/// Reads the JSON document at `path`; mapg::Error naming the file (and line and column for a syntax error).
+/// Reads the JSON document at `path` (parse_json); mapg::Error naming the file (and line and column for a syntax
+/// error).
 inline Json load_json(const std::filesystem::path& path) {
-  const std::string content = read_file(path, "load_json");
-  try {
-    return Json::parse(content);
-  } catch (const Json::parse_error& error) {
-    fail_on_syntax_error(error, content, path.string());
-  }
+  return parse_json(read_file(path, "load_json"), path.string());
 }
 
 /// config.json: the record's metadata, every setting of `settings` at its key path, and `env_info`. `preset` names
@@ -85,6 +81,31 @@ inline Json config_settings(const Json& record, const std::string& where) {
   Json settings = record;
   for (const auto key : config_metadata) settings.erase(std::string(key));
   return settings;
+}
+
+/// What `train --config` takes from a run's config.json: its settings, and the env and agent they are of.
+struct ConfigRecord {
+  Json settings = Json::object();  ///< config_settings of the document
+  std::string env;                 ///< env.name
+  std::string agent;               ///< agent.name
+};
+
+/// Reads the text of a run's config.json, `where` naming it in messages: parse_json, config_settings, and the
+/// env's and agent's names, which a config.json must give as texts. mapg::Error for what does not fit.
+inline ConfigRecord parse_config_record(const std::string& text, const std::string& where) {
+  ConfigRecord record;
+  record.settings = config_settings(parse_json(text, where), where);
+  const auto name = [&](const char* part) -> std::string {
+    const auto group = record.settings.find(part);
+    if (group == record.settings.end() || !group->is_object() || !group->contains("name") ||
+        !(*group)["name"].is_string()) {
+      fail(where, part, ".name: missing (a config.json names its env and agent)");
+    }
+    return (*group)["name"].get<std::string>();
+  };
+  record.env = name("env");
+  record.agent = name("agent");
+  return record;
 }
 
 /// trace.csv: every step of the first evaluation episodes (thesis Fig. 5.3 plots the pendulum's angle and the

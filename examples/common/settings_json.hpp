@@ -88,13 +88,14 @@ inline void collect_leaves(const Json& object, const std::string& prefix, std::v
 
 }  // namespace detail
 
-/// Throws mapg::Error for a syntax error in the JSON `text` of `file`, at its line and column
-/// (`grid.json:3:17: syntax error ...`), with nlohmann's message without its own position prefix.
-[[noreturn]] inline void fail_on_syntax_error(const Json::parse_error& error, const std::string& text,
-                                              const std::string& file) {
+namespace detail {
+
+/// Throws mapg::Error naming `file`, and the line and column of the byte before `position` in `text`.
+[[noreturn]] inline void fail_at_position(std::size_t position, const std::string& text, const std::string& file,
+                                          const std::string& message) {
   std::size_t line = 1;
   std::size_t column = 1;
-  const std::size_t end = std::min<std::size_t>(error.byte == 0 ? 0 : error.byte - 1, text.size());
+  const std::size_t end = std::min<std::size_t>(position == 0 ? 0 : position - 1, text.size());
   for (std::size_t i = 0; i < end; ++i) {
     if (text[i] == '\n') {
       ++line;
@@ -103,11 +104,103 @@ inline void collect_leaves(const Json& object, const std::string& prefix, std::v
       ++column;
     }
   }
-  std::string message = error.what();
-  if (const auto column_at = message.find("column "); column_at != std::string::npos) {
-    if (const auto colon = message.find(": ", column_at); colon != std::string::npos) message = message.substr(colon + 2);
-  }
   fail(file + ":" + std::to_string(line) + ":" + std::to_string(column), message);
+}
+
+/// nlohmann's message without its `[json.exception...]` prefix and its own position (`... column 5: `).
+inline std::string json_message(const std::string& what) {
+  std::string message = what;
+  if (const auto column_at = message.find("column "); column_at != std::string::npos) {
+    if (const auto colon = message.find(": ", column_at); colon != std::string::npos) return message.substr(colon + 2);
+  }
+  if (message.starts_with("[json.exception.")) {
+    if (const auto close = message.find("] "); close != std::string::npos) return message.substr(close + 2);
+  }
+  return message;
+}
+
+}  // namespace detail
+
+/// Throws mapg::Error for a syntax error in the JSON `text` of `file`, at its line and column
+/// (`grid.json:3:17: syntax error ...`), with nlohmann's message without its own position prefix.
+[[noreturn]] inline void fail_on_syntax_error(const Json::parse_error& error, const std::string& text,
+                                              const std::string& file) {
+  detail::fail_at_position(error.byte, text, file, detail::json_message(error.what()));
+}
+
+/// The deepest nesting of arrays and objects that parse_json reads. Settings files nest a few levels; the
+/// readers of a document (merging, copying, printing) recurse once a level, so a bound keeps them off the stack's end.
+inline constexpr std::size_t json_max_depth = 64;
+
+namespace detail {
+
+// The checks of parse_json, made as nlohmann's parser reads the text (its SAX interface), before any value is
+// built: nesting, keys given twice in one object, and every error with its position.
+class JsonChecks final : public nlohmann::json_sax<Json> {
+public:
+  JsonChecks(const std::string& text, const std::string& file) : text_(text), file_(file) {}
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override {
+    open();
+    keys_.emplace_back();
+    return true;
+  }
+  bool key(string_t& key) override {
+    if (!keys_.back().insert(key).second) fail(file_, "the key '", key, "' appears twice in one object");
+    return true;
+  }
+  bool end_object() override {
+    keys_.pop_back();
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    open();
+    return true;
+  }
+  bool end_array() override {
+    --depth_;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception& error) override {
+    // 406: a number beyond double's range, which nlohmann refuses with an out_of_range error of no position.
+    if (error.id == 406) fail_at_position(position, text_, file_, "the number " + last_token + " is beyond the range of a double");
+    fail_at_position(position, text_, file_, json_message(error.what()));
+  }
+
+private:
+  void open() {
+    if (++depth_ > json_max_depth) {
+      fail(file_, "arrays and objects nest deeper than ", json_max_depth, " levels");
+    }
+  }
+
+  const std::string& text_;
+  const std::string& file_;
+  std::size_t depth_ = 0;
+  std::vector<std::set<std::string>> keys_;  // of each object being read, innermost last
+};
+
+}  // namespace detail
+
+/// Parses the JSON `text` read from `file`. mapg::Error naming the file for a syntax error (and its line and
+/// column: `x.json:3:17: syntax error ...`), a number beyond double's range (also at its line and column), a key
+/// given twice in one object (JSON readers keep one of the two silently) and nesting deeper than json_max_depth.
+inline Json parse_json(const std::string& text, const std::string& file) {
+  detail::JsonChecks checks(text, file);
+  Json::sax_parse(text, &checks);
+  try {
+    return Json::parse(text);
+  } catch (const Json::exception& error) {  // not reached: the checks above read the same text
+    fail(file, detail::json_message(error.what()));
+  }
 }
 
 /// A setting's value as JSON; lists as arrays.

@@ -267,27 +267,11 @@ private:
   std::string size_name_;
 };
 
-/// Parses `text`, read from `file`; a syntax error names the file, line and column: `x.json:3:17: syntax error ...`.
-/// A key given twice in one object is refused too (JSON readers keep one of the two silently).
+/// Parses `text`, read from `file` (examples::parse_json): a syntax error names the file, line and column
+/// (`x.json:3:17: syntax error ...`); a key given twice in one object, a number beyond double's range and nesting
+/// deeper than examples::json_max_depth are refused too.
 inline Json parse_document(const std::string& text, const std::string& file) {
-  std::vector<std::vector<std::string>> keys;  // of each object being read, innermost last
-  const auto no_duplicates = [&](int, Json::parse_event_t event, Json& parsed) {
-    if (event == Json::parse_event_t::object_start) keys.emplace_back();
-    if (event == Json::parse_event_t::object_end) keys.pop_back();
-    if (event == Json::parse_event_t::key) {
-      const auto& key = parsed.get_ref<const std::string&>();
-      if (std::find(keys.back().begin(), keys.back().end(), key) != keys.back().end()) {
-        fail(file, "the key '", key, "' appears twice in one object");
-      }
-      keys.back().push_back(key);
-    }
-    return true;
-  };
-  try {
-    return Json::parse(text, no_duplicates);
-  } catch (const Json::parse_error& error) {
-    mapg::examples::fail_on_syntax_error(error, text, file);
-  }
+  return examples::parse_json(text, file);
 }
 
 inline constexpr std::string_view version_1_note =
@@ -418,11 +402,12 @@ inline Experiment parse_experiment(const Reader& r, const Json& root) {
 
 }  // namespace detail
 
-/// Reads the experiment file at `path` with size `size` applied ("full": the file as it is). mapg::Error naming
-/// the file and the key path of the first problem (a syntax error: the file, line and column).
-inline Experiment load_experiment(const std::filesystem::path& path, const std::string& size = "full") {
-  const std::string file = path.string();
-  const Json root = detail::parse_document(read_file(path, "experiment file"), file);
+/// Reads the text of an experiment file, `file` naming it in messages, with size `size` applied ("full": the file
+/// as it is). mapg::Error naming the file and the key path of the first problem (a syntax error: the file, line
+/// and column).
+inline Experiment parse_experiment_text(const std::string& text, const std::string& file,
+                                        const std::string& size = "full") {
+  const Json root = detail::parse_document(text, file);
 
   const detail::Reader file_reader(file, nullptr, "");
   const detail::KeyPath top;
@@ -462,6 +447,11 @@ inline Experiment load_experiment(const std::filesystem::path& path, const std::
   e.size = size;
   e.size_names = std::move(names);
   return e;
+}
+
+/// Reads the experiment file at `path` with size `size` applied: parse_experiment_text on its contents.
+inline Experiment load_experiment(const std::filesystem::path& path, const std::string& size = "full") {
+  return parse_experiment_text(read_file(path, "experiment file"), path.string(), size);
 }
 
 /// The grid of `experiment`, env by env, then agent by agent, then seed by seed. Each run's arguments are

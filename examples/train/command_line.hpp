@@ -99,16 +99,10 @@ inline RunChoice choose(int argc, char** argv) {
     choice.preset = *preset;
   }
   if (!choice.config.empty()) {
-    choice.recorded = config_settings(load_json(choice.config), choice.config);
-    const auto recorded_name = [&](const char* part) -> std::string {
-      const auto* name = choice.recorded.contains(part) ? &choice.recorded[part] : nullptr;
-      if (name == nullptr || !name->contains("name") || !(*name)["name"].is_string()) {
-        fail(choice.config, part, ".name: missing (a config.json names its env and agent)");
-      }
-      return (*name)["name"].get<std::string>();
-    };
-    const std::string recorded_env = recorded_name("env");
-    const std::string recorded_agent = recorded_name("agent");
+    ConfigRecord record = parse_config_record(read_file(choice.config, "load_json"), choice.config);
+    choice.recorded = std::move(record.settings);
+    const std::string recorded_env = record.env;
+    const std::string recorded_agent = record.agent;
     if (agent && *agent != recorded_agent) {
       throw UsageError{"--config records agent.name " + recorded_agent + "; a flag cannot change it to " + *agent +
                        " (start a new run instead)"};
@@ -129,6 +123,17 @@ inline RunChoice choose(int argc, char** argv) {
     choice.env_argument = choice.env_text.substr(colon + 1);
   }
   return choice;
+}
+
+/// Reads a record's settings (RunChoice::recorded) into `settings` as `train --config` does: the noise type first,
+/// since it decides which noise settings exist, then every setting (settings_from_json). `where` names the record
+/// in messages; `given` collects the paths read. mapg::Error for a setting that does not exist or fit.
+template <class Settings>
+void read_recorded_settings(const Json& recorded, Settings& settings, const std::string& where, GivenSettings& given) {
+  if (const Json* type = detail::find_path(recorded, "noise.type"); type != nullptr && type->is_string()) {
+    set_setting(settings, "noise.type", type->get<std::string>(), where + ": noise.type");
+  }
+  settings_from_json(recorded, settings, where, "", &given);
 }
 
 /// The further names of some settings' flags: the short flags train had before every setting was one.

@@ -40,10 +40,8 @@ template <class EnvKind, class AgentKind>
 int train_main(int argc, char** argv, const RunChoice& choice) {
   RunSettings<EnvKind, AgentKind> settings;
   GivenSettings given;
-  // The noise type decides which noise settings exist: it is read first.
-  if (const Json* type = find_path(choice.recorded, "noise.type"); type != nullptr && type->is_string()) {
-    set_setting(settings, "noise.type", type->get<std::string>(), choice.config + ": noise.type");
-  }
+  // The record's settings (none without --config); a preset comes with no record (choose() refuses both).
+  read_recorded_settings(choice.recorded, settings, choice.config, given);
   std::string preset_used;  // config.json's "preset": the one given, if it set anything of this agent
   if (!choice.preset.empty()) {
     const Preset& preset = find_preset(choice.preset, "--preset");
@@ -59,7 +57,6 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
                    settings.agent.name.c_str(), list.c_str());
     }
   }
-  settings_from_json(choice.recorded, settings, choice.config, "", &given);
   if (!choice.env_argument.empty()) {
     if constexpr (requires { EnvKind::argument; }) {
       set_setting(settings, "env." + std::string(EnvKind::argument), choice.env_argument, "--env " + choice.env_text);

@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <utility>
 
 namespace mapg {
 
@@ -65,7 +67,9 @@ public:
   }
 
   /// The sums as checkpoint fields `name.sum`, `name.sum_squares`, `name.count` (train/checkpoint.hpp); a reader
-  /// refuses sums that are not finite, a negative sum of squares and a count that is not positive.
+  /// refuses sums that are not finite, a negative sum of squares, a count below the prior's or not finite, and sums
+  /// whose mean or variance is not finite in S (a sum near double's limit over a small count), which would make
+  /// every normalised observation infinite or NaN.
   template <class Archive>
   void checkpoint_fields(Archive& archive, const std::string& name) {
     Vector<double> sum = sum_, sum_squares = sum_squares_;
@@ -77,8 +81,19 @@ public:
     detail::check_finite(archive, name + ".sum_squares", sum_squares);
     detail::check_entries(archive, name + ".sum_squares", sum_squares, [](double x) { return x >= 0; },
                           "but a sum of squares is never negative");
-    detail::check_field(archive, std::isfinite(count[0]) && count[0] > 0, name + ".count", "is ", count[0],
-                        "; a count of observations (with the prior's ", prior, ") is positive and finite");
+    detail::check_field(archive, std::isfinite(count[0]) && count[0] >= prior, name + ".count", "is ", count[0],
+                        "; a count of observations starts at the prior's ", prior, " and is finite");
+    if constexpr (Archive::reading) {
+      for (Index i = 0; i < sum.size(); ++i) {
+        const auto [mean, variance] = moments(sum[i], sum_squares[i], count[0]);
+        detail::check_field(archive,
+                            std::isfinite(mean) && std::abs(mean) <= static_cast<double>(std::numeric_limits<S>::max()) &&
+                                std::isfinite(variance) && variance <= static_cast<double>(std::numeric_limits<S>::max()),
+                            name + ".sum", "and '", name, ".sum_squares' give component ", i, " a mean of ", mean,
+                            " and a variance of ", variance, " over a count of ", count[0],
+                            ", which are not finite in the agent's scalar type");
+      }
+    }
     if (!detail::archive_applies(archive)) return;
     sum_ = sum;
     sum_squares_ = sum_squares;
@@ -88,10 +103,15 @@ public:
 
 private:
   // The mean and 1/std from the sums, component by component (no allocation: update runs every env step).
+  // The mean and the variance (floored) of one component from its sums.
+  static std::pair<double, double> moments(double sum, double sum_squares, double count) {
+    const double mean = sum / count;
+    return {mean, std::max(sum_squares / count - mean * mean, variance_floor)};
+  }
+
   void refresh() {
     for (Index i = 0; i < size(); ++i) {
-      const double mean = sum_[i] / count_;
-      const double variance = std::max(sum_squares_[i] / count_ - mean * mean, variance_floor);
+      const auto [mean, variance] = moments(sum_[i], sum_squares_[i], count_);
       mean_[i] = static_cast<S>(mean);
       inverse_std_[i] = static_cast<S>(1 / std::sqrt(variance));
     }

@@ -64,10 +64,14 @@ void check_finite(const Archive& archive, std::string_view name, const Eigen::De
                 "which is not finite");
 }
 
+/// The largest count a checkpoint may hold (2^62): more steps, episodes or updates than any run makes, and far
+/// enough below the int64 limit that counting on from it cannot overflow.
+inline constexpr std::int64_t max_checkpoint_count = std::int64_t{1} << 62;
+
 /// Field `name` as an integer, refused outside [low, high].
 template <class Archive>
 void integer_field(Archive& archive, const std::string& name, std::int64_t& value, std::int64_t low,
-                   std::int64_t high = std::numeric_limits<std::int64_t>::max()) {
+                   std::int64_t high = max_checkpoint_count) {
   archive.field(name, value);
   check_field(archive, value >= low, name, "is ", value, "; it must be at least ", low);
   check_field(archive, value <= high, name, "is ", value, "; it must be at most ", high);
@@ -76,7 +80,7 @@ void integer_field(Archive& archive, const std::string& name, std::int64_t& valu
 /// An integer member as field `name`, refused outside [low, high]: read into a copy, stored in the applying pass.
 template <class Archive, std::integral T>
 void archive_integer(Archive& archive, const std::string& name, T& member, std::int64_t low,
-                     std::int64_t high = std::numeric_limits<std::int64_t>::max()) {
+                     std::int64_t high = max_checkpoint_count) {
   std::int64_t value = member;
   integer_field(archive, name, value, low, high);
   if (archive_applies(archive)) member = static_cast<T>(value);

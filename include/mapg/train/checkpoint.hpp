@@ -2,7 +2,8 @@
 // Checkpoints: an agent's complete learning state (networks, targets, optimiser moments, counters, noise state,
 // the caller's engine and, optionally, the replay) in a versioned binary file with a checksum.
 // `save_checkpoint(path, agent, rng)` writes it atomically; `load_checkpoint(path, agent, rng)` restores it, or
-// refuses a file that does not fit or holds an unusable value, and then has changed nothing.
+// refuses a file that does not fit or holds an unusable value, and then has changed nothing. `checkpoint_bytes` and
+// a CheckpointReader made from bytes do the same without a file.
 
 #include "mapg/core/error.hpp"
 #include "mapg/core/random.hpp"
@@ -17,6 +18,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
 #include <string_view>
@@ -97,7 +99,8 @@ public:
     else detail::put(fields_, static_cast<std::uint64_t>(value));
   }
 
-  void save(const std::filesystem::path& path) const {
+  /// The checkpoint as the bytes of its file: signature, version, header, fields and checksum.
+  [[nodiscard]] std::string bytes() const {
     std::string out(detail::checkpoint_magic, sizeof detail::checkpoint_magic);
     detail::put(out, checkpoint_version);
     detail::put(out, static_cast<std::uint32_t>(header_.size()));
@@ -105,8 +108,10 @@ public:
     detail::put(out, count_);
     out += fields_;
     detail::put(out, detail::fnv1a(out));
-    write_file_atomically(path, out, "save_checkpoint");
+    return out;
   }
+
+  void save(const std::filesystem::path& path) const { write_file_atomically(path, bytes(), "save_checkpoint"); }
 
 private:
   void begin_field(std::string_view name, std::uint8_t kind, Index rows, Index cols) {
@@ -123,7 +128,9 @@ private:
   std::uint32_t count_ = 0;
 };
 
-/// Reads and verifies a checkpoint file (magic, version, checksum, structure) on construction; then the agent's
+/// Reads and verifies a checkpoint (magic, version, checksum, structure), from a file or from its bytes, on
+/// construction. Structure: every header key and field name once, each field's values within the file, and no
+/// dimension of a field (an empty field's included) larger than the file has bytes. Then the agent's
 /// fields are visited twice, each time read into the visitor's copies: `checking`, in which every field must be
 /// present, of the right kind and shape, and every value usable (the visitor refuses one that is not, through
 /// `refuse`), then applying, in which the visitor stores its copies. A checkpoint that does not fit is refused in
@@ -133,11 +140,16 @@ public:
   static constexpr bool reading = true;
 
   explicit CheckpointReader(std::filesystem::path path)
-      : path_(std::move(path)), bytes_(read_file(path_, "checkpoint")) {
+      : source_(path.string()), bytes_(read_file(path, "checkpoint")) {
+    parse();
+  }
+  /// The checkpoint whose file holds `bytes`; `source` names it in messages (as a path would).
+  CheckpointReader(std::string bytes, std::string source) : source_(std::move(source)), bytes_(std::move(bytes)) {
     parse();
   }
 
-  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+  /// The path read, or the source name given with the bytes.
+  [[nodiscard]] const std::string& source() const noexcept { return source_; }
   [[nodiscard]] std::uint32_t version() const noexcept { return version_; }
   [[nodiscard]] bool checking() const noexcept { return checking_; }
   void set_checking(bool checking) noexcept { checking_ = checking; }
@@ -179,7 +191,10 @@ public:
       refuse(name, "is ", f.rows, "x", f.cols, ", the agent's is ", values.rows(), "x", values.cols());
     }
     values.resize(static_cast<Index>(f.rows), static_cast<Index>(f.cols));
-    std::memcpy(values.data(), bytes_.data() + f.offset, sizeof(T) * static_cast<std::size_t>(values.size()));
+    // An empty array has no data pointer, which memcpy must not be given even for no bytes.
+    if (values.size() != 0) {
+      std::memcpy(values.data(), bytes_.data() + f.offset, sizeof(T) * static_cast<std::size_t>(values.size()));
+    }
   }
   /// Reads the single number of field `name` into `value` (std::int64_t or std::uint64_t, the stored kinds).
   template <class T>
@@ -199,7 +214,7 @@ private:
     std::size_t offset;
   };
 
-  [[nodiscard]] std::string where() const { return "checkpoint " + path_.string(); }
+  [[nodiscard]] std::string where() const { return "checkpoint " + source_; }
 
   const Field& lookup(std::string_view name, std::uint8_t kind) const {
     const auto it = fields_.find(std::string(name));
@@ -247,7 +262,10 @@ private:
       const std::string_view line = text.substr(0, newline);
       const std::size_t eq = line.find('=');
       if (eq == std::string_view::npos) fail(where(), "has a malformed header line '", line, "'");
-      header_[std::string(line.substr(0, eq))] = std::string(line.substr(eq + 1));
+      // A key given twice would be read as one of its values, silently: refused (a writer never repeats one).
+      if (!header_.emplace(std::string(line.substr(0, eq)), std::string(line.substr(eq + 1))).second) {
+        fail(where(), "has the header key '", line.substr(0, eq), "' twice");
+      }
       text = newline == std::string_view::npos ? std::string_view() : text.substr(newline + 1);
     }
     const auto count = take<std::uint32_t>(at, end, "field count");
@@ -262,15 +280,21 @@ private:
       f.cols = take<std::uint64_t>(at, end, name.c_str());
       const std::size_t width = f.kind <= 1 ? 4 : 8;
       if (f.kind < 1 || f.kind > 4) fail(where(), "field '", name, "' has an unknown kind ", int{f.kind});
+      // Each dimension bounded by the file's size: then rows * cols cannot overflow, every dimension fits Eigen's
+      // Index, and an empty field (0 x n) cannot ask for n of anything (a loop over its columns, a resize).
+      if (f.rows > bytes_.size() || f.cols > bytes_.size()) {
+        fail(where(), "field '", name, "' is ", f.rows, "x", f.cols, ", larger than the whole file (", bytes_.size(),
+             " bytes) can hold");
+      }
       if (f.rows != 0 && f.cols > (end - at) / width / f.rows) fail(where(), "is truncated (in field '", name, "')");
       f.offset = at;
       at += static_cast<std::size_t>(f.rows * f.cols) * width;
-      fields_[name] = f;
+      if (!fields_.emplace(name, f).second) fail(where(), "has the field '", name, "' twice");
     }
     if (at != end) fail(where(), "has ", end - at, " unexpected bytes after its fields");
   }
 
-  std::filesystem::path path_;
+  std::string source_;
   std::string bytes_;
   std::map<std::string, std::string> header_;
   std::map<std::string, Field> fields_;
@@ -317,11 +341,10 @@ void write_checkpoint_header(CheckpointWriter& writer, const Agent& agent, std::
 
 }  // namespace detail
 
-/// Saves `agent`'s learning state and `rng`'s state to `path` (written to a temporary file, then renamed, so
-/// a crash never leaves half a checkpoint in place of a good one). `env_name` is checked again on load.
+/// The checkpoint of `agent`'s learning state and `rng`'s state, as the bytes save_checkpoint writes to its file
+/// (a CheckpointReader made from them reads it back). `env_name` is checked again on load.
 template <class Agent>
-void save_checkpoint(const std::filesystem::path& path, Agent& agent, const Rng& rng, std::string_view env_name,
-                     CheckpointOptions options = {}) {
+std::string checkpoint_bytes(Agent& agent, const Rng& rng, std::string_view env_name, CheckpointOptions options = {}) {
   CheckpointWriter writer;
   detail::write_checkpoint_header(writer, agent, env_name, options);
   agent.checkpoint_fields(writer, options.include_replay);
@@ -333,7 +356,15 @@ void save_checkpoint(const std::filesystem::path& path, Agent& agent, const Rng&
     writer.field("train.episodes", position.episodes);
     writer.field("train.updates", position.updates);
   }
-  writer.save(path);
+  return writer.bytes();
+}
+
+/// Saves `agent`'s learning state and `rng`'s state to `path` (written to a temporary file, then renamed, so
+/// a crash never leaves half a checkpoint in place of a good one). `env_name` is checked again on load.
+template <class Agent>
+void save_checkpoint(const std::filesystem::path& path, Agent& agent, const Rng& rng, std::string_view env_name,
+                     CheckpointOptions options = {}) {
+  write_file_atomically(path, checkpoint_bytes(agent, rng, env_name, options), "save_checkpoint");
 }
 
 /// Restores what save_checkpoint wrote into `agent` and `rng`. A file that is corrupt, truncated, of another
@@ -342,10 +373,10 @@ void save_checkpoint(const std::filesystem::path& path, Agent& agent, const Rng&
 /// head outside [0, M), a value that is not finite, a negative count, an engine state of zeros) is refused with
 /// mapg::Error naming the field, and then neither `agent` nor `rng` has changed. With `position`, the train
 /// loop's position is read too (the file must have one). Returns whether the replay was restored.
+/// `reader` has read the checkpoint, from a file or from bytes; see the overload that takes a path.
 template <class Agent>
-bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, std::string_view env_name,
+bool load_checkpoint(CheckpointReader& reader, Agent& agent, Rng& rng, std::string_view env_name,
                      TrainPosition* position = nullptr) {
-  CheckpointReader reader(path);
   for (const auto& [key, value] : detail::checkpoint_identity(agent, env_name)) {
     if (key == "noise" && reader.version() < 3) continue;  // version 2 recorded no noise type
     reader.expect(key, value);
@@ -368,6 +399,14 @@ bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, 
   rng.set_state(words);
   if (position != nullptr) *position = saved;
   return with_replay;
+}
+
+/// Restores what save_checkpoint wrote to `path` into `agent` and `rng`: the overload above, on that file.
+template <class Agent>
+bool load_checkpoint(const std::filesystem::path& path, Agent& agent, Rng& rng, std::string_view env_name,
+                     TrainPosition* position = nullptr) {
+  CheckpointReader reader(path);
+  return load_checkpoint(reader, agent, rng, env_name, position);
 }
 
 }  // namespace mapg
