@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages that mapg's build, tests and examples need, and only those missing.
 # When everything is present it does nothing (no apt-get at all, so it also works offline).
 #
-#   scripts/install-deps.sh           compiler, CMake, Eigen, Catch2, matplotlib, SciPy, ccache, MuJoCo, CLI11, nlohmann-json
+#   scripts/install-deps.sh           compiler, CMake, Eigen, Catch2, matplotlib, SciPy, ccache, MuJoCo, CLI11, nlohmann-json,
+#                                     clang and its libFuzzer
 #   scripts/install-deps.sh --bench   also PyTorch, for the benchmark's reference implementation
 #
 # As root it runs apt-get; as anyone else it prints the command to run and exits non-zero if something is missing.
@@ -20,10 +21,12 @@ names=(
   libmujoco-samples   # examples/mujoco
   libcli11-dev        # the programs' command lines
   nlohmann-json3-dev  # the programs' JSON records and experiment files
+  clang               # the fuzz targets (fuzz/): libFuzzer is clang's
+  libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for clang 14
 )
 
 usage() {
-  sed -n '2,7s/^# \{0,1\}//p' "$0"
+  sed -n '2,8s/^# \{0,1\}//p' "$0"
 }
 
 for arg in "$@"; do

@@ -116,6 +116,9 @@ add_subdirectory(tsan)
 # The TORCS-style simulator and SCR protocol tests (examples/torcs), their own binary.
 add_subdirectory(torcs)
 
+# The libFuzzer targets of fuzz/, built with clang apart from this build and run for a bounded time (label fuzz).
+add_subdirectory(fuzz)
+
 # The programs' settings, flags and records (examples/common, examples/train), their own binary.
 if(MAPG_BUILD_EXAMPLES)
   add_subdirectory(programs)

@@ -16,10 +16,12 @@
 #include "learning_state.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 #include <unistd.h>
 
@@ -230,11 +232,28 @@ TEST_CASE("bad A3C checkpoints are refused and change nothing", "[a3c][checkpoin
     with("critic.adam.steps", 0, std::int64_t{-2}, "-2");
     with("sigma_parameter", 0, std::numeric_limits<float>::quiet_NaN(), "not finite");
     with("sigma.adam.v", 0, -1.0f, "-1");
+    with("updates", 0, (std::int64_t{1} << 62) + 1, "must be at most 4611686018427387904");
+    with("actor.adam.steps", 0, (std::int64_t{1} << 62) + 1, "must be at most 4611686018427387904");
     CheckpointFile zero_stream(bytes);
     for (std::size_t i = 0; i < 4; ++i) zero_stream.field("worker_streams").set(i, std::uint64_t{0});
     const auto zero_path = write_bytes(scratch("zero.ckpt"), zero_stream.bytes());
     check_refused(target, other, [&] { load(zero_path); },
                   Catch::Contains("'worker_streams'") && Catch::Contains("column 0 is all zero"));
+  }
+  SECTION("a field or a header key given twice behind a recomputed checksum") {
+    CheckpointFile field(bytes);
+    field.fields.push_back(field.field("sigma_parameter"));
+    CheckpointFile key(bytes);
+    key.header.emplace_back("agent", "a3c");
+    for (const auto& [crafted, what] : {std::pair{field, "has the field 'sigma_parameter' twice"},
+                                        std::pair{key, "has the header key 'agent' twice"}}) {
+      check_refused(target, other,
+                    [&] {
+                      mapg::CheckpointReader reader(crafted.bytes(), "crafted.ckpt");
+                      mapg::load_checkpoint(reader, target, other, env.name());
+                    },
+                    Catch::Contains(what));
+    }
   }
   SECTION("a save with the replay, which A3C does not have") {
     const auto no_file = scratch("replay.ckpt");

@@ -355,6 +355,86 @@ TEST_CASE("a version 2 checkpoint, which records no noise type, is still read", 
   std::filesystem::remove_all(path.parent_path());
 }
 
+TEST_CASE("a checkpoint read from its bytes restores what its file does", "[checkpoint]") {
+  const auto path = scratch("bytes.ckpt");
+  SavedRun saved(path, 21, 120);
+  const std::string bytes = mapg::checkpoint_bytes(saved.agent, saved.rng, saved.env.name(), {.include_replay = true});
+  CHECK(bytes == read_bytes(path));
+  Trained<mapg::Mapg<Env, 4>> target(small_config(), 22, 80);
+  mapg::CheckpointReader reader(bytes, "in memory");
+  CHECK(reader.source() == "in memory");
+  REQUIRE(mapg::load_checkpoint(reader, target.agent, target.rng, saved.env.name()));
+  CHECK(changes_since(learning_state(saved.agent, saved.rng), target.agent, target.rng) == "");
+  CHECK_THROWS_WITH(mapg::CheckpointReader(bytes.substr(0, 40), "cut short"),
+                    Catch::Contains("checkpoint cut short: ") && Catch::Contains("corrupt or truncated"));
+  std::filesystem::remove_all(path.parent_path());
+}
+
+TEST_CASE("a crafted structure behind a recomputed checksum is refused by the reader and changes nothing",
+          "[checkpoint][errors]") {
+  const auto path = scratch("structure.ckpt");
+  SavedRun saved(path, 23, 100);
+  const CheckpointFile file(read_bytes(path));
+  Trained<mapg::Mapg<Env, 4>> target(small_config(), 24, 80);
+  const auto refused = [&](const CheckpointFile& crafted, const std::string& what) {
+    check_refused(target.agent, target.rng,
+                  [&] {
+                    mapg::CheckpointReader reader(crafted.bytes(), "crafted.ckpt");
+                    mapg::load_checkpoint(reader, target.agent, target.rng, target.env.name());
+                  },
+                  Catch::Contains("checkpoint crafted.ckpt: ") && Catch::Contains(what));
+  };
+  // The file of an empty replay, whose arrays hold no column and, but for their shape, nothing to check.
+  CheckpointFile empty = file;
+  empty.field("replay.size").set(0, std::int64_t{0});
+  for (const char* name : {"replay.observation", "replay.action", "replay.next_observation", "replay.reward",
+                           "replay.continuation", "replay.head"}) {
+    auto& f = empty.field(name);
+    (f.cols == 1 ? f.rows : f.cols) = 0;
+    f.values.clear();
+  }
+  const std::uint64_t two_to_63 = std::uint64_t{1} << 63;
+
+  SECTION("an empty array of 2^63 rows or columns, which no file could hold") {
+    CheckpointFile rows = empty;
+    rows.field("replay.observation").rows = two_to_63;  // was resized to a negative row count
+    refused(rows, "field 'replay.observation' is 9223372036854775808x0, larger than the whole file");
+    CheckpointFile cols = empty;
+    cols.field("replay.reward").rows = 0;
+    cols.field("replay.reward").cols = std::uint64_t{1} << 62;  // its columns were looped over, one by one
+    refused(cols, "field 'replay.reward' is 0x4611686018427387904, larger than the whole file");
+  }
+  SECTION("a header key or a field given twice") {
+    CheckpointFile key = file;
+    key.header.emplace_back("env", "pendulum");
+    refused(key, "has the header key 'env' twice");
+    CheckpointFile field = file;
+    field.fields.push_back(field.field("updates"));
+    field.fields.back().set(0, std::int64_t{7});
+    refused(field, "has the field 'updates' twice");
+  }
+  SECTION("counts beyond 2^62") {
+    for (const char* name : {"updates", "actor.adam.steps", "critic0.adam.steps"}) {
+      CheckpointFile crafted = file;
+      crafted.field(name).set(0, (std::int64_t{1} << 62) + 1);
+      refused(crafted,
+              std::string("field '") + name + "' is 4611686018427387905; it must be at most 4611686018427387904");
+    }
+  }
+  SECTION("observation statistics whose mean or variance is not finite in float or whose count is below the prior") {
+    CheckpointFile mean = file;
+    mean.field("observation_statistics.sum").set(1, 1e300);  // over the prior's count of 0.01: 1e302
+    refused(mean, "give component 1 a mean of 1e+302");
+    CheckpointFile variance = file;
+    variance.field("observation_statistics.sum_squares").set(0, 1e307);
+    refused(variance, "not finite in the agent's scalar type");
+    CheckpointFile count = file;
+    count.field("observation_statistics.count").set(0, 1e-5);
+    refused(count, "field 'observation_statistics.count' is 1e-05; a count of observations starts at the prior's 0.01");
+  }
+  std::filesystem::remove_all(path.parent_path());
+}
+
 TEST_CASE("training stopped at an episode end and resumed from its checkpoint matches the uninterrupted run",
           "[checkpoint][train]") {
   const auto path = scratch("resume.ckpt");

@@ -288,6 +288,27 @@ TEST_CASE("a syntax error names the line and column, and a duplicate key and a m
              Contains("cannot read '" + scratch().string() + "': it is a directory"));
 }
 
+TEST_CASE("a number beyond a double and nesting deeper than 64 levels are refused with mapg::Error", "[experiment]") {
+  // nlohmann refuses such a number with an exception of its own, which escaped the reader.
+  const std::string huge = experiment_text(two_agents, ",\n  \"checkpoint_every\": 1e999");
+  CHECK_THAT(error_of([&] { mapg::experiment::parse_experiment_text(huge, "huge.json"); }),
+             Contains("huge.json:8:27: the number 1e999 is beyond the range of a double"));
+  // Settings nested to the limit are read; one level more is refused (the readers recurse once a level).
+  const auto nested = [](int levels) {
+    std::string value = "1";
+    for (int level = 0; level < levels; ++level) value = "{\"a\": " + value + "}";
+    return value;
+  };
+  const auto read = [](const std::string& text) { mapg::experiment::parse_experiment_text(text, "deep.json"); };
+  CHECK_NOTHROW(read(experiment_text(two_agents, "", nested(63))));
+  CHECK_THAT(error_of([&] { read(experiment_text(two_agents, "", nested(64))); }),
+             Contains("deep.json: arrays and objects nest deeper than 64 levels"));
+  const std::string abyss =
+      experiment_text(two_agents, "", "{\"a\": " + std::string(100'000, '[') + std::string(100'000, ']') + "}");
+  CHECK_THAT(error_of([&] { mapg::experiment::parse_experiment_text(abyss, "abyss.json"); }),
+             Contains("abyss.json: arrays and objects nest deeper than 64 levels"));
+}
+
 TEST_CASE("a size's own mistakes are named in the size", "[experiment]") {
   const auto path =
       write_file("size-error.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"seeds": [1, 1]},

@@ -169,9 +169,12 @@ public:
     --depth_;
     return true;
   }
-  bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception& error) override {
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& error) override {
     // 406: a number beyond double's range, which nlohmann refuses with an out_of_range error of no position.
-    if (error.id == 406) fail_at_position(position, text_, file_, "the number " + last_token + " is beyond the range of a double");
+    if (error.id == 406) {
+      fail_at_position(position, text_, file_, "the number " + last_token + " is beyond the range of a double");
+    }
     fail_at_position(position, text_, file_, json_message(error.what()));
   }
 

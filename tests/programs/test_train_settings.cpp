@@ -10,8 +10,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 
@@ -117,6 +121,48 @@ TEST_CASE("config.json of another format or version is refused", "[programs]") {
                     Catch::Contains("old.json: is a config.json of version 1"));
   CHECK_THROWS_WITH(config_settings(Json::parse(R"({"format": "other"})"), "x.json"),
                     Catch::Contains("is not a train config.json"));
+}
+
+TEST_CASE("a config.json that is not JSON train can use is refused with mapg::Error naming the file and the place",
+          "[programs]") {
+  const auto path = std::filesystem::temp_directory_path() / ("mapg_config_json_" + std::to_string(::getpid()) + ".json");
+  const auto error_of = [&](const std::string& text) -> std::string {
+    std::ofstream(path) << text;
+    try {
+      (void)load_json(path);
+    } catch (const mapg::Error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  // A number beyond double's range escaped as nlohmann's own out_of_range exception.
+  CHECK_THAT(error_of("{\n  \"agent\": {\"tau\": 1e999}\n}\n"),
+             Catch::Contains(path.string() + ":2:24: the number 1e999 is beyond the range of a double"));
+  CHECK_THAT(error_of(R"({"agent": {"tau": 0.01}, "agent": {"tau": 0.5}})"),
+             Catch::Contains(path.string() + ": the key 'agent' appears twice in one object"));
+  // Each level is a recursion of the readers; a hundred thousand ran off the end of the stack.
+  CHECK_THAT(error_of(std::string(100'000, '[') + std::string(100'000, ']')),
+             Catch::Contains(path.string() + ": arrays and objects nest deeper than 64 levels"));
+  std::string deepest = "1";
+  for (int level = 0; level < 64; ++level) deepest = "[" + deepest + "]";
+  CHECK(error_of(deepest) == "(no error)");
+  CHECK_THAT(error_of("[" + deepest + "]"), Catch::Contains("nest deeper than 64 levels"));
+  CHECK_THAT(error_of("{\"a\": tru}"), Catch::Contains(path.string() + ":1:") && Catch::Contains("syntax error") &&
+                                          !Catch::Contains("json.exception"));
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("train --config reads the env and agent a config.json names and refuses one that names none", "[programs]") {
+  RunSettings<PendulumEnv, Td3Agent> settings;
+  const ConfigRecord record = parse_config_record(config_json(settings, Json::object(), "").dump(2), "run/config.json");
+  CHECK(record.env == "pendulum");
+  CHECK(record.agent == "td3");
+  CHECK_FALSE(record.settings.contains("format"));
+  Json no_agent = config_json(settings, Json::object(), "");
+  no_agent["agent"] = 5;
+  CHECK_THROWS_WITH(parse_config_record(no_agent.dump(), "run/config.json"),
+                    Catch::Contains("run/config.json: agent.name: missing"));
+  CHECK_THROWS_WITH(parse_config_record("[1, 2]", "run/config.json"), Catch::Contains("must be a JSON object"));
 }
 
 TEST_CASE("the short flags of earlier versions are aliases of the settings", "[programs]") {

@@ -86,12 +86,11 @@ public:
     if constexpr (Archive::reading) {
       for (Index i = 0; i < sum.size(); ++i) {
         const auto [mean, variance] = moments(sum[i], sum_squares[i], count[0]);
-        detail::check_field(archive,
-                            std::isfinite(mean) && std::abs(mean) <= static_cast<double>(std::numeric_limits<S>::max()) &&
-                                std::isfinite(variance) && variance <= static_cast<double>(std::numeric_limits<S>::max()),
-                            name + ".sum", "and '", name, ".sum_squares' give component ", i, " a mean of ", mean,
-                            " and a variance of ", variance, " over a count of ", count[0],
-                            ", which are not finite in the agent's scalar type");
+        constexpr auto largest = static_cast<double>(std::numeric_limits<S>::max());
+        // Comparisons that NaN fails too.
+        detail::check_field(archive, std::abs(mean) <= largest && variance <= largest, name + ".sum", "and '", name,
+                            ".sum_squares' give component ", i, " a mean of ", mean, " and a variance of ", variance,
+                            " over a count of ", count[0], ", which are not finite in the agent's scalar type");
       }
     }
     if (!detail::archive_applies(archive)) return;
