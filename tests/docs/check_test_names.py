@@ -5,8 +5,8 @@
   check_test_names.py DOCUMENT TESTS_DIR
 
 In DOCUMENT, a code span of four or more words with no '(' , '::' or '--' is a Catch2 test case's name and must
-appear as a string literal in a source file under TESTS_DIR; a code span `example.NAME`, `docs.NAME` or
-`tsan.NAME` (a trailing '*' matches any ending) is a ctest entry and must be the NAME of an add_test or a
+appear as a string literal in a source file under TESTS_DIR; a code span `example.NAME`, `docs.NAME`,
+`tsan.NAME` or `fuzz.NAME` (a trailing '*' matches any ending) is a ctest entry and must be the NAME of an add_test or a
 mapg_*_test call in a CMake file under TESTS_DIR."""
 import pathlib
 import re
@@ -25,7 +25,7 @@ def main(document: pathlib.Path, tests: pathlib.Path) -> int:
     missing = []
     cases = entries_checked = 0
     for span in spans:
-        if re.fullmatch(r"(example|docs|tsan)\.[\w*]+", span):
+        if re.fullmatch(r"(example|docs|tsan|fuzz)\.[\w*]+", span):
             entries_checked += 1
             pattern = re.escape(span).replace(r"\*", r"\w*")
             if not any(re.fullmatch(pattern, entry) for entry in entries):
