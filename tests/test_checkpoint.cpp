@@ -421,13 +421,13 @@ TEST_CASE("a crafted structure behind a recomputed checksum is refused by the re
               std::string("field '") + name + "' is 4611686018427387905; it must be at most 4611686018427387904");
     }
   }
-  SECTION("observation statistics whose mean or variance is not finite in float or whose count is below the prior") {
+  SECTION("observation statistics whose mean float cannot hold or whose variance or count is unusable") {
     CheckpointFile mean = file;
     mean.field("observation_statistics.sum").set(1, 1e300);  // over the prior's count of 0.01: 1e302
     refused(mean, "give component 1 a mean of 1e+302");
     CheckpointFile variance = file;
     variance.field("observation_statistics.sum_squares").set(0, 1e307);
-    refused(variance, "not finite in the agent's scalar type");
+    refused(variance, "a variance of inf");
     CheckpointFile count = file;
     count.field("observation_statistics.count").set(0, 1e-5);
     refused(count, "field 'observation_statistics.count' is 1e-05; a count of observations starts at the prior's 0.01");

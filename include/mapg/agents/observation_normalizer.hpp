@@ -68,8 +68,8 @@ public:
 
   /// The sums as checkpoint fields `name.sum`, `name.sum_squares`, `name.count` (train/checkpoint.hpp); a reader
   /// refuses sums that are not finite, a negative sum of squares, a count below the prior's or not finite, and sums
-  /// whose mean or variance is not finite in S (a sum near double's limit over a small count), which would make
-  /// every normalised observation infinite or NaN.
+  /// whose mean S cannot hold or whose variance is not finite (a sum near double's limit over a small count), which
+  /// would make normalised observations infinite or NaN.
   template <class Archive>
   void checkpoint_fields(Archive& archive, const std::string& name) {
     Vector<double> sum = sum_, sum_squares = sum_squares_;
@@ -87,10 +87,11 @@ public:
       for (Index i = 0; i < sum.size(); ++i) {
         const auto [mean, variance] = moments(sum[i], sum_squares[i], count[0]);
         constexpr auto largest = static_cast<double>(std::numeric_limits<S>::max());
-        // Comparisons that NaN fails too.
-        detail::check_field(archive, std::abs(mean) <= largest && variance <= largest, name + ".sum", "and '", name,
-                            ".sum_squares' give component ", i, " a mean of ", mean, " and a variance of ", variance,
-                            " over a count of ", count[0], ", which are not finite in the agent's scalar type");
+        // A comparison that NaN fails too. 1/std is at most 1/sqrt(variance_floor) and S holds it.
+        detail::check_field(archive, std::abs(mean) <= largest && std::isfinite(variance), name + ".sum", "and '",
+                            name, ".sum_squares' give component ", i, " a mean of ", mean, " and a variance of ",
+                            variance, " over a count of ", count[0],
+                            ": the mean must be finite in the agent's scalar type and the variance finite");
       }
     }
     if (!detail::archive_applies(archive)) return;
@@ -101,13 +102,13 @@ public:
   }
 
 private:
-  // The mean and 1/std from the sums, component by component (no allocation: update runs every env step).
   // The mean and the variance (floored) of one component from its sums.
   static std::pair<double, double> moments(double sum, double sum_squares, double count) {
     const double mean = sum / count;
     return {mean, std::max(sum_squares / count - mean * mean, variance_floor)};
   }
 
+  // The mean and 1/std from the sums, component by component (no allocation: update runs every env step).
   void refresh() {
     for (Index i = 0; i < size(); ++i) {
       const auto [mean, variance] = moments(sum_[i], sum_squares_[i], count_);
