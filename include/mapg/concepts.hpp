@@ -204,6 +204,32 @@ concept Sampler = requires(S& sampler, int heads, std::span<const double> q, Rng
   { sampler.select(heads, q, rng) } -> std::convertible_to<int>;
 };
 
+/// **ReplicaSync** — how an off-policy agent (Mapg, Td3, Svg0: their last template parameter) keeps its networks
+/// equal to those of other replicas training data-parallel, each on its own env, replay and noise. The default,
+/// LocalReplica (agents/local_replica.hpp), is a single process: the agent makes none of these calls.
+/// mapg::mpi::DataParallelSync (distributed/, optional) is the MPI one.
+///
+/// Required, for `R sync`, `const R csync`, `std::span<S> values`, `std::span<const S> mine`:
+/// - `R::local`: a constant; when true the agent skips every call below (so a single process pays nothing).
+/// - `csync.replicas()`: the number of replicas (≥ 1), fixed for the sync's lifetime.
+/// - `sync.share(values)`: called with each network's parameter buffer once, when the agent is built; afterwards
+///   every replica holds the same values (the first replica's).
+/// - `sync.average(values)`: called with each network's flat gradient buffer after its backward pass and before
+///   its optimiser step; afterwards it holds the mean over the replicas, bit for bit the same on every replica.
+///   A mean that is not finite throws mapg::Error on every replica (a replica whose own loss is not finite
+///   hands in NaNs so that the others stop with it).
+/// - `sync.gather(mine, values)`: `values` (`replicas() · mine.size()` entries) receives every replica's `mine`,
+///   in replica order: the observation each replica remembers, for the shared observation statistics.
+/// Every call is collective: each replica makes the same calls, in the same order, with buffers of one size.
+template <class R, class S>
+concept ReplicaSync = Scalar<S> && requires(R& sync, const R& csync, std::span<S> values, std::span<const S> mine) {
+  { R::local } -> std::convertible_to<bool>;
+  { csync.replicas() } -> std::convertible_to<int>;
+  sync.share(values);
+  sync.average(values);
+  sync.gather(mine, values);
+};
+
 namespace detail {
 
 /// Network's optional clause: backward without dL/d(input) where the network offers it, backward otherwise.

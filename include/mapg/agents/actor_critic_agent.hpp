@@ -2,6 +2,7 @@
 // The public face the off-policy agents share (Mapg, Td3, Svg0): acting with a head sampler and exploration
 // noise, remembering transitions, and access to their parts. Each agent adds its update() and its settings.
 
+#include "mapg/agents/local_replica.hpp"
 #include "mapg/agents/off_policy_core.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/random.hpp"
@@ -16,8 +17,10 @@ namespace mapg::detail {
 /// Holds the core, the exploration noise and the training sampler of an off-policy agent, and gives it the
 /// interface the train loop and the evaluation protocol use. `extra_inputs` rows are appended to the
 /// observation as the actor's input (SVG(0)'s ε); such an agent provides its own acting functions. `Networks`
-/// builds the actor and the critics (agents/mapg_networks.hpp is the default).
-template <class S, Noise N, Sampler TrainSampler, ActorCriticNetworks<MapgConfig> Networks>
+/// builds the actor and the critics (agents/mapg_networks.hpp is the default); `Sync` keeps data-parallel
+/// replicas equal (concepts.hpp: ReplicaSync; LocalReplica, the default, is a single process).
+template <class S, Noise N, Sampler TrainSampler, ActorCriticNetworks<MapgConfig> Networks,
+          ReplicaSync<S> Sync = LocalReplica>
 class ActorCriticAgent {
   static_assert(std::same_as<typename Networks::Actor::Scalar, S>,
                 "mapg: the agent's networks (Networks::Actor and Networks::Critic) must compute in the env's Scalar");
@@ -26,6 +29,7 @@ public:
   using Scalar = S;
   using NoiseType = N;
   using NetworksType = Networks;
+  using SyncType = Sync;
   using Actor = typename Networks::Actor;
   using Critic = typename Networks::Critic;
 
@@ -95,6 +99,8 @@ public:
     return core_.observation_normalizer();
   }
   [[nodiscard]] long long updates() const noexcept { return core_.updates(); }
+  /// How the agent keeps its replica equal to the others of a data-parallel run (LocalReplica: alone).
+  [[nodiscard]] const Sync& sync() const noexcept { return core_.sync(); }
 
   // Parts, for analyses, checkpoints and tests.
   [[nodiscard]] Actor& actor() noexcept { return core_.actor(); }
@@ -117,15 +123,16 @@ protected:
   /// `name` ("Mapg", "Td3", ...) prefixes the agent's error messages, e.g. "Mapg.act".
   template <class E>
   ActorCriticAgent(std::string_view name, const E& env, const MapgConfig& config, int heads, int critics,
-                   Index extra_inputs, Rng& rng, N noise, TrainSampler sampler, const Networks& networks)
-      : core_(env, config, heads, critics, extra_inputs, rng, networks),
+                   Index extra_inputs, Rng& rng, N noise, TrainSampler sampler, const Networks& networks,
+                   Sync sync)
+      : core_(env, config, heads, critics, extra_inputs, rng, networks, std::move(sync)),
         noise_(std::move(noise)),
         sampler_(std::move(sampler)),
         name_(name) {
     noise_.reset(core_.action_size());
   }
 
-  OffPolicyCore<Networks> core_;
+  OffPolicyCore<Networks, Sync> core_;
   N noise_;
   TrainSampler sampler_;
   std::string_view name_;  // a string literal of the derived agent's

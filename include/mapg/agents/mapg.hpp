@@ -3,6 +3,7 @@
 // per state, one sampled uniformly and executed. Ddpg<E> is the M = 1 composition.
 
 #include "mapg/agents/actor_critic_agent.hpp"
+#include "mapg/agents/local_replica.hpp"
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/agents/mapg_networks.hpp"
 #include "mapg/agents/off_policy_core.hpp"
@@ -29,12 +30,15 @@ namespace mapg {
 ///
 /// `Networks` builds the actor and the critic (concepts.hpp: ActorCriticNetworks); the default, MapgNetworks,
 /// builds the thesis's MLP actor of M heads and the critic that joins the action after its first layer.
+/// `Sync` keeps the replicas of a data-parallel run equal (concepts.hpp: ReplicaSync; mapg::mpi::DataParallel
+/// in distributed/); the default, LocalReplica, trains alone and compiles every sync call out.
 template <Env E, int M, Noise N = OrnsteinUhlenbeck, Sampler TrainSampler = UniformHead,
-          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
-class Mapg : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>,
+          ReplicaSync<typename E::Scalar> Sync = LocalReplica>
+class Mapg : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks, Sync> {
   static_assert(M >= 1 || M == dynamic_heads,
                 "mapg::Mapg<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
-  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks>;
+  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks, Sync>;
 
 public:
   using Environment = E;
@@ -43,9 +47,9 @@ public:
   static constexpr std::string_view checkpoint_kind = "mapg";
 
   Mapg(const E& env, MapgConfig config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{},
-       const Networks& networks = Networks{})
+       const Networks& networks = Networks{}, Sync sync = Sync{})
       : Base("Mapg", env, (config.validate(), config), detail::head_count<M>(config, "MapgConfig"), 1, 0, rng,
-             std::move(noise), std::move(sampler), networks) {}
+             std::move(noise), std::move(sampler), networks, std::move(sync)) {}
 
   /// The settings the agent was made with.
   [[nodiscard]] const MapgConfig& config() const noexcept { return this->actor_critic_config(); }
@@ -70,7 +74,8 @@ public:
 
 /// DDPG (Lillicrap et al. 2016) is MAPG with one head (thesis §4.3).
 template <Env E, Noise N = OrnsteinUhlenbeck,
-          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
-using Ddpg = Mapg<E, 1, N, FixedHead, Networks>;
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>,
+          ReplicaSync<typename E::Scalar> Sync = LocalReplica>
+using Ddpg = Mapg<E, 1, N, FixedHead, Networks, Sync>;
 
 }  // namespace mapg

@@ -4,6 +4,7 @@
 // is a short composition of these steps, so no agent repeats another's update code.
 
 #include "mapg/agents/action_box.hpp"
+#include "mapg/agents/local_replica.hpp"
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/agents/observation_normalizer.hpp"
 #include "mapg/agents/observation_check.hpp"
@@ -19,6 +20,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -72,18 +74,22 @@ typename Networks::Critic build_critic(const Networks& networks, const CriticSha
 
 /// Shared state and steps of the off-policy agents. The actor (`Networks::Actor`) maps `obs + extra_inputs`
 /// rows (SVG(0) feeds its noise ε there) to M stacked normalised actions; `critics` (`Networks::Critic`) is
-/// 1 (MAPG, SVG(0)) or 2 (TD3). `networks` builds them: first the actor, then each critic.
-template <ActorCriticNetworks<MapgConfig> Networks>
+/// 1 (MAPG, SVG(0)) or 2 (TD3). `networks` builds them: first the actor, then each critic. `Sync` keeps the
+/// replicas of a data-parallel run equal (concepts.hpp: ReplicaSync); with LocalReplica it is compiled out.
+template <ActorCriticNetworks<MapgConfig> Networks, class Sync = LocalReplica>
 class OffPolicyCore {
 public:
   using Actor = typename Networks::Actor;
   using Critic = typename Networks::Critic;
   using S = typename Actor::Scalar;
+  static_assert(ReplicaSync<Sync, S>, "mapg: the agent's Sync must model mapg::ReplicaSync for its Scalar");
+  static constexpr bool local = Sync::local;
 
   template <class E>
   OffPolicyCore(const E& env, MapgConfig config, int heads, int critics, Index extra_inputs, Rng& rng,
-                const Networks& networks)
-      : config_(std::move(config)),
+                const Networks& networks, Sync sync = Sync{})
+      : sync_(std::move(sync)),
+        config_(std::move(config)),
         env_name_(env.name()),
         observation_size_(env.observation_size()),
         action_size_(env.action_size()),
@@ -108,6 +114,7 @@ public:
     }
     q_heads_.resize(heads);
     sampled_heads_.resize(static_cast<std::size_t>(config_.batch_size));
+    if constexpr (!local) share_parameters();
   }
 
   [[nodiscard]] const MapgConfig& config() const noexcept { return config_; }
@@ -127,6 +134,7 @@ public:
   [[nodiscard]] const typename ReplayBuffer<S>::Batch& batch() const noexcept { return batch_; }
   [[nodiscard]] const Matrix<S>& last_targets() const noexcept { return targets_; }
   [[nodiscard]] long long updates() const noexcept { return updates_; }
+  [[nodiscard]] const Sync& sync() const noexcept { return sync_; }
 
   // --- Acting ------------------------------------------------------------------------------------------
 
@@ -198,7 +206,17 @@ public:
     if (head < 0 || head >= heads()) fail(where, "head ", head, " is outside [0, ", heads(), ")");
     box_.to_normalized(action, normalized_, where);
     replay_.push(observation, normalized_, head, reward, next_observation, terminated);
-    if (config_.normalize_observations) normalizer_.update(observation);
+    if (!config_.normalize_observations) return;
+    if constexpr (local) {
+      normalizer_.update(observation);
+    } else {
+      // baselines summed the statistics over the workers at every stored observation: here every replica adds
+      // every replica's observation, in replica order, so the statistics are the same everywhere (and with one
+      // replica the same arithmetic as a single process).
+      sync_.gather(std::span<const S>(observation.data(), static_cast<std::size_t>(observation.size())),
+                   std::span<S>(gathered_.data(), static_cast<std::size_t>(gathered_.size())));
+      for (Index r = 0; r < gathered_.cols(); ++r) normalizer_.update(gathered_.col(r));
+    }
   }
 
   // --- The steps of an update ----------------------------------------------------------------------------
@@ -269,6 +287,7 @@ public:
     residual_ = q - targets_;
     const double loss = static_cast<double>(residual_.squaredNorm()) / static_cast<double>(config_.batch_size);
     if (!std::isfinite(loss)) {
+      if constexpr (!local) stop_replicas(critic.net.gradients());
       fail(where, "critic loss is not finite at update ", updates_, " (", loss,
            "); the agent stopped before training on it");
     }
@@ -279,6 +298,7 @@ public:
         critic.net.add_weight_decay(static_cast<S>(config_.critic_l2), config_.critic_l2_output);
       }
     }
+    if constexpr (!local) sync_.average(flat(critic.net.gradients()));
     critic.optimizer.stage(critic.net.parameters(), critic.net.gradients(), critic.updated.parameters());
     return loss;
   }
@@ -298,6 +318,7 @@ public:
     const Matrix<S>& q = critic.forward(batch_.observation, selected_);
     const double mean_q = static_cast<double>(q.mean());
     if (!std::isfinite(mean_q)) {
+      if constexpr (!local) stop_replicas(actor_.gradients());
       fail(where, "policy value is not finite at update ", updates_, " (", mean_q,
            "); the agent stopped before training on it");
     }
@@ -306,6 +327,7 @@ public:
     stacked_gradient_.resize(heads_.output_size(), batch);
     heads_.scatter(action_gradient, batch_.head, stacked_gradient_);
     detail::backward_parameters(actor_, stacked_gradient_);
+    if constexpr (!local) sync_.average(flat(actor_.gradients()));
     return mean_q;
   }
 
@@ -349,6 +371,36 @@ public:
 
 
 private:
+  template <class Buffer>
+  static std::span<S> flat(Buffer&& buffer) {
+    return std::span<S>(buffer.data(), static_cast<std::size_t>(buffer.size()));
+  }
+
+  // Every replica starts from the first one's parameters (baselines' broadcast at start); the targets and the
+  // staging copies, built as copies of their networks, are set to the shared values.
+  void share_parameters() {
+    sync_.share(flat(actor_.parameters()));
+    target_actor_.parameters() = actor_.parameters();
+    for (auto& critic : critics_) {
+      sync_.share(flat(critic.net.parameters()));
+      critic.target.parameters() = critic.net.parameters();
+      critic.updated.parameters() = critic.net.parameters();
+    }
+    gathered_.resize(observation_size_, sync_.replicas());
+  }
+
+  // This replica's update failed its check: the others are (or will be) waiting in the gradient's average, so it
+  // hands in NaNs there, which makes every replica's average fail and throw, instead of leaving them waiting.
+  template <class Buffer>
+  void stop_replicas(Buffer&& gradients) {
+    gradients.setConstant(std::numeric_limits<S>::quiet_NaN());
+    try {
+      sync_.average(flat(gradients));
+    } catch (const Error&) {
+      // expected: the NaNs make the average fail here too; the caller throws this replica's own reason
+    }
+  }
+
   // The replay as arrays of `replay.size` columns (entries for `replay.head`), the oldest transition first. A
   // reader refuses a size beyond the capacity, arrays of other shapes, values remember() would not have stored
   // and heads outside [0, M).
@@ -400,6 +452,7 @@ private:
     }
   }
 
+  [[no_unique_address]] Sync sync_;
   MapgConfig config_;
   std::string env_name_;
   Index observation_size_;
@@ -421,6 +474,7 @@ private:
   Vector<double> q_heads_;
   typename ReplayBuffer<S>::Batch batch_;
   std::vector<int> sampled_heads_;
+  Matrix<S> gathered_;  // every replica's observation, one column each (a data-parallel run only)
   Matrix<S> head_targets_, targets_, residual_, policy_gradient_, selected_, next_selected_, stacked_gradient_;
   long long updates_ = 0;
 };

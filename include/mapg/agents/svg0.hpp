@@ -3,6 +3,7 @@
 // The actor is π(s, ε) with ε ~ N(0, I) as an extra input; the policy gradient is ∇θ Q(s, π(s, ε)).
 
 #include "mapg/agents/actor_critic_agent.hpp"
+#include "mapg/agents/local_replica.hpp"
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/agents/mapg_networks.hpp"
 #include "mapg/agents/off_policy_core.hpp"
@@ -44,11 +45,12 @@ struct Svg0Config {
 /// `Networks` builds the actor (its input is obs + act rows) and the critic (concepts.hpp: ActorCriticNetworks),
 /// MapgNetworks by default.
 template <Env E, int M = 1, Noise N = NoNoise, Sampler TrainSampler = UniformHead,
-          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
-class Svg0 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>,
+          ReplicaSync<typename E::Scalar> Sync = LocalReplica>
+class Svg0 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks, Sync> {
   static_assert(M >= 1 || M == dynamic_heads,
                 "mapg::Svg0<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
-  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks>;
+  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks, Sync>;
 
 public:
   using Environment = E;
@@ -58,10 +60,10 @@ public:
   static constexpr std::string_view checkpoint_kind = "svg0";
 
   Svg0(const E& env, Svg0Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{},
-       const Networks& networks = Networks{})
+       const Networks& networks = Networks{}, Sync sync = Sync{})
       : Base("Svg0", env, (config.validate(), config.actor_critic),
              detail::head_count<M>(config.actor_critic, "Svg0Config"), 1, env.action_size(), rng,
-             std::move(noise), std::move(sampler), networks),
+             std::move(noise), std::move(sampler), networks, std::move(sync)),
         config_(std::move(config)) {
     act_input_.resize(this->core_.observation_size() + this->core_.action_size());
   }

@@ -3,6 +3,7 @@
 // Twin critics with the minimum in the target, target policy smoothing, delayed actor and target updates.
 
 #include "mapg/agents/actor_critic_agent.hpp"
+#include "mapg/agents/local_replica.hpp"
 #include "mapg/agents/mapg_config.hpp"
 #include "mapg/agents/mapg_networks.hpp"
 #include "mapg/agents/off_policy_core.hpp"
@@ -60,11 +61,12 @@ struct Td3Config {
 /// action, the minimum of the twin target critics, then the mean over heads (Eq. 4.2) or one sampled head.
 /// `Networks` builds the actor and both twins (concepts.hpp: ActorCriticNetworks), MapgNetworks by default.
 template <Env E, int M = 1, Noise N = GaussianNoise, Sampler TrainSampler = UniformHead,
-          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>>
-class Td3 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks> {
+          ActorCriticNetworks<MapgConfig> Networks = MapgNetworks<typename E::Scalar>,
+          ReplicaSync<typename E::Scalar> Sync = LocalReplica>
+class Td3 : public detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks, Sync> {
   static_assert(M >= 1 || M == dynamic_heads,
                 "mapg::Td3<E, M>: M, the number of action heads, must be at least 1 (or mapg::dynamic_heads)");
-  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks>;
+  using Base = detail::ActorCriticAgent<typename E::Scalar, N, TrainSampler, Networks, Sync>;
 
 public:
   using Environment = E;
@@ -74,10 +76,10 @@ public:
   static constexpr std::string_view checkpoint_kind = "td3";
 
   Td3(const E& env, Td3Config config, Rng& rng, N noise = N{}, TrainSampler sampler = TrainSampler{},
-      const Networks& networks = Networks{})
+      const Networks& networks = Networks{}, Sync sync = Sync{})
       : Base("Td3", env, (config.validate(), config.actor_critic),
              detail::head_count<M>(config.actor_critic, "Td3Config"), 2, 0, rng, std::move(noise),
-             std::move(sampler), networks),
+             std::move(sampler), networks, std::move(sync)),
         config_(std::move(config)) {}
 
   /// The settings the agent was made with (`config().actor_critic` is `actor_critic_config()`).
