@@ -43,6 +43,20 @@ target_include_directories(mapg INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
+# mapg::mpi, the optional data-parallel part (include/mapg/distributed/): mapg plus MPI's C API, for code that
+# includes those headers. Without MPI (or with -DCMAKE_DISABLE_FIND_PACKAGE_MPI=ON) it and its tests are left out.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  add_library(mapg_mpi INTERFACE)
+  add_library(mapg::mpi ALIAS mapg_mpi)
+  set_target_properties(mapg_mpi PROPERTIES EXPORT_NAME mpi)
+  target_link_libraries(mapg_mpi INTERFACE mapg MPI::MPI_CXX)
+  set(MAPG_HAS_MPI ON)
+else()
+  message(STATUS "mapg: MPI not found (install libopenmpi-dev and openmpi-bin); mapg::mpi and its tests are left out")
+  set(MAPG_HAS_MPI OFF)
+endif()
+
 # Flags for mapg's own targets (tests, examples, benchmarks) only.
 add_library(mapg_project_options INTERFACE)
 target_compile_options(mapg_project_options INTERFACE
@@ -62,6 +76,11 @@ if(MAPG_INSTALL)
   install(DIRECTORY include/mapg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS mapg EXPORT mapgTargets)
   install(EXPORT mapgTargets NAMESPACE mapg:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/mapg)
+  # mapg::mpi in an export set of its own, which mapgConfig.cmake loads only for find_package(mapg COMPONENTS mpi).
+  if(MAPG_HAS_MPI)
+    install(TARGETS mapg_mpi EXPORT mapgMpiTargets)
+    install(EXPORT mapgMpiTargets NAMESPACE mapg:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/mapg)
+  endif()
   configure_package_config_file(cmake/mapgConfig.cmake.in ${PROJECT_BINARY_DIR}/mapgConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/mapg)
   # Header-only: any architecture may use the package.

@@ -128,6 +128,13 @@ else()
 endif()
 add_subdirectory(tsan)
 
+# The data-parallel tests over MPI (tests/mpi/), when mapg::mpi exists.
+if(MAPG_HAS_MPI)
+  add_subdirectory(mpi)
+else()
+  message(STATUS "mapg: no MPI; skipping the mpi tests")
+endif()
+
 # The TORCS-style simulator and SCR protocol tests (examples/torcs), their own binary.
 add_subdirectory(torcs)
 

@@ -107,6 +107,8 @@ public:
   [[nodiscard]] Actor& target_actor() noexcept { return core_.target_actor(); }
   [[nodiscard]] Critic& critic(std::size_t k = 0) noexcept { return core_.critic(k).net; }
   [[nodiscard]] Critic& target_critic(std::size_t k = 0) noexcept { return core_.critic(k).target; }
+  /// The number of critics: 1 (Mapg, Svg0) or 2 (Td3).
+  [[nodiscard]] std::size_t critic_count() const noexcept { return core_.critic_count(); }
   [[nodiscard]] const Matrix<S>& last_targets() const noexcept { return core_.last_targets(); }
   [[nodiscard]] const typename ReplayBuffer<S>::Batch& last_batch() const noexcept { return core_.batch(); }
   [[nodiscard]] N& noise() noexcept { return noise_; }

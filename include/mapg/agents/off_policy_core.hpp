@@ -128,6 +128,7 @@ public:
   [[nodiscard]] Actor& actor() noexcept { return actor_; }
   [[nodiscard]] Actor& target_actor() noexcept { return target_actor_; }
   [[nodiscard]] CriticSet<Critic>& critic(std::size_t k) noexcept { return critics_[k]; }
+  [[nodiscard]] std::size_t critic_count() const noexcept { return critics_.size(); }
   [[nodiscard]] const ReplayBuffer<S>& replay() const noexcept { return replay_; }
   /// The running observation statistics (updated and used only with `normalize_observations`).
   [[nodiscard]] const ObservationNormalizer<S>& observation_normalizer() const noexcept { return normalizer_; }

@@ -52,8 +52,10 @@ namespace detail {
 
 inline constexpr char checkpoint_magic[8] = {'M', 'A', 'P', 'G', 'C', 'K', 'P', 'T'};
 
-inline std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t hash = 0xcbf29ce484222325ull;
+inline constexpr std::uint64_t fnv1a_offset_basis = 0xcbf29ce484222325ull;
+
+/// FNV-1a (64 bit) of `bytes`; pass the hash of what came before as `hash` to go on over several buffers.
+inline std::uint64_t fnv1a(std::string_view bytes, std::uint64_t hash = fnv1a_offset_basis) {
   for (const unsigned char c : bytes) hash = (hash ^ c) * 0x100000001b3ull;
   return hash;
 }
