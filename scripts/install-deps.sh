@@ -3,7 +3,7 @@
 # When everything is present it does nothing (no apt-get at all, so it also works offline).
 #
 #   scripts/install-deps.sh           compiler, CMake, Eigen, Catch2, matplotlib, SciPy, ccache, MuJoCo, CLI11, nlohmann-json,
-#                                     clang and its libFuzzer
+#                                     clang and its libFuzzer, Open MPI
 #   scripts/install-deps.sh --bench   also PyTorch, for the benchmark's reference implementation
 #
 # As root it runs apt-get; as anyone else it prints the command to run and exits non-zero if something is missing.
@@ -23,6 +23,8 @@ names=(
   nlohmann-json3-dev  # the programs' JSON records and experiment files
   clang               # the fuzz targets (fuzz/): libFuzzer is clang's
   libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for clang 14
+  libopenmpi-dev      # mapg::mpi (include/mapg/distributed/): data-parallel training over MPI, and its tests
+  openmpi-bin         # mpiexec, which runs the mpi tests (tests/mpi/)
 )
 
 usage() {
