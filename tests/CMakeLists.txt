@@ -51,6 +51,12 @@ foreach(example point_mass residual_actor point_mass_entry gaussian_mapg_entry)
       -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/guide/${example}.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
   set_tests_properties(docs.guide_${example} PROPERTIES LABELS "checks")
 endforeach()
+# docs/distributed.md shows examples/distributed/data_parallel_pendulum.hpp verbatim; tests/mpi compiles and runs it.
+add_test(NAME docs.distributed_example
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/docs/distributed.md
+    -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/distributed/data_parallel_pendulum.hpp
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_readme.cmake)
+set_tests_properties(docs.distributed_example PROPERTIES LABELS "checks")
 # docs/guarantees.md cites tests as the evidence of each promise: every test it names must exist.
 add_test(NAME docs.guarantees_tests_exist
   COMMAND /usr/bin/python3 -B ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_test_names.py

@@ -8,6 +8,8 @@
 #include <mapg/train/loop.hpp>
 
 #include <cstdint>
+#include <cstdio>
+#include <vector>
 
 namespace distributed {
 
@@ -23,6 +25,18 @@ inline mapg::mpi::DataParallel<Agent> train_pendulum(const mapg::mpi::Communicat
   auto agent = mapg::mpi::make_data_parallel<Agent>(comm, env, config, rng);
   mapg::train(env, agent, schedule, rng);
   return agent;
+}
+
+/// A program's whole main: `mpirun -np 4 program` trains four replicas, and rank 0 prints their parameter hashes
+/// (all equal). `int main(int argc, char** argv) { return distributed::run(argc, argv); }`
+inline int run(int argc, char** argv) {
+  const mapg::mpi::Communicator comm(&argc, &argv);  // starts MPI unless it runs already, and ends it
+  auto agent = train_pendulum(comm, mapg::MapgConfig{}, {.steps = 30'000}, 1);
+  const std::vector<std::uint64_t> hashes = mapg::mpi::parameter_hashes(comm, agent);
+  for (std::size_t r = 0; comm.rank() == 0 && r < hashes.size(); ++r) {
+    std::printf("rank %zu: %016llx\n", r, static_cast<unsigned long long>(hashes[r]));
+  }
+  return 0;
 }
 
 }  // namespace distributed
