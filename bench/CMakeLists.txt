@@ -34,3 +34,9 @@ if(mujoco_FOUND)
 else()
   message(STATUS "mapg: MuJoCo not found (install libmujoco-dev); skipping env_bench")
 endif()
+
+# allreduce_bench: the gradient averages that data-parallel training over MPI adds to an update (docs/distributed.md).
+if(TARGET mapg::mpi)
+  add_executable(allreduce_bench allreduce_bench.cpp)
+  target_link_libraries(allreduce_bench PRIVATE mapg::mpi mapg_project_options)
+endif()
