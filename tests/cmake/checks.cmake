@@ -105,6 +105,17 @@ foreach(consumer IN ITEMS find_package add_subdirectory fetch_content)
       -P ${MAPG_CHECKS_DIR}/run_consumer.cmake)
   set_tests_properties(cmake.${consumer} PROPERTIES LABELS "checks;cmake" TIMEOUT 300)
 endforeach()
+# The optional component mpi of the installed package (mapg::mpi), when this build has MPI.
+if(MAPG_HAS_MPI)
+  add_test(NAME cmake.find_package_mpi
+    COMMAND ${CMAKE_COMMAND} ${MAPG_CONSUMER_ARGS}
+      -DCONSUMER=find_package_mpi
+      -DCONSUMER_SOURCE_DIR=${MAPG_CHECKS_DIR}/find_package_mpi
+      -DCONSUMER_BINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_consumers/find_package_mpi
+      -P ${MAPG_CHECKS_DIR}/run_consumer.cmake)
+  set_tests_properties(cmake.find_package_mpi PROPERTIES LABELS "checks;cmake;mpi" TIMEOUT 300
+    RESOURCE_LOCK ${MAPG_BUILD_TREE_LOCK} ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
 # find_package installs this build tree first, so it must not overlap a build of the tree.
 set_tests_properties(cmake.find_package PROPERTIES RESOURCE_LOCK ${MAPG_BUILD_TREE_LOCK})
 

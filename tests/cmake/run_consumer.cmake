@@ -1,8 +1,8 @@
 # ctest driver for one consumer project (cmake -P): configure, build and run it in a fresh directory.
-# Inputs: CONSUMER (find_package | add_subdirectory | fetch_content), CONSUMER_SOURCE_DIR, CONSUMER_BINARY_DIR,
+# Inputs: CONSUMER (find_package | find_package_mpi | add_subdirectory | fetch_content), CONSUMER_SOURCE_DIR, CONSUMER_BINARY_DIR,
 #   MAPG_SOURCE_DIR, MAPG_BINARY_DIR, MAPG_VERSION, and from the mapg build: GENERATOR, GENERATOR_PLATFORM,
 #   GENERATOR_TOOLSET, MAKE_PROGRAM, CXX_COMPILER, CXX_COMPILER_LAUNCHER, EIGEN3_DIR, CONFIG (may be empty).
-# For find_package, the mapg build tree is first installed into <CONSUMER_BINARY_DIR>/prefix.
+# For find_package and find_package_mpi, the mapg build tree is first installed into <CONSUMER_BINARY_DIR>/prefix.
 
 foreach(var IN ITEMS CONSUMER CONSUMER_SOURCE_DIR CONSUMER_BINARY_DIR MAPG_SOURCE_DIR MAPG_BINARY_DIR
                      MAPG_VERSION GENERATOR CXX_COMPILER)
@@ -50,7 +50,7 @@ if(NOT "${CONFIG}" STREQUAL "")
   list(APPEND configure_args -DCMAKE_BUILD_TYPE=${CONFIG})
 endif()
 
-if(CONSUMER STREQUAL "find_package")
+if(CONSUMER MATCHES "^find_package")  # find_package, find_package_mpi
   set(prefix ${CONSUMER_BINARY_DIR}/prefix)
   run("cmake --install of the mapg build tree"
     ${CMAKE_COMMAND} --install ${MAPG_BINARY_DIR} --prefix ${prefix} ${config_args})

@@ -4,6 +4,10 @@ cmake_minimum_required(VERSION 3.20)
 project(mapg_consumer_find_package LANGUAGES CXX)
 
 find_package(mapg CONFIG REQUIRED)
+# Without COMPONENTS mpi the package must not look for MPI, nor define mapg::mpi (tests/cmake/find_package_mpi/).
+if(TARGET mapg::mpi OR TARGET MPI::MPI_CXX)
+  message(FATAL_ERROR "find_package(mapg) without COMPONENTS mpi brought in mapg::mpi or MPI")
+endif()
 
 if(DEFINED MAPG_EXPECTED_VERSION AND NOT mapg_VERSION VERSION_EQUAL MAPG_EXPECTED_VERSION)
   message(FATAL_ERROR "found mapg ${mapg_VERSION}, expected ${MAPG_EXPECTED_VERSION}")
