@@ -9,10 +9,10 @@
 #include "mapg/agents/td3.hpp"
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
+#include "mapg/core/types.hpp"
 #include "mapg/distributed/communicator.hpp"
 #include "mapg/train/checkpoint.hpp"
 
-#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -44,13 +44,9 @@ public:
   template <Scalar S>
   void average(std::span<S> gradients) const {
     comm_->sum(gradients);
-    const S ranks = static_cast<S>(comm_->size());
-    bool finite = true;
-    for (S& g : gradients) {
-      if (comm_->size() > 1) g /= ranks;
-      finite = finite && std::isfinite(g);
-    }
-    if (!finite) {
+    VectorMap<S> mean(gradients.data(), static_cast<Index>(gradients.size()));
+    if (comm_->size() > 1) mean /= static_cast<S>(comm_->size());
+    if (!mean.allFinite()) {
       mapg::fail("mapg::mpi::DataParallelSync", "the gradient averaged over ", comm_->size(),
                  " ranks is not finite (a rank's update failed its check); no rank applied it");
     }
