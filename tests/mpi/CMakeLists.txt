@@ -2,14 +2,8 @@
 # entries mpi.ranks_1 and mpi.ranks_2 (label "mpi"). Only the loopback interface and shared memory are used,
 # so they need no network; two ranks oversubscribe a machine of fewer cores.
 
-# The shared Catch2 main when the test tree has one, tests/main.cpp otherwise.
-if(TARGET mapg_test_main)
-  add_executable(mapg_mpi_tests test_data_parallel.cpp)
-  target_link_libraries(mapg_mpi_tests PRIVATE mapg_test_main)
-else()
-  add_executable(mapg_mpi_tests ../main.cpp test_data_parallel.cpp)
-endif()
-target_link_libraries(mapg_mpi_tests PRIVATE mapg::mpi Catch2::Catch2 mapg_project_options)
+add_executable(mapg_mpi_tests test_data_parallel.cpp)
+target_link_libraries(mapg_mpi_tests PRIVATE mapg::mpi mapg_test_main mapg_project_options)
 target_include_directories(mapg_mpi_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)  # examples/distributed/
 
 # Open MPI's mpiexec: shared memory between the ranks (btl vader, called sm from Open MPI 5 on, which keeps
