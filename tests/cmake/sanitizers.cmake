@@ -35,8 +35,8 @@ if(MAPG_SANITIZE_TESTS)
     message(FATAL_ERROR "mapg: MAPG_SANITIZE_TESTS is ON, but ${CMAKE_CXX_COMPILER} cannot build and link with "
                         "${MAPG_TEST_SANITIZER_FLAGS} (GCC's libasan and libubsan ship with g++ on Debian)")
   endif()
-  # -fno-omit-frame-pointer: whole stacks in the reports. Instrumented, GCC 12 reports its own AVX-512 intrinsics
-  # (_mm512_undefined_ps, inlined from Eigen's kernels) as uninitialised: -Wno-uninitialized.
+  # -fno-omit-frame-pointer: whole stacks in the reports. Instrumented (seen at -O3), GCC 12 reports its own AVX-512
+  # intrinsics (_mm512_undefined_ps, inlined from Eigen's kernels) as uninitialised: -Wno-uninitialized.
   target_compile_options(mapg_test_sanitizers INTERFACE ${MAPG_TEST_SANITIZER_FLAGS} -O1 -fno-omit-frame-pointer
     -UNDEBUG $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
   target_compile_definitions(mapg_test_sanitizers INTERFACE _GLIBCXX_ASSERTIONS)
