@@ -12,6 +12,9 @@
 #ifndef MPICH_SKIP_MPICXX
 #define MPICH_SKIP_MPICXX 1
 #endif
+#if !__has_include(<mpi.h>)
+#error "mapg/distributed/ needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
+#endif
 #include <mpi.h>
 
 #include <climits>
