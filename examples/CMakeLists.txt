@@ -28,6 +28,14 @@ add_dependencies(mapg_source_commit mapg_git_commit)
 # One translation unit per env family, so that the program's instantiations compile in parallel.
 add_executable(train train.cpp train/train_pendulum.cpp)
 target_link_libraries(train PRIVATE mapg_programs mapg_source_commit)
+# Under mpirun, train trains one agent data-parallel over the ranks (docs/distributed.md); built without MPI, it
+# refuses a launch of several ranks.
+if(MAPG_HAS_MPI)
+  target_sources(train PRIVATE train/ranks_mpi.cpp)
+  target_link_libraries(train PRIVATE mapg::mpi)
+else()
+  target_sources(train PRIVATE train/ranks_alone.cpp)
+endif()
 target_compile_definitions(train PRIVATE
   MAPG_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_learning_curve.py"
   MAPG_PYTHON="${MAPG_PYTHON}")
@@ -42,7 +50,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/mujoco/find_mujoco.cmake)
 if(mujoco_FOUND)
   message(STATUS "mapg: MuJoCo ${mujoco_VERSION} found; building the MuJoCo tasks into train, and rollout")
   target_link_libraries(train PRIVATE mujoco::mujoco)
-  target_sources(train PRIVATE train/train_mujoco.cpp)
+  target_sources(train PRIVATE train/train_mujoco_legged.cpp train/train_mujoco_other.cpp)
   target_compile_definitions(train PRIVATE MAPG_WITH_MUJOCO
     MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
 
@@ -68,3 +76,8 @@ target_compile_definitions(mapg-experiment PRIVATE
   MAPG_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/experiment_report.py"
   MAPG_PYTHON="${MAPG_PYTHON}")
 add_dependencies(mapg-experiment train)
+# Under mpirun, rank 0 hands the grid's runs to the other ranks (experiment/mpi_pool.hpp, docs/distributed.md).
+if(MAPG_HAS_MPI)
+  target_link_libraries(mapg-experiment PRIVATE mapg::mpi)
+  target_compile_definitions(mapg-experiment PRIVATE MAPG_WITH_MPI)
+endif()

@@ -28,6 +28,7 @@
 #include "common/run_settings.hpp"
 #include "common/settings_table.hpp"
 #include "train/command_line.hpp"
+#include "train/ranks.hpp"
 #include "train/train_on.hpp"
 
 #include <CLI/CLI.hpp>
@@ -35,10 +36,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <string>
-
+#include <memory>
 #include <optional>
-
+#include <string>
 
 namespace mapg::examples {
 
@@ -100,7 +100,8 @@ std::string settings_doc() {
 
 int main(int argc, char** argv) {
   using namespace mapg::examples;
-  return exit_status_of("train", print_usage, [&] {
+  std::unique_ptr<Ranks> ranks;  // under mpirun, this process's place among the ranks; destroyed last
+  const int status = exit_status_of("train", print_usage, [&] {
     for (int i = 1; i < argc; ++i) {
       const std::string_view arg = argv[i];
       if (arg == "--list-envs") {
@@ -127,11 +128,12 @@ int main(int argc, char** argv) {
         return 0;
       }
     }
+    ranks = join_ranks(&argc, &argv);
     RunChoice choice = choose(argc, argv);
     choice.env_list = EnvRegistry::name_list();
     try {
       return EnvRegistry::with_entry(choice.env, "env.name", [&](auto env_kind) {
-        return train_on<decltype(env_kind)>(argc, argv, choice);
+        return train_on<decltype(env_kind)>(argc, argv, choice, *ranks);
       });
     } catch (const mapg::Error& e) {
       // A name no registry has is a bad command line.
@@ -142,4 +144,7 @@ int main(int argc, char** argv) {
       throw;
     }
   });
+  // A rank that failed alone would leave the others waiting in their next collective call: it ends them all.
+  if (status != 0 && ranks && ranks->size() > 1) ranks->abort(status);
+  return status;
 }

@@ -7,6 +7,10 @@
 //   static int heads(const Config&); static void validate(const Config&, std::string_view name);
 //   static int build(const Env&, const Config&, const NoiseSettings&, Rng&, Use&& use);
 //     constructs the agent and returns use(agent, training), `training` a functor as OffPolicyTraining
+// and, for an agent that can train data-parallel over MPI ranks (train under mpirun, docs/distributed.md):
+//   static constexpr bool replicable = true;
+//   static int build(const Env&, const Config&, const NoiseSettings&, Rng&, RuntimeReplica, Use&& use);
+//     the same, the agent one replica of the run unless the RuntimeReplica is alone
 // Adding an agent is one header under agents/ and one line below (docs/guide.md shows it).
 
 #include "common/agents/a3c.hpp"
@@ -18,5 +22,9 @@
 namespace mapg::examples {
 
 using AgentRegistry = Registry<MapgAgent, DdpgAgent, Td3Agent, Svg0Agent, A3cAgent>;
+
+/// Whether the registry entry `Kind` trains data-parallel (its `replicable` is true; absent, it trains alone).
+template <class Kind>
+inline constexpr bool replicable = requires { requires Kind::replicable; };
 
 }  // namespace mapg::examples

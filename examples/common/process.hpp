@@ -13,6 +13,7 @@
 
 #include <mapg/core/error.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -44,6 +46,9 @@ struct ProcessOptions {
   /// The child leads a process group of its own: a terminal's Ctrl-C then reaches the parent only, which stops
   /// its children itself (e.g. one by one, each saving its state).
   bool own_process_group = false;
+  /// The environment variables whose names start with one of these are left out of the child's environment (e.g.
+  /// "OMPI_": the child of an MPI rank that must not take itself for one). Empty: the parent's whole environment.
+  std::vector<std::string> unset_environment_prefixes{};
 };
 
 /// How a child ended, and (from `run_captured`) what it wrote.
@@ -113,6 +118,18 @@ inline pid_t spawn(const std::vector<std::string>& argv, const ProcessOptions& o
   std::vector<char*> args;  // built before fork: the child may only make async-signal-safe calls
   for (const auto& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
+  std::vector<char*> environment;  // the child's, when some variables are left out
+  const bool filtered = !options.unset_environment_prefixes.empty();
+  if (filtered) {
+    for (char** entry = environ; *entry != nullptr; ++entry) {
+      const std::string_view variable(*entry);
+      const auto& prefixes = options.unset_environment_prefixes;
+      const bool left_out = std::any_of(prefixes.begin(), prefixes.end(),
+                                        [&](const std::string& prefix) { return variable.starts_with(prefix); });
+      if (!left_out) environment.push_back(*entry);
+    }
+    environment.push_back(nullptr);
+  }
 
   int report[2];
   if (::pipe2(report, O_CLOEXEC) != 0) fail("spawn_process", "pipe failed: ", std::strerror(errno));
@@ -139,7 +156,11 @@ inline pid_t spawn(const std::vector<std::string>& argv, const ProcessOptions& o
 #endif
     if (redirect.out >= 0 && ::dup2(redirect.out, STDOUT_FILENO) < 0) give_up(errno);
     if (redirect.err >= 0 && ::dup2(redirect.err, STDERR_FILENO) < 0) give_up(errno);
-    ::execv(args[0], args.data());
+    if (filtered) {
+      ::execve(args[0], args.data(), environment.data());
+    } else {
+      ::execv(args[0], args.data());
+    }
     give_up(errno);
   }
   (void)parent;

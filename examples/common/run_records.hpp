@@ -16,6 +16,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -199,8 +201,11 @@ struct RunIdentity {
 
 /// summary.json: what the run reached and every evaluation, written last (the experiment runner's sign that the run
 /// is complete; "interrupted": stopped early without a checkpoint, the evaluation is of the agent trained so far).
+/// `parameter_hashes` has each MPI rank's parameter_hash of its final agent, rank 0's first (one for a run alone):
+/// "ranks" is their count, and equal hashes show identical replicas.
 inline void write_summary_json(const std::filesystem::path& path, const RunIdentity& run, const TrainSummary& summary,
-                               const std::vector<EvaluationRecord>& evaluations) {
+                               const std::vector<EvaluationRecord>& evaluations,
+                               const std::vector<std::uint64_t>& parameter_hashes) {
   const auto finite_or_null = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
   Json json = {{"format", "mapg.train.summary"},
                {"version", 1},
@@ -215,6 +220,15 @@ inline void write_summary_json(const std::filesystem::path& path, const RunIdent
                  {"episodes", summary.episodes},
                  {"updates", summary.updates},
                  {"seconds", summary.seconds}}}};
+  json["ranks"] = parameter_hashes.size();
+  // As 16 hex digits: a JSON number loses a 64-bit value's low bits in most readers.
+  Json hashes = Json::array();
+  for (const std::uint64_t hash : parameter_hashes) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
+    hashes.push_back(text);
+  }
+  json["parameter_hash_per_rank"] = hashes;
   Json list = Json::array();
   for (const auto& record : evaluations) {
     const Evaluation& e = record.evaluation;

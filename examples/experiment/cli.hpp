@@ -24,6 +24,8 @@ inline constexpr const char* runner_description =
     "settings are checked by train itself (train --dry-run), the reports by the report script, and no two runs may\n"
     "share a directory. Run it again after a stop (Ctrl-C, SIGTERM, a kill)\n"
     "and it resumes: complete runs are skipped, unfinished ones continue from their last checkpoint.\n"
+    "Under mpirun (mpirun -np N mapg-experiment FILE) rank 0 hands the runs to the other N-1 ranks, one run each at\n"
+    "a time, on a file system they share (docs/distributed.md).\n"
     "\n"
     "Shipped experiments (examples/experiments/): table-5.2, table-5.3, torcs, pendulum-analysis, exploration,\n"
     "hopper-ablation, td3-modern;\n"
@@ -73,7 +75,8 @@ inline std::optional<RunnerOptions> parse_command_line(int argc, char** argv) {
     throw examples::UsageError{error.what()};
   }
   o.report = !no_report;
-  if (jobs->count() == 0) o.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.jobs_given = jobs->count() > 0;
+  if (!o.jobs_given) o.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (o.train.empty()) o.train = train_beside_this_program();
   return o;
 }

@@ -1,11 +1,13 @@
 #pragma once
 // Running an experiment: its settings checked by train itself (`train --dry-run` once per env and agent), then
-// its runs started by train, `jobs` at a time, stopped cleanly on Ctrl-C or SIGTERM and resumed on the next start,
-// and the report written at the end.
+// its runs started by train in a RunPool (experiment/run_pool.hpp: `jobs` at a time here, or on the other ranks of
+// an MPI launch), stopped cleanly on Ctrl-C or SIGTERM and resumed on the next start, and the report written at the
+// end.
 
 #include "common/process.hpp"
 #include "experiment/experiment_file.hpp"
 #include "experiment/lock_file.hpp"
+#include "experiment/run_pool.hpp"
 #include "experiment/run_records.hpp"
 
 #include <mapg/core/error.hpp>
@@ -33,12 +35,16 @@ struct RunnerOptions {
   std::string size = "full";
   std::string out;  ///< default runs/<name>-<size>
   int jobs = 1;
+  bool jobs_given = false;  ///< --jobs was on the command line
   std::string train;  ///< the train program
   bool dry_run = false;
   bool wait = false;
   bool report = true;
   std::string python = "/usr/bin/python3";
   std::string report_script = "scripts/experiment_report.py";
+  /// How every child (train, the report script) is started: under MPI, without the launch's variables, so that
+  /// train runs alone.
+  examples::ProcessOptions child{};
 };
 
 /// What train said about one run's arguments: the message of `train ARGS --dry-run` when it refused them
@@ -62,10 +68,11 @@ inline std::string message_of(const std::string& text, const std::string& progra
 
 /// Asks `train` whether it takes `args` as a real run would (`train ARGS --dry-run`, which prints the resolved
 /// config.json and exits 0, or exits non-zero with a message naming the flag and value).
-inline TrainVerdict ask_train(const std::string& train, std::vector<std::string> args) {
+inline TrainVerdict ask_train(const std::string& train, std::vector<std::string> args,
+                             const examples::ProcessOptions& child = {}) {
   args.insert(args.begin(), train);
   args.emplace_back("--dry-run");
-  const examples::ProcessResult result = examples::run_captured(args);
+  const examples::ProcessResult result = examples::run_captured(args, child);
   TrainVerdict verdict;
   if (!result.ok()) {
     // Its message is its last line that starts with its name, or else its first line.
@@ -88,7 +95,7 @@ inline TrainVerdict ask_train(const std::string& train, std::vector<std::string>
 /// `tiny.json: agents[1] ('M = 0') on env 'pendulum': --agent.heads: must be in [0, 1000] (got 0)`; and when the
 /// agents' first samplers differ, so that the report could not compare them.
 inline std::vector<Json> check_with_train(const std::string& train, const Experiment& experiment,
-                                          const std::vector<Run>& runs) {
+                                          const std::vector<Run>& runs, const examples::ProcessOptions& child = {}) {
   std::map<std::pair<std::string, std::size_t>, Json> cells;
   std::vector<Json> configs;
   for (const auto& run : runs) {
@@ -97,7 +104,7 @@ inline std::vector<Json> check_with_train(const std::string& train, const Experi
       configs.push_back(cell->second);
       continue;
     }
-    TrainVerdict verdict = ask_train(train, run.args);
+    TrainVerdict verdict = ask_train(train, run.args, child);
     if (!verdict.refusal.empty()) {
       fail(experiment.file, "agents[", run.agent, "] ('", experiment.agents[run.agent].label, "') on env '", run.env,
            "': ", verdict.refusal);
@@ -123,13 +130,14 @@ inline std::vector<Json> check_with_train(const std::string& train, const Experi
 /// experiment.json), before any run starts: mapg::Error naming the file and the script's message when it refuses
 /// them. A script that cannot be run is only warned about (the runs are still worth their time).
 inline void check_reports(const std::string& python, const std::string& script, const Experiment& experiment,
-                          const std::vector<Run>& runs, std::span<const Json> configs) {
+                          const std::vector<Run>& runs, std::span<const Json> configs,
+                          const examples::ProcessOptions& child = {}) {
   const fs::path dir = fs::temp_directory_path() / ("mapg-experiment-check-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   examples::ProcessResult result;
   try {
     write_json_file(dir / "experiment.json", experiment_record(experiment, runs, configs));
-    result = examples::run_captured({python, script, "--check", dir.string()});
+    result = examples::run_captured({python, script, "--check", dir.string()}, child);
   } catch (const Error& e) {
     std::error_code ignored;
     fs::remove_all(dir, ignored);
@@ -164,27 +172,21 @@ inline void install_stop_handlers() {
   ::sigaction(SIGTERM, &action, nullptr);
 }
 
-struct Child {
-  pid_t pid = 0;
-  std::size_t run = 0;
-  int slots = 1;
-  std::chrono::steady_clock::time_point started;
-};
-
 inline const char* state_name(RunState state) {
   return state == RunState::complete ? "complete" : state == RunState::resumable ? "resume" : "start";
 }
 
 }  // namespace detail
 
-/// Runs the experiment `o.file` as docs/experiments.md describes; returns the program's exit status (0: every
-/// run complete and the report written; 1: some failed; 130: stopped, to be continued by the same command).
-inline int run_experiment(const RunnerOptions& o) {
+/// Runs the experiment `o.file` as docs/experiments.md describes, its runs in `pool`; returns the program's exit
+/// status (0: every run complete and the report written; 1: some failed; 130: stopped, to be continued by the same
+/// command).
+inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
   const Experiment experiment = load_experiment(o.file, o.size);
   const std::vector<Run> runs = expand(experiment);
   const fs::path dir = o.out.empty() ? fs::path("runs") / (experiment.name + "-" + experiment.size) : fs::path(o.out);
-  const std::vector<Json> configs = check_with_train(o.train, experiment, runs);
-  if (o.report) check_reports(o.python, o.report_script, experiment, runs, configs);
+  const std::vector<Json> configs = check_with_train(o.train, experiment, runs, o.child);
+  if (o.report) check_reports(o.python, o.report_script, experiment, runs, configs, o.child);
   if (!o.dry_run) {
     // The runs' states are read under the lock: with --wait, another runner may have moved them on meanwhile.
     fs::create_directories(dir / "runs");
@@ -203,8 +205,8 @@ inline int run_experiment(const RunnerOptions& o) {
               experiment.size.c_str(), runs.size(),
               static_cast<long long>(config_value(configs.front(), "train.steps", o.file).get<std::int64_t>()),
               dir.string().c_str());
-  std::printf("  %ld complete, %ld to resume, %ld to start; %d at a time\n", count(RunState::complete),
-              count(RunState::resumable), count(RunState::fresh), o.jobs);
+  std::printf("  %ld complete, %ld to resume, %ld to start; %s\n", count(RunState::complete),
+              count(RunState::resumable), count(RunState::fresh), pool.capacity_text().c_str());
 
   // Train's own arguments for a run beyond its settings: where it writes, and its checkpoints. A3C saves when
   // stopped only (its workers' streams are complete only once train_a3c returns). A complete run's checkpoint is
@@ -240,9 +242,8 @@ inline int run_experiment(const RunnerOptions& o) {
     return std::clamp(wanted, 1, o.jobs);
   };
 
-  std::vector<detail::Child> children;
+  std::vector<std::chrono::steady_clock::time_point> started(runs.size());
   std::vector<std::size_t> failed;
-  int free_slots = o.jobs;
   std::size_t next = 0;
   auto finished = static_cast<std::size_t>(count(RunState::complete));
   bool stopping = false;
@@ -252,10 +253,12 @@ inline int run_experiment(const RunnerOptions& o) {
     if (detail::stop_requests > 0 && !stopping) {
       stopping = true;
       std::printf("stopping: each running run saves a checkpoint at the end of its episode\n");
-      for (const auto& child : children) ::kill(child.pid, SIGTERM);
+      for (const auto& line : pool.running()) std::printf("  %s\n", line.c_str());
+      std::fflush(stdout);
+      pool.signal_all(SIGTERM);
     }
     if (detail::stop_requests > 1) {  // a second Ctrl-C: stop at once, the periodic checkpoints stay
-      for (const auto& child : children) ::kill(child.pid, SIGKILL);
+      pool.signal_all(SIGKILL);
     }
     while (!stopping && next < runs.size()) {
       if (states[next] == RunState::complete) {
@@ -263,32 +266,25 @@ inline int run_experiment(const RunnerOptions& o) {
         continue;
       }
       const int slots = slots_of(next);
-      if (slots > free_slots) break;
+      if (!pool.can_start(slots)) break;
       const RunFiles& f = files[next];
       fs::create_directories(f.dir);
       write_json_file(f.record, run_record(runs[next], experiment));
-      // Its own process group: a terminal's Ctrl-C reaches only the runner, which stops the runs one by one.
-      // SIGTERM when the runner dies: even a killed runner leaves checkpoints behind.
-      const pid_t pid = examples::spawn_process(
-          train_args(next), {.output = f.log, .die_with_parent = true, .own_process_group = true});
-      children.push_back({.pid = pid, .run = next, .slots = slots, .started = std::chrono::steady_clock::now()});
-      free_slots -= slots;
-      std::printf("%s %s %s\n", progress().c_str(), states[next] == RunState::resumable ? "resuming" : "started ",
-                  runs[next].id.c_str());
+      // A killed runner still leaves checkpoints behind: its pool's runs get SIGTERM when it dies.
+      const std::string where = pool.start(next, slots, train_args(next), f.log);
+      started[next] = std::chrono::steady_clock::now();
+      std::printf("%s %s %s%s\n", progress().c_str(), states[next] == RunState::resumable ? "resuming" : "started ",
+                  runs[next].id.c_str(), where.c_str());
       std::fflush(stdout);
       ++next;
     }
-    if (children.empty()) break;
+    if (pool.idle()) break;
 
-    const auto ended = examples::wait_any_process();
+    const std::optional<EndedRun> ended = pool.wait();
     if (!ended) continue;  // a stop signal: act on it above
-    const auto& [pid, result] = *ended;
-    const auto child = std::find_if(children.begin(), children.end(), [&](const auto& c) { return c.pid == pid; });
-    if (child == children.end()) continue;
-    const std::size_t index = child->run;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - child->started).count();
-    free_slots += child->slots;
-    children.erase(child);
+    const std::size_t index = ended->run;
+    const examples::ProcessResult& result = ended->result;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[index]).count();
     const RunFiles& f = files[index];
     if (result.ok() && fs::exists(f.summary)) {
       ++finished;
@@ -321,7 +317,7 @@ inline int run_experiment(const RunnerOptions& o) {
   if (o.report) {
     const std::vector<std::string> command{o.python, o.report_script, dir.string()};
     std::printf("report: %s\n", examples::command_text(command).c_str());
-    report = examples::run_process(command);
+    report = examples::run_process(command, o.child);
   }
   if (!failed.empty()) {
     std::printf("%zu of %zu runs failed:", failed.size(), runs.size());

@@ -7,6 +7,7 @@
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "train/command_line.hpp"
+#include "train/ranks.hpp"
 
 #include <mapg/analysis/head_spread.hpp>
 #include <mapg/core/random.hpp>
@@ -16,6 +17,7 @@
 #include <mapg/train/checkpoint.hpp>
 #include <mapg/train/evaluate.hpp>
 #include <mapg/train/loop.hpp>
+#include <mapg/train/parameter_hash.hpp>
 #include <mapg/train/records.hpp>
 
 #include <atomic>
@@ -101,10 +103,11 @@ struct RunPlan {
 
 /// Trains `agent` (built by the registry from the run's settings) with `training`, then evaluates and records it.
 /// It depends on the env and the agent's type only, so that agents of one type (MAPG and DDPG) share it.
+/// Over several MPI ranks (`ranks`), every rank trains its replica and rank 0 alone evaluates and records it.
 template <class EnvKind, class Agent, class Training>
 int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptions& o, const RunIdentity& identity,
                  const Json& config, typename EnvKind::Env& env, Agent& agent, const Training& training,
-                 Rng& train_rng, Rng& eval_rng) {
+                 Rng& train_rng, Rng& eval_rng, Ranks& ranks) {
   using Env = typename EnvKind::Env;
   using S = typename Env::Scalar;
   const std::filesystem::path dir = o.out;
@@ -113,8 +116,16 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   Env eval_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
 
   TrainConfig schedule = plan.train;
-  schedule.progress.quiet = o.quiet;
+  schedule.progress.quiet = o.quiet || ranks.rank() != 0;
   schedule.progress.stream = stderr;
+  const auto make_env = [&plan] { return EnvKind::make(plan.env); };
+  if (ranks.rank() != 0) {
+    // Another rank's replica: the same steps and updates as rank 0's (each update waits for every rank's
+    // gradients), no records. A signal ends it (mpirun passes Ctrl-C on to every rank).
+    (void)training(make_env, env, agent, schedule, train_rng, {});
+    (void)ranks.gather(parameter_hash(agent));
+    return 0;
+  }
 
   TrainPosition position{};
   if constexpr (detail::Checkpointable<Agent>) {
@@ -160,9 +171,13 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
               identity.env.c_str(), static_cast<long long>(schedule.steps),
               static_cast<unsigned long long>(identity.seed));
   std::fflush(stdout);
-  std::signal(SIGINT, detail::on_interrupt);
-  std::signal(SIGTERM, detail::on_interrupt);
-  const auto make_env = [&plan] { return EnvKind::make(plan.env); };
+  // Ctrl-C stops a run between steps; over several ranks it would stop them at different steps, while each
+  // update waits for all of them, so there it ends the run (mpirun passes it on to every rank).
+  const bool stoppable = ranks.size() == 1;
+  if (stoppable) {
+    std::signal(SIGINT, detail::on_interrupt);
+    std::signal(SIGTERM, detail::on_interrupt);
+  }
   const TrainSummary summary =
       training(make_env, env, agent, schedule, train_rng,
                {.on_episode =
@@ -171,13 +186,16 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
                       times.write_row(r.episode, r.end_step, r.seconds, r.elapsed_seconds);
                     },
                 .on_boundary = save_periodically,
-                .stop = &detail::interrupted,
+                .stop = stoppable ? &detail::interrupted : nullptr,
                 .stop_at_episode_end = !o.checkpoint.empty(),
                 .resume = position,
                 // A checkpoint resumes exactly only between episodes: the last one runs to its end.
                 .finish_last_episode = !o.checkpoint.empty() && o.final_checkpoint});
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  if (stoppable) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  const std::vector<std::uint64_t> parameter_hashes = ranks.gather(parameter_hash(agent));
   episodes.close();
   times.close();
   if constexpr (detail::Checkpointable<Agent>) {
@@ -222,7 +240,7 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     if (primary && trace_episodes > 0) trace.save(dir / "trace.csv");
     evaluations.push_back(std::move(record));
   }
-  write_summary_json(dir / "summary.json", identity, summary, evaluations);
+  write_summary_json(dir / "summary.json", identity, summary, evaluations, parameter_hashes);
 
   std::optional<std::string> plot_problem;
   if (o.plot) {

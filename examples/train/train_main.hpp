@@ -1,7 +1,8 @@
 #pragma once
 // train for one (env, agent) pair of the registries: the flags of their settings, then the run. train.cpp chooses
-// the pair; train_on<EnvKind> is compiled per env family (train_pendulum.cpp, train_mujoco.cpp, train_torcs.cpp) so
-// that the program's heavy instantiations spread over several translation units.
+// the pair; train_on<EnvKind> is compiled per env family (train_pendulum.cpp, train_mujoco_legged.cpp,
+// train_mujoco_other.cpp, train_torcs.cpp) so that the program's heavy instantiations spread over several
+// translation units.
 
 #include "common/agent_registry.hpp"
 #include "common/command_line.hpp"
@@ -9,6 +10,7 @@
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "train/command_line.hpp"
+#include "train/ranks.hpp"
 #include "train/run.hpp"
 #include "train/source_commit.hpp"
 
@@ -32,7 +34,7 @@ inline std::string noise_label(std::string_view agent, const NoiseSettings& nois
 
 // train for one (env, agent) pair of the registries: the flags of their settings, then the run.
 template <class EnvKind, class AgentKind>
-int train_main(int argc, char** argv, const RunChoice& choice) {
+int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   RunSettings<EnvKind, AgentKind> settings;
   GivenSettings given;
   // The record's settings (none without --config); a preset comes with no record (choose() refuses both).
@@ -84,6 +86,18 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
   if (!options.final_checkpoint && options.checkpoint.empty()) {
     throw UsageError{"--no-final-checkpoint needs --checkpoint FILE"};
   }
+  if (ranks.size() > 1) {
+    // Every rank checks the same command line, so every rank refuses it alike.
+    const std::string launch = " (in a launch of " + std::to_string(ranks.size()) + " MPI ranks)";
+    if (!replicable<AgentKind>) {
+      throw UsageError{"--algo " + settings.agent.name + ": does not train data-parallel over MPI ranks" + launch +
+                       "; it learns with threads in one process (agent.threads)"};
+    }
+    if (!options.checkpoint.empty() || !options.resume.empty()) {
+      throw UsageError{std::string(options.resume.empty() ? "--checkpoint" : "--resume") +
+                       ": not over MPI ranks yet" + launch + "; a checkpoint holds one rank's replay and noise"};
+    }
+  }
   check_checkpoint_paths(options);
   if (options.out.empty()) {
     std::string env_part = choice.env_text;
@@ -99,15 +113,17 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
     return 0;
   }
 
-  // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation.
-  Rng seed_rng(settings.seed);
+  // One seed, independent streams: weights, training (env, noise, replay, heads) and evaluation. Rank r of a
+  // data-parallel run is seeded seed + 1000000 · r, as baselines seeded its workers (rank 0 keeps the run's seed,
+  // and every rank starts from rank 0's weights).
+  Rng seed_rng(replica_seed(settings.seed, ranks.rank()));
   Rng init_rng = seed_rng.split();
   Rng train_rng = seed_rng.split();
   Rng eval_rng = seed_rng.split();
   auto env = EnvKind::make(settings.env.config);
   const RunIdentity identity{.env = choice.env_text, .algo = settings.agent.name, .heads = settings.heads(),
                              .seed = settings.seed, .noise = noise_label(settings.agent.name, settings.noise)};
-  return AgentKind::build(env, settings.agent.config, settings.noise, init_rng, [&](auto& agent, const auto& training) {
+  const auto use = [&](auto& agent, const auto& training) {
     using Training = std::remove_cvref_t<decltype(training)>;
     if (!Training::has_replay && options.checkpoint_every > 0) {
       throw UsageError{"--checkpoint-every is for the off-policy agents; " + settings.agent.name +
@@ -115,17 +131,22 @@ int train_main(int argc, char** argv, const RunChoice& choice) {
     }
     const RunPlan<typename EnvKind::Config> plan{settings.env.config, settings.train, settings.evaluation,
                                                  settings.samplers()};
-    return run_training<EnvKind>(plan, options, identity, config, env, agent, training, train_rng, eval_rng);
-  });
+    return run_training<EnvKind>(plan, options, identity, config, env, agent, training, train_rng, eval_rng, ranks);
+  };
+  if constexpr (replicable<AgentKind>) {
+    return AgentKind::build(env, settings.agent.config, settings.noise, init_rng, ranks.replica(), use);
+  } else {
+    return AgentKind::build(env, settings.agent.config, settings.noise, init_rng, use);
+  }
 }
 
 }  // namespace detail
 
 /// train on the env `EnvKind`: the agent the command line names, then its run.
 template <class EnvKind>
-int train_on(int argc, char** argv, const RunChoice& choice) {
+int train_on(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   return AgentRegistry::with_entry(choice.agent, "agent.name", [&](auto agent_kind) {
-    return detail::train_main<EnvKind, decltype(agent_kind)>(argc, argv, choice);
+    return detail::train_main<EnvKind, decltype(agent_kind)>(argc, argv, choice, ranks);
   });
 }
 

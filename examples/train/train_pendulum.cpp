@@ -2,4 +2,5 @@
 #include "common/envs/pendulum.hpp"
 #include "train/train_main.hpp"
 
-template int mapg::examples::train_on<mapg::examples::PendulumEnv>(int, char**, const mapg::examples::RunChoice&);
+template int mapg::examples::train_on<mapg::examples::PendulumEnv>(int, char**, const mapg::examples::RunChoice&,
+                                                                             mapg::examples::Ranks&);

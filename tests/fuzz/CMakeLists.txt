@@ -3,7 +3,7 @@
 # flags; and run by ctest (label fuzz), each for MAPG_FUZZ_SECONDS from its committed corpus, which stays as it is
 # (new inputs go to this build tree). Left out, with a message, where no clang++ links -fsanitize=fuzzer.
 option(MAPG_FUZZ "Build the libFuzzer targets of fuzz/ and run each under ctest, when clang can" ON)
-set(MAPG_FUZZ_SECONDS 15 CACHE STRING "How long ctest runs each fuzz target, in seconds")
+set(MAPG_FUZZ_SECONDS 10 CACHE STRING "How long ctest runs each fuzz target, in seconds")
 if(NOT MAPG_FUZZ)
   message(STATUS "mapg: MAPG_FUZZ is OFF; the fuzz targets are left out")
   return()

@@ -22,3 +22,18 @@ foreach(ranks 1 2)
   set_tests_properties(mpi.ranks_${ranks} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS ${ranks}
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endforeach()
+
+# The programs under mpiexec: train data-parallel over ranks (train_ranks.sh), and mapg-experiment's grid over
+# ranks, checked against the local runner, started again, and with a rank killed (experiment_ranks.sh).
+if(MAPG_BUILD_EXAMPLES)
+  set(mapg_mpiexec ${MPIEXEC_EXECUTABLE} ${MAPG_MPIEXEC_FLAGS})
+  add_test(NAME mpi.train_ranks
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_ranks.sh $<TARGET_FILE:train> ${CMAKE_CURRENT_BINARY_DIR}/train_ranks
+      ${mapg_mpiexec})
+  add_test(NAME mpi.experiment_ranks
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_ranks.sh $<TARGET_FILE:mapg-experiment> $<TARGET_FILE:train>
+      ${PROJECT_SOURCE_DIR}/tests/examples/tiny-experiment.json ${CMAKE_CURRENT_BINARY_DIR}/experiment_ranks
+      ${mapg_mpiexec})
+  set_tests_properties(mpi.train_ranks mpi.experiment_ranks PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS 2
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()

@@ -89,6 +89,38 @@ TEST_CASE("mpi: every rank ends with the same parameters", "[mpi]") {
         Approx(static_cast<double>(comm.size() * schedule.steps) + mapg::ObservationNormalizer<float>::prior));
 }
 
+// The sync a program picks at run time (train under mpirun): alone it is LocalReplica, over mpi::Transport it is
+// DataParallelSync, bit for bit.
+TEST_CASE("mpi: a RuntimeReplica trains alone as LocalReplica and over mpi::Transport as DataParallelSync", "[mpi]") {
+  using RuntimeAgent = mapg::Mapg<mapg::Pendulum<float>, 2, mapg::OrnsteinUhlenbeck, mapg::UniformHead,
+                                  mapg::MapgNetworks<float>, mapg::RuntimeReplica>;
+  const Communicator& comm = world();
+  INFO("rank " << comm.rank() << " of " << comm.size() << ", seed " << seed);
+  const auto train_runtime = [&](mapg::RuntimeReplica sync) {
+    mapg::Rng rng(mapg::replica_seed(seed, sync.alone() ? 0 : comm.rank()));
+    mapg::Pendulum<float> env;
+    RuntimeAgent agent(env, small_config(), rng, {}, {}, {}, sync);
+    mapg::train(env, agent, schedule, rng);
+    return agent;
+  };
+
+  auto alone = train_runtime(mapg::RuntimeReplica());
+  CHECK(alone.sync().replicas() == 1);
+  mapg::Rng rng(seed);
+  mapg::Pendulum<float> env;
+  distributed::Agent plain(env, small_config(), rng);
+  mapg::train(env, plain, schedule, rng);
+  CHECK(mapg::parameter_hash(alone) == mapg::parameter_hash(plain));
+  CHECK(same_bits(alone.observation_normalizer().mean(), plain.observation_normalizer().mean()));
+
+  mapg::mpi::Transport transport(comm);
+  auto over_ranks = train_runtime(mapg::RuntimeReplica(transport));
+  CHECK(over_ranks.sync().replicas() == comm.size());
+  auto parallel = distributed::train_pendulum(comm, small_config(), schedule, seed);
+  CHECK(mapg::parameter_hash(over_ranks) == mapg::mpi::parameter_hash(parallel));
+  CHECK(same_bits(over_ranks.observation_normalizer().std(), parallel.observation_normalizer().std()));
+}
+
 TEST_CASE("mpi: the gradient average of two ranks is the hand-computed mean", "[mpi]") {
   const Communicator& comm = world();
   const mapg::mpi::DataParallelSync sync(comm);

@@ -17,8 +17,9 @@ int run_train(std::vector<std::string> args, const mapg::examples::RunChoice& ch
   std::vector<char*> argv;
   for (auto& arg : args) argv.push_back(arg.data());
   using Pair = decltype(entry_pair);
+  mapg::examples::AloneRank alone;
   return mapg::examples::detail::train_main<typename Pair::first_type, typename Pair::second_type>(
-      static_cast<int>(argv.size()), argv.data(), choice);
+      static_cast<int>(argv.size()), argv.data(), choice, alone);
 }
 
 }  // namespace

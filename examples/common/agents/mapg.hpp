@@ -6,6 +6,7 @@
 #include "common/run_settings.hpp"
 
 #include <mapg/agents/mapg.hpp>
+#include <mapg/agents/runtime_replica.hpp>
 #include <mapg/noise/no_noise.hpp>
 #include <mapg/noise/ornstein_uhlenbeck.hpp>
 
@@ -18,6 +19,7 @@ namespace mapg::examples {
 struct MapgAgent {
   static constexpr std::string_view name = "mapg";
   static constexpr std::string_view description = "Multiple Action Policy Gradients: M actor heads, one executed";
+  static constexpr bool replicable = true;  ///< `build` takes a RuntimeReplica: it trains data-parallel
   static constexpr std::array<std::string_view, 2> noise_types{"ornstein_uhlenbeck", "none"};
   using Config = MapgConfig;
 
@@ -29,13 +31,18 @@ struct MapgAgent {
     require(config.heads >= 1, std::string(name) + ".heads", "must be >= 1", config.heads);
   }
 
+  template <class Env, class Noise>
+  using Agent = Mapg<Env, dynamic_heads, Noise, UniformHead, MapgNetworks<typename Env::Scalar>, RuntimeReplica>;
+
   template <class Env, class Use>
-  static int build(const Env& env, const Config& config, const NoiseSettings& noise, Rng& rng, Use&& use) {
+  static int build(const Env& env, const Config& config, const NoiseSettings& noise, Rng& rng, RuntimeReplica sync,
+                   Use&& use) {
     if (noise.type == "none") {
-      auto agent = Mapg<Env, dynamic_heads, NoNoise>(env, config, rng, NoNoise{});
+      auto agent = Agent<Env, NoNoise>(env, config, rng, NoNoise{}, {}, {}, sync);
       return use(agent, OffPolicyTraining{});
     }
-    auto agent = Mapg<Env, dynamic_heads>(env, config, rng, OrnsteinUhlenbeck(noise.ornstein_uhlenbeck));
+    auto agent = Agent<Env, OrnsteinUhlenbeck>(env, config, rng, OrnsteinUhlenbeck(noise.ornstein_uhlenbeck), {}, {},
+                                               sync);
     return use(agent, OffPolicyTraining{});
   }
 };

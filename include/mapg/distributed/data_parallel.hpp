@@ -5,6 +5,7 @@
 // the observation statistics take every rank's observations. Optional: needs MPI (CMake target mapg::mpi).
 
 #include "mapg/agents/mapg.hpp"
+#include "mapg/agents/runtime_replica.hpp"
 #include "mapg/agents/svg0.hpp"
 #include "mapg/agents/td3.hpp"
 #include "mapg/concepts.hpp"
@@ -12,6 +13,7 @@
 #include "mapg/core/types.hpp"
 #include "mapg/distributed/communicator.hpp"
 #include "mapg/train/checkpoint.hpp"
+#include "mapg/train/parameter_hash.hpp"
 
 #include <cstdint>
 #include <span>
@@ -65,6 +67,25 @@ private:
 static_assert(ReplicaSync<DataParallelSync, float>);
 static_assert(ReplicaSync<DataParallelSync, double>);
 
+/// DataParallelSync behind ReplicaTransport's virtual interface: the MPI transport of a RuntimeReplica, for agents
+/// whose sync is chosen when the program runs (train under mpirun, docs/distributed.md). The Communicator must
+/// outlive it, and it must outlive every agent made with it.
+class Transport final : public ReplicaTransport {
+public:
+  explicit Transport(const Communicator& comm) : sync_(comm) {}
+
+  [[nodiscard]] int replicas() const override { return sync_.replicas(); }
+  void share(std::span<float> values) override { sync_.share(values); }
+  void share(std::span<double> values) override { sync_.share(values); }
+  void average(std::span<float> values) override { sync_.average(values); }
+  void average(std::span<double> values) override { sync_.average(values); }
+  void gather(std::span<const float> mine, std::span<float> all) override { sync_.gather(mine, all); }
+  void gather(std::span<const double> mine, std::span<double> all) override { sync_.gather(mine, all); }
+
+private:
+  DataParallelSync sync_;
+};
+
 /// `DataParallel<Agent>`: the off-policy agent type `Agent` (Mapg, Ddpg, Td3, Svg0, with any template arguments)
 /// training data-parallel over MPI, e.g. `mpi::DataParallel<Mapg<Pendulum<float>, 10>>`. Construct it as Agent,
 /// with DataParallelSync(comm) as the last argument.
@@ -104,27 +125,11 @@ template <class Agent, class E, class Config>
 /// run's seed, so a one-rank run is the single-process run).
 [[nodiscard]] inline std::uint64_t rank_seed(std::uint64_t seed, int rank) {
   require(rank >= 0, "mapg::mpi::rank_seed", "a rank is not negative", rank);
-  return seed + 1'000'000ull * static_cast<std::uint64_t>(rank);
+  return replica_seed(seed, rank);
 }
 
-/// FNV-1a (64 bit) of an off-policy agent's parameter bytes: the actor, its target, then each critic and its
-/// target, in that order. Equal hashes on every rank show equal replicas.
-template <class Agent>
-[[nodiscard]] std::uint64_t parameter_hash(Agent& agent) {
-  std::uint64_t hash = mapg::detail::fnv1a_offset_basis;
-  const auto add = [&hash](const auto& parameters) {
-    const auto* bytes = reinterpret_cast<const char*>(parameters.data());
-    const auto length = static_cast<std::size_t>(parameters.size()) * sizeof(*parameters.data());
-    hash = mapg::detail::fnv1a(std::string_view(bytes, length), hash);
-  };
-  add(agent.actor().parameters());
-  add(agent.target_actor().parameters());
-  for (std::size_t k = 0; k < agent.critic_count(); ++k) {
-    add(agent.critic(k).parameters());
-    add(agent.target_critic(k).parameters());
-  }
-  return hash;
-}
+/// parameter_hash(agent) (train/parameter_hash.hpp): equal hashes on every rank show equal replicas.
+using mapg::parameter_hash;
 
 /// parameter_hash of every rank's agent, rank 0's first, on every rank (MPI_Allgather).
 template <class Agent>
