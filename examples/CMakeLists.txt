@@ -40,6 +40,14 @@ target_compile_definitions(train PRIVATE
   MAPG_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_learning_curve.py"
   MAPG_PYTHON="${MAPG_PYTHON}")
 
+# On CI (the CI variable is set), the tests' build waits for train: train's instantiation units are the build's
+# longest (one to two minutes each), and started first they run beside the tests' many shorter ones instead of
+# ending a cold build alone on one core. It changes the order only; a developer's build of one test target does
+# not wait for train.
+if(DEFINED ENV{CI} AND TARGET mapg_test_main)
+  add_dependencies(mapg_test_main train)
+endif()
+
 # The README's usage example, kept identical to the README by the readme.example test.
 add_executable(quickstart quickstart.cpp)
 target_link_libraries(quickstart PRIVATE mapg::mapg mapg_project_options)

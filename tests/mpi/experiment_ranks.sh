@@ -5,7 +5,7 @@
 #      each run is reported with the rank that ran it;
 #   2. started again, the complete grid runs nothing;
 #   3. a serving rank killed while it runs a run: the launch ends non-zero, rank 0's output names the rank (host,
-#      pid) and the run it had, and the same command started again resumes and completes the grid.
+#      pid) and the run it had, and the same command started again resumes that run and completes the grid.
 # Usage: experiment_ranks.sh MAPG_EXPERIMENT_PROGRAM TRAIN_PROGRAM EXPERIMENT_FILE SCRATCH_DIR MPIEXEC [FLAGS...]
 set -euo pipefail
 runner=$1
@@ -48,9 +48,14 @@ cmp -s "$dir/local/experiment.json" "$dir/ranks/experiment.json" || fail "experi
 grep -q "4 complete, 0 to resume, 0 to start" "$dir/again.log" || { cat "$dir/again.log"; fail "it did not skip"; }
 grep -q "started " "$dir/again.log" && fail "the second start started a run"
 
-# 3. A serving rank killed. Runs long enough to be killed in (about 2 s each here), one rank serving.
+# 3. A serving rank killed while it runs a run: the tiny grid with one seed and runs of 100 000 steps (several
+# seconds each), killed a second after its first run started.
+/usr/bin/python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); d["seeds"] = [1]
+d["settings"]["train"]["steps"] = 100000; d["checkpoint_every"] = 5000; json.dump(d, open(sys.argv[2], "w"))' \
+  "$file" "$dir/long.json"
+long_runs=(pendulum-ddpg-s1 pendulum-mapg-M3-s1)
 status=0
-"${mpiexec[@]}" -n 2 "$runner" "$file" --size resume --train "$train" --out "$dir/killed" --no-report \
+"${mpiexec[@]}" -n 2 "$runner" "$dir/long.json" --train "$train" --out "$dir/killed" --no-report \
   > "$dir/killed.log" 2>&1 &
 launch=$!
 for _ in $(seq 1 600); do
@@ -59,19 +64,21 @@ for _ in $(seq 1 600); do
 done
 pid=$(sed -n 's/.* on rank 1 (.*, pid \([0-9]*\))$/\1/p' "$dir/killed.log" | head -1)
 [ -n "$pid" ] || { cat "$dir/killed.log"; fail "no run started on rank 1"; }
-sleep 0.5
+sleep 1
+grep -q "done " "$dir/killed.log" && { cat "$dir/killed.log"; fail "the first run ended before the kill"; }
 kill -KILL "$pid"
 wait "$launch" || status=$?
 [ "$status" != 0 ] || { cat "$dir/killed.log"; fail "the launch with a killed rank exited 0"; }
-grep -q "rank 1 (.*, pid $pid) is running run" "$dir/killed.log" ||
+grep -q "rank 1 (.*, pid $pid) is running run 1 of the grid" "$dir/killed.log" ||
   { cat "$dir/killed.log"; fail "rank 0 did not name the rank and its run"; }
 # The killed rank's run saves its checkpoint (it gets SIGTERM when its rank dies): wait for it to end.
 for _ in $(seq 1 600); do
   pgrep -f -- "--out $dir/killed/" > /dev/null || break
   sleep 0.05
 done
-"${mpiexec[@]}" -n 2 "$runner" "$file" --size resume --train "$train" --out "$dir/killed" --no-report \
+"${mpiexec[@]}" -n 2 "$runner" "$dir/long.json" --train "$train" --out "$dir/killed" --no-report \
   > "$dir/restart.log" 2>&1 || { cat "$dir/restart.log"; fail "the restart failed"; }
-grep -q "all 4 runs complete" "$dir/restart.log" || { cat "$dir/restart.log"; fail "the restart did not complete"; }
-grep -Eq "[1-9] to resume" "$dir/restart.log" || { cat "$dir/restart.log"; fail "the restart resumed nothing"; }
+grep -q "all ${#long_runs[@]} runs complete" "$dir/restart.log" ||
+  { cat "$dir/restart.log"; fail "the restart did not complete"; }
+grep -q "1 to resume" "$dir/restart.log" || { cat "$dir/restart.log"; fail "the restart resumed nothing"; }
 echo "mapg-experiment over MPI ranks: OK"
