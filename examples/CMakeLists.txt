@@ -65,6 +65,7 @@ if(mujoco_FOUND)
   add_executable(rollout mujoco/rollout.cpp)
   target_link_libraries(rollout PRIVATE mapg_programs mujoco::mujoco)
   target_compile_definitions(rollout PRIVATE MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
+  add_dependencies(rollout train)  # rollout --run DIR hands the run to train
 else()
   message(STATUS "mapg: MuJoCo not found (install libmujoco-dev); skipping the MuJoCo tasks and rollout")
 endif()

@@ -127,6 +127,14 @@ endif()
 
 # The MuJoCo adapter and task tests (mapg_mujoco_tests), when MuJoCo is installed.
 include(${PROJECT_SOURCE_DIR}/examples/mujoco/find_mujoco.cmake)
+# A run keeps its agent, and rollout --run replays its evaluation, for every algorithm and env (rollout is built
+# with MuJoCo).
+if(MAPG_BUILD_EXAMPLES AND mujoco_FOUND)
+  add_test(NAME example.rollout_run
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/rollout_run.sh $<TARGET_FILE:train> $<TARGET_FILE:rollout>
+      ${CMAKE_CURRENT_BINARY_DIR}/rollout_run)
+  set_tests_properties(example.rollout_run PROPERTIES LABELS "examples")
+endif()
 if(mujoco_FOUND)
   add_subdirectory(mujoco)
 else()

@@ -10,6 +10,12 @@
 //   rollout --env hopper --policy random --episodes 3 --seed 1 --out hopper.csv
 //   rollout --env walker2d --policy trained --algo mapg --heads 10 --train-steps 50000 --out walker.csv
 
+// `rollout --run DIR` instead rolls out the agent a train run saved, of any algorithm on any env, racing included
+// (train/rollout_run.hpp):
+//
+//   rollout --run runs/hopper-td3-M1-s1 --episodes 3
+//   rollout --run runs/pendulum-mapg-M10-s1 --sampler fixed:2 --out head2.csv
+
 // Every setting of the task is a flag (`--env.ctrl_cost_weight 0.01`, `--env.terminate_when_unhealthy false`), made
 // from the settings' descriptions of the task chosen by --env, as is the table `--list-settings` prints.
 //
@@ -35,13 +41,18 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <system_error>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 
@@ -223,7 +234,43 @@ int parse_and_run(int argc, char** argv) {
   return run<mj::TaskEnv<T>>(o, settings);
 }
 
+// `rollout --run DIR`: a trained run's agent, of any algorithm on any env, rolled out by the train program beside
+// this one (`train --config DIR/config.json --rollout DIR`), which has every env and agent compiled in.
+int roll_out_run(int argc, char** argv) {
+  std::string run;
+  std::string sampler = "uniform";
+  int episodes = 1;
+  std::string out;
+  CLI::App app("rollout --run DIR: rolls out the agent a train run saved (DIR/agent.ckpt, with DIR/config.json's\n"
+               "settings), noise-free, one CSV row per step: episode, step, reward, obs_0.., act_0.., head,\n"
+               "heads_action_sigma. With the run's seed and first sampler it replays the run's evaluation episodes.",
+               "rollout");
+  app.add_option("--run", run, "the run's directory")->required()->type_name("DIR");
+  app.add_option("--sampler", sampler, "the head sampler: uniform, greedy or fixed:k")->capture_default_str();
+  mapg::examples::add_count_option(app, "--episodes", episodes, "episodes to roll out", 1);
+  app.add_option("--out", out, "the CSV file (default DIR/rollout-<sampler>.csv)")->type_name("FILE");
+  if (const auto status = mapg::examples::parse_flags(app, argc, argv, "rollout")) return *status;
+
+  std::error_code error;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) mapg::fail("rollout", "cannot find its own location, and so the train program beside it");
+  std::vector<std::string> args{(self.parent_path() / "train").string(),
+                                "--config", (std::filesystem::path(run) / "config.json").string(),
+                                "--rollout", run, "--rollout-sampler", sampler,
+                                "--rollout-episodes", std::to_string(episodes), "--quiet"};
+  if (!out.empty()) args.insert(args.end(), {"--rollout-out", out});
+  std::vector<char*> pointers;
+  for (auto& arg : args) pointers.push_back(arg.data());
+  pointers.push_back(nullptr);
+  ::execv(pointers[0], pointers.data());
+  mapg::fail("rollout", "cannot run ", args[0], ": ", std::strerror(errno));
+}
+
 int dispatch(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--run" || arg.starts_with("--run=")) return roll_out_run(argc, argv);
+  }
   const std::string task = task_named_by(argc, argv);
   if (task == "walker2d") return parse_and_run<mj::Walker2d>(argc, argv);
   if (task == "halfcheetah") return parse_and_run<mj::HalfCheetah>(argc, argv);

@@ -27,6 +27,14 @@
 
 namespace mapg::examples {
 
+/// `train --rollout DIR` (and `rollout --run DIR`): roll out run DIR's saved agent instead of training one.
+struct RolloutOptions {
+  std::string run;          ///< the run's directory, with its agent.ckpt and config.json; empty: train
+  SamplerChoice sampler{};  ///< the head sampler
+  int episodes = 1;
+  std::string out;          ///< the per-step CSV (default DIR/rollout-<sampler>.csv)
+};
+
 /// What train does with a run besides its settings: where the records go, checkpoints, what it shows.
 struct TrainOptions {
   std::string out;                    ///< records directory (default runs/<env>-<algo>-M<M>-s<seed>)
@@ -37,6 +45,8 @@ struct TrainOptions {
   bool quiet = false;
   bool plot = true;
   bool dry_run = false;               ///< check the settings, print config.json, run nothing
+  bool save_agent = true;             ///< save the final agent, without its replay, to DIR/agent.ckpt
+  RolloutOptions rollout{};
 };
 
 /// The names that fix the run's types, read before the flags: they decide which flags exist.
@@ -215,6 +225,21 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
   app.add_flag("--quiet", options.quiet, "no progress display");
   app.add_flag_callback("--no-plot", [&options] { options.plot = false; }, "do not draw learning_curve.png");
   app.add_flag("--dry-run", options.dry_run, "check the settings, print config.json to stdout and exit");
+  app.add_flag_callback("--no-save-agent", [&options] { options.save_agent = false; },
+                        "do not save the final agent to DIR/agent.ckpt (which rollout --run DIR loads)");
+  app.add_option("--rollout", options.rollout.run,
+                 "roll out the agent that run DIR saved (DIR/agent.ckpt), with --config DIR/config.json's settings, "
+                 "instead of training; rollout --run DIR does this")->type_name("DIR")->group("Rollout")
+      ->check(non_empty("directory"));
+  app.add_option_function<std::string>("--rollout-sampler", [&options](const std::string& name) {
+    const auto sampler = SamplerChoice::parse(name);
+    if (!sampler) throw CLI::ValidationError("--rollout-sampler", "uniform, greedy or fixed:k, not '" + name + "'");
+    options.rollout.sampler = *sampler;
+  }, "the head sampler of the rollout: uniform (default), greedy or fixed:k")->type_name("NAME")->group("Rollout");
+  app.add_option("--rollout-episodes", options.rollout.episodes, "episodes to roll out (default 1)")
+      ->type_name("N")->check(CLI::Range(1, 1000000))->group("Rollout");
+  app.add_option("--rollout-out", options.rollout.out, "the per-step CSV (default DIR/rollout-<sampler>.csv)")
+      ->type_name("FILE")->group("Rollout")->check(non_empty("file path"));
 }
 
 /// Refuses, before a run starts, checkpoint paths it could not use (UsageError naming the flag and the path):

@@ -222,6 +222,11 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
               static_cast<long long>(summary.steps), static_cast<long long>(summary.episodes),
               static_cast<long long>(summary.updates), summary.seconds, summary.steps_per_second);
 
+  // The trained agent without its replay, small beside a checkpoint, for `rollout --run DIR`.
+  if constexpr (detail::Checkpointable<Agent>) {
+    if (o.save_agent) save_checkpoint(dir / "agent.ckpt", agent, train_rng, env.name(), {.include_replay = false});
+  }
+
   // Every sampler sees the same episodes (a copy of one engine): a paired comparison, thesis §5.5.
   std::vector<EvaluationRecord> evaluations;
   const EvaluateOptions evaluate_options{.measure_head_spread = measure_spread};
@@ -266,6 +271,9 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   std::printf("            %s\n", (dir / "episode_times.csv").string().c_str());
   for (const auto& record : evaluations) std::printf("            %s\n", (dir / record.file).string().c_str());
   if (trace_episodes > 0) std::printf("            %s\n", (dir / "trace.csv").string().c_str());
+  if constexpr (detail::Checkpointable<Agent>) {
+    if (o.save_agent) std::printf("            %s\n", (dir / "agent.ckpt").string().c_str());
+  }
   std::printf("            %s\n", (dir / "summary.json").string().c_str());
   if (o.plot && !plot_problem) std::printf("plot:       %s\n", (dir / "learning_curve.png").string().c_str());
   return 0;

@@ -11,6 +11,7 @@
 #include "common/run_settings.hpp"
 #include "train/command_line.hpp"
 #include "train/ranks.hpp"
+#include "train/rollout_run.hpp"
 #include "train/run.hpp"
 #include "train/source_commit.hpp"
 
@@ -98,6 +99,12 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
                        ": not over MPI ranks yet" + launch + "; a checkpoint holds one rank's replay and noise"};
     }
   }
+  const bool rollout = !options.rollout.run.empty();
+  if (rollout && choice.config.empty()) {
+    throw UsageError{"--rollout " + options.rollout.run + ": needs the run's settings, --config " +
+                     options.rollout.run + "/config.json (rollout --run DIR gives both)"};
+  }
+  if (rollout && ranks.size() > 1) throw UsageError{"--rollout: rolls out on one process, not over MPI ranks"};
   check_checkpoint_paths(options);
   if (options.out.empty()) {
     std::string env_part = choice.env_text;
@@ -131,6 +138,7 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
     }
     const RunPlan<typename EnvKind::Config> plan{settings.env.config, settings.train, settings.evaluation,
                                                  settings.samplers()};
+    if (rollout) return run_rollout<EnvKind>(options.rollout, plan, agent, eval_rng, env.name());
     return run_training<EnvKind>(plan, options, identity, config, env, agent, training, train_rng, eval_rng, ranks);
   };
   if constexpr (replicable<AgentKind>) {
