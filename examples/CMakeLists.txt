@@ -63,7 +63,10 @@ if(mujoco_FOUND)
     MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
 
   add_executable(rollout mujoco/rollout.cpp)
-  target_link_libraries(rollout PRIVATE mapg_programs mujoco::mujoco)
+  # --frames: MuJoCo's renderer on Mesa's EGL (examples/mujoco/offscreen_renderer.hpp), PNGs through zlib.
+  find_package(OpenGL REQUIRED COMPONENTS EGL)
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(rollout PRIVATE mapg_programs mujoco::mujoco OpenGL::EGL ZLIB::ZLIB)
   target_compile_definitions(rollout PRIVATE MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
   add_dependencies(rollout train)  # rollout --run DIR hands the run to train
 else()

@@ -3,7 +3,7 @@
 # When everything is present it does nothing (no apt-get at all, so it also works offline).
 #
 #   scripts/install-deps.sh           compiler, CMake, Eigen, Catch2, matplotlib, SciPy, ccache, MuJoCo, CLI11, nlohmann-json,
-#                                     clang and its libFuzzer, Open MPI
+#                                     clang and its libFuzzer, Open MPI, Mesa's EGL and zlib (headless frames)
 #   scripts/install-deps.sh --bench   also PyTorch, for the benchmark's reference implementation
 #
 # As root it runs apt-get; as anyone else it prints the command to run and exits non-zero if something is missing.
@@ -25,6 +25,10 @@ names=(
   libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for clang 14
   libopenmpi-dev      # mapg::mpi (include/mapg/distributed/): data-parallel training over MPI, and its tests
   openmpi-bin         # mpiexec, which runs the mpi tests (tests/mpi/)
+  libegl-dev          # rollout --frames: MuJoCo's renderer on an EGL context (examples/mujoco/offscreen_renderer.hpp)
+  libegl-mesa0        # Mesa's EGL, with its surfaceless platform: no display needed
+  libgl1-mesa-dri     # Mesa's OpenGL drivers (llvmpipe renders in software without a GPU)
+  zlib1g-dev          # the frames' PNG files
 )
 
 usage() {

@@ -134,6 +134,11 @@ if(MAPG_BUILD_EXAMPLES AND mujoco_FOUND)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/rollout_run.sh $<TARGET_FILE:train> $<TARGET_FILE:rollout>
       ${CMAKE_CURRENT_BINARY_DIR}/rollout_run)
   set_tests_properties(example.rollout_run PROPERTIES LABELS "examples")
+  # Frames drawn headless: MuJoCo's renderer on Mesa's EGL.
+  add_test(NAME example.rollout_frames
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/rollout_frames.sh $<TARGET_FILE:rollout>
+      ${CMAKE_CURRENT_BINARY_DIR}/rollout_frames)
+  set_tests_properties(example.rollout_frames PROPERTIES LABELS "examples")
 endif()
 if(mujoco_FOUND)
   add_subdirectory(mujoco)

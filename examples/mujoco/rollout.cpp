@@ -30,6 +30,7 @@
 #include "hopper.hpp"
 #include "humanoid.hpp"
 #include "mujoco_settings.hpp"
+#include "offscreen_renderer.hpp"
 #include "swimmer.hpp"
 #include "walker2d.hpp"
 
@@ -47,6 +48,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -67,6 +69,7 @@ struct Options {
   int episodes = 1;
   std::uint64_t seed = 1;
   std::string out = "rollout.csv";
+  std::string frames;  // a directory for one PNG per step, or none
 };
 
 const std::vector<std::string> task_names{"hopper", "walker2d", "halfcheetah", "swimmer", "humanoid"};
@@ -90,6 +93,9 @@ void add_flags(CLI::App& app, Options& o, bool& list_settings) {
   app.add_option("--out", o.out, "the CSV file")
       ->check([](const std::string& out) { return out.empty() ? std::string("needs a file name") : std::string(); })
       ->capture_default_str();
+  app.add_option("--frames", o.frames, "also draw every step headless (MuJoCo's renderer on EGL) to DIR/frame-NNNNN.png, "
+                 "640x480, the camera tracking the torso from the side")->type_name("DIR")
+      ->check([](const std::string& dir) { return dir.empty() ? std::string("needs a directory") : std::string(); });
   app.add_flag("--list-settings", list_settings, "print the task's settings as a Markdown table and exit");
 }
 
@@ -122,13 +128,29 @@ std::string roll_out(const Options& o, Env& env, Act&& act, mapg::Rng& rng, doub
   for (mapg::Index i = 0; i < env.action_size(); ++i) csv += ",act_" + std::to_string(i);
   csv += "\r\n";
   total_return = 0.0;
+  std::unique_ptr<mj::OffscreenRenderer> renderer;
+  if (!o.frames.empty()) {
+    std::filesystem::create_directories(o.frames);
+    renderer = std::make_unique<mj::OffscreenRenderer>(env.model());
+  }
+  int frame = 0;
   for (int episode = 0; episode < o.episodes; ++episode) {
     auto obs = env.reset(rng);
+    double episode_return = 0.0;
     for (int step = 1;; ++step) {
       const mapg::Vector<float> action = act(obs, rng);
       const auto result = env.step(action);
       const auto& terms = env.last_reward();
       total_return += static_cast<double>(result.reward);
+      episode_return += static_cast<double>(result.reward);
+      if (renderer) {
+        char text[96];
+        std::snprintf(text, sizeof text, "episode %d  step %d  return %.1f", episode + 1, step, episode_return);
+        char name[32];
+        std::snprintf(name, sizeof name, "frame-%05d.png", ++frame);
+        mj::write_png(std::filesystem::path(o.frames) / name, renderer->render(env.data(), text), renderer->width(),
+                      renderer->height());
+      }
       csv += std::to_string(episode) + "," + std::to_string(step) + ",";
       for (const double v : {static_cast<double>(result.reward), terms.forward, terms.ctrl_cost, terms.healthy,
                              terms.x_velocity}) {

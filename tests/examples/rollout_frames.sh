@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# rollout --frames DIR draws every step headless (examples/mujoco/offscreen_renderer.hpp: MuJoCo's renderer on
+# Mesa's EGL, no display): Hopper standing in its reference pose (zero actions, 5 steps) gives 5 PNGs of 640x480,
+# not uniform, whose body pixels (neither the black sky nor the grey floor) lie around the picture's centre
+# column, the camera tracking the torso.
+# Usage: rollout_frames.sh ROLLOUT_PROGRAM SCRATCH_DIR
+set -euo pipefail
+rollout=$1
+dir=$2
+rm -rf "$dir" && mkdir -p "$dir"
+"$rollout" --env hopper --policy zero --episodes 1 --env.max_episode_steps 5 --env.reset_noise_scale 0 \
+  --frames "$dir/frames" --out "$dir/rollout.csv" > "$dir/log.txt" 2>&1 || { cat "$dir/log.txt"; exit 1; }
+/usr/bin/python3 - "$dir/frames" <<'PY'
+import os, struct, sys, zlib
+frames = sorted(os.listdir(sys.argv[1]))
+assert frames == [f"frame-{i:05d}.png" for i in range(1, 6)], frames
+def read_png(path):
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    at, idat = 8, b""
+    while at < len(data):
+        length, kind = struct.unpack(">I4s", data[at:at + 8])
+        body = data[at + 8:at + 8 + length]
+        assert zlib.crc32(kind + body) == struct.unpack(">I", data[at + 8 + length:at + 12 + length])[0], "bad CRC"
+        if kind == b"IHDR":
+            width, height, depth, colour = struct.unpack(">IIBB", body[:10])
+            assert (depth, colour) == (8, 2), "not 8-bit RGB"
+        elif kind == b"IDAT":
+            idat += body
+        at += 12 + length
+    raw = zlib.decompress(idat)
+    stride = width * 3 + 1
+    return width, height, [raw[y * stride + 1:(y + 1) * stride] for y in range(height)]
+width, height, rows = read_png(os.path.join(sys.argv[1], frames[-1]))
+assert (width, height) == (640, 480), (width, height)
+values = {v for row in rows[::16] for v in row[::48]}
+assert len(values) > 10, f"a uniform picture ({len(values)} values)"
+xs, ys = [], []
+for y in range(40, height):  # below the text overlay
+    row = rows[y]
+    for x in range(0, width, 2):
+        r, g, b = row[3 * x:3 * x + 3]
+        if 30 < (r + g + b) / 3 < 100:
+            xs.append(x)
+            ys.append(y)
+assert len(xs) > 2000, f"too few body pixels: {len(xs)}"
+cx, cy = sum(xs) / len(xs), sum(ys) / len(ys)
+print(f"{len(xs)} body pixels around ({cx:.0f}, {cy:.0f})")
+assert abs(cx - width / 2) < 80, f"the body is not near the centre column: x = {cx:.0f}"
+assert height * 0.15 < cy < height * 0.85, f"the body is not in the picture's middle: y = {cy:.0f}"
+PY
+echo "rollout --frames: OK"
