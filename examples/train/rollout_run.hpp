@@ -59,11 +59,17 @@ int run_rollout(const RolloutOptions& r, const RunPlan<typename EnvKind::Config>
                                            ("rollout-" + r.sampler.file_name(false).substr(5))).string()
                                         : r.out;
   // As rollout's own CSV: episode, step (from 1), reward, every observation and action entry; then the executed
-  // head and the action σ across the heads at that state (0 for one head, or with evaluation.head_spread off).
+  // head and the action σ across the heads at that state (0 for one head, or with evaluation.head_spread off); on a
+  // MuJoCo task, the joint positions after the step (qpos_0..), which `rollout --run DIR --frames` draws.
+  constexpr bool has_qpos = requires { eval_env.data().qpos(); };
+  Index positions = 0;
+  if constexpr (has_qpos) positions = eval_env.data().qpos().size();
   std::string header = "episode,step,reward";
   for (Index i = 0; i < observations; ++i) header += ",obs_" + std::to_string(i);
   for (Index i = 0; i < actions; ++i) header += ",act_" + std::to_string(i);
-  header += ",head,heads_action_sigma\r\n";
+  header += ",head,heads_action_sigma";
+  for (Index i = 0; i < positions; ++i) header += ",qpos_" + std::to_string(i);
+  header += "\r\n";
   std::FILE* csv = std::fopen(out.c_str(), "wb");
   if (csv == nullptr) fail("--rollout", "cannot write '", out, "': ", std::strerror(errno));
   std::fputs(header.c_str(), csv);
@@ -71,7 +77,11 @@ int run_rollout(const RolloutOptions& r, const RunPlan<typename EnvKind::Config>
     std::fprintf(csv, "%d,%d,%.17g", step.episode, step.step + 1, step.reward);
     for (Index i = 0; i < observations; ++i) std::fprintf(csv, ",%.9g", static_cast<double>(step.observation(i)));
     for (Index i = 0; i < actions; ++i) std::fprintf(csv, ",%.9g", static_cast<double>(step.action(i)));
-    std::fprintf(csv, ",%d,%.9g\r\n", step.head, step.spread != nullptr ? step.spread->mean_action_std : 0.0);
+    std::fprintf(csv, ",%d,%.9g", step.head, step.spread != nullptr ? step.spread->mean_action_std : 0.0);
+    if constexpr (has_qpos) {
+      for (Index i = 0; i < positions; ++i) std::fprintf(csv, ",%.17g", eval_env.data().qpos()(i));
+    }
+    std::fputs("\r\n", csv);
   };
   Evaluation evaluation;
   try {

@@ -3,9 +3,10 @@
 #   1. a run keeps its agent (DIR/agent.ckpt, without the replay), and rolling it out with the run's seed and first
 #      sampler reproduces the run's evaluation returns exactly, one CSV row per step with the executed head;
 #   2. every sampler: fixed:k executes head k at every step, and a multi-head agent records the heads' action σ;
-#   3. other algorithms and envs: A3C on the pendulum, TD3 on the racing simulator;
+#   3. other algorithms and envs: A3C on the pendulum, TD3 on the racing simulator; on Hopper the CSV has the joint
+#      positions, and --frames draws one picture per step;
 #   4. refused with a message, writing no CSV: a run saved with --no-save-agent, a config.json that does not fit the
-#      checkpoint, a fixed head the agent does not have.
+#      checkpoint, a fixed head the agent does not have, frames of a run that is not on a MuJoCo task.
 # Usage: rollout_run.sh TRAIN_PROGRAM ROLLOUT_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
@@ -53,6 +54,15 @@ for run in "a3c pendulum 20000" "td3 torcs 1500"; do
   grep -q "rollout: *$mean ± " "$dir/$1-rollout.log" || { cat "$dir/$1-rollout.log"; fail "$1: not the run's $mean"; }
 done
 
+# A MuJoCo run: the CSV has the joint positions after each step, and --frames draws one picture per row.
+"$train" --env hopper --algo ddpg --steps 2000 --evaluation.episodes 1 "${quiet[@]}" --out "$dir/hopper" \
+  > "$dir/hopper.log" 2>&1 || { cat "$dir/hopper.log"; fail "train on hopper failed"; }
+"$rollout" --run "$dir/hopper" --frames "$dir/hopper/frames" > "$dir/hopper-rollout.log" 2>&1 ||
+  { cat "$dir/hopper-rollout.log"; fail "rollout --run --frames failed"; }
+rows=$(column "$dir/hopper/rollout-uniform.csv" qpos_5 | wc -l)
+[ "$rows" -gt 0 ] || fail "no qpos columns in the hopper rollout"
+[ "$(ls "$dir/hopper/frames" | wc -l)" = "$rows" ] || fail "not one frame per step ($rows steps)"
+
 # 4. Refusals.
 refuse() {
   local name=$1 pattern=$2
@@ -71,4 +81,5 @@ cp -r "$dir/mapg" "$dir/edited"
 sed -i 's/"heads": 3/"heads": 4/' "$dir/edited/config.json"
 refuse edited "does not fit the agent of .*config.json: .*heads = 3.*heads = 4" --run "$dir/edited"
 refuse head "sampler fixed:7: the agent has 3 heads" --run "$dir/mapg" --sampler fixed:7
+refuse frames "rollout: --frames draws the MuJoCo tasks; .* is a run on pendulum" --run "$dir/mapg" --frames "$dir/x"
 echo "rollout --run: OK"
