@@ -3,7 +3,7 @@
 # When everything is present it does nothing (no apt-get at all, so it also works offline).
 #
 #   scripts/install-deps.sh           compiler, CMake, Eigen, Catch2, matplotlib, SciPy, ccache, MuJoCo, CLI11, nlohmann-json,
-#                                     clang and its libFuzzer, Open MPI, Mesa's EGL and zlib (headless frames)
+#                                     clang and its libFuzzer, Open MPI, Mesa's EGL, zlib and ffmpeg (headless frames, video)
 #   scripts/install-deps.sh --bench   also PyTorch, for the benchmark's reference implementation
 #
 # As root it runs apt-get; as anyone else it prints the command to run and exits non-zero if something is missing.
@@ -29,6 +29,7 @@ names=(
   libegl-mesa0        # Mesa's EGL, with its surfaceless platform: no display needed
   libgl1-mesa-dri     # Mesa's OpenGL drivers (llvmpipe renders in software without a GPU)
   zlib1g-dev          # the frames' PNG files
+  ffmpeg              # rollout --video: the frames as H.264 (ffprobe checks it in the tests)
 )
 
 usage() {

@@ -70,6 +70,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::string out = "rollout.csv";
   std::string frames;  // a directory for one PNG per step, or none
+  std::string video;   // an H.264 video of every step, or none
 };
 
 const std::vector<std::string> task_names{"hopper", "walker2d", "halfcheetah", "swimmer", "humanoid"};
@@ -96,6 +97,9 @@ void add_flags(CLI::App& app, Options& o, bool& list_settings) {
   app.add_option("--frames", o.frames, "also draw every step headless (MuJoCo's renderer on EGL) to DIR/frame-NNNNN.png, "
                  "640x480, the camera tracking the torso from the side")->type_name("DIR")
       ->check([](const std::string& dir) { return dir.empty() ? std::string("needs a directory") : std::string(); });
+  app.add_option("--video", o.video, "also draw every step to an H.264 video (through ffmpeg), at 1/dt frames per "
+                 "second")->type_name("FILE.mp4")
+      ->check([](const std::string& file) { return file.empty() ? std::string("needs a file name") : std::string(); });
   app.add_flag("--list-settings", list_settings, "print the task's settings as a Markdown table and exit");
 }
 
@@ -129,11 +133,11 @@ std::string roll_out(const Options& o, Env& env, Act&& act, mapg::Rng& rng, doub
   csv += "\r\n";
   total_return = 0.0;
   std::unique_ptr<mj::OffscreenRenderer> renderer;
-  if (!o.frames.empty()) {
-    std::filesystem::create_directories(o.frames);
+  std::unique_ptr<mj::FrameSink> sink;
+  if (!o.frames.empty() || !o.video.empty()) {
     renderer = std::make_unique<mj::OffscreenRenderer>(env.model());
+    sink = std::make_unique<mj::FrameSink>(o.frames, o.video, renderer->width(), renderer->height(), 1.0 / env.dt());
   }
-  int frame = 0;
   for (int episode = 0; episode < o.episodes; ++episode) {
     auto obs = env.reset(rng);
     double episode_return = 0.0;
@@ -146,10 +150,7 @@ std::string roll_out(const Options& o, Env& env, Act&& act, mapg::Rng& rng, doub
       if (renderer) {
         char text[96];
         std::snprintf(text, sizeof text, "episode %d  step %d  return %.1f", episode + 1, step, episode_return);
-        char name[32];
-        std::snprintf(name, sizeof name, "frame-%05d.png", ++frame);
-        mj::write_png(std::filesystem::path(o.frames) / name, renderer->render(env.data(), text), renderer->width(),
-                      renderer->height());
+        sink->add(renderer->render(env.data(), text));
       }
       csv += std::to_string(episode) + "," + std::to_string(step) + ",";
       for (const double v : {static_cast<double>(result.reward), terms.forward, terms.ctrl_cost, terms.healthy,
@@ -172,6 +173,7 @@ std::string roll_out(const Options& o, Env& env, Act&& act, mapg::Rng& rng, doub
       obs = result.observation;
     }
   }
+  if (sink) sink->finish();
   return csv;
 }
 
@@ -259,10 +261,11 @@ int parse_and_run(int argc, char** argv) {
 // Draws the rows of a `rollout --run` CSV of task T (its qpos_* columns, the state after each step) to
 // frames/frame-NNNNN.png, with the episode, step, return so far and executed head in the corner.
 template <mj::Task T>
-void draw_frames(const std::filesystem::path& csv_path, const std::filesystem::path& frames) {
+void draw_frames(const std::filesystem::path& csv_path, const std::string& frames, const std::string& video) {
   const auto env = mj::MujocoSettings<T>{}.make();  // the task's model; the run's settings change no geometry
   mj::Data data(env.shared_model());
   mj::OffscreenRenderer renderer(env.model());
+  mj::FrameSink sink(frames, video, renderer.width(), renderer.height(), 1.0 / env.dt());
   std::ifstream csv(csv_path);
   if (!csv) mapg::fail("rollout --frames", "cannot read ", csv_path.string());
   const auto fields = [](const std::string& line) {
@@ -283,8 +286,6 @@ void draw_frames(const std::filesystem::path& csv_path, const std::filesystem::p
   const std::size_t episode_at = column("episode"), step_at = column("step"), reward_at = column("reward"),
                     head_at = column("head"), qpos_at = column("qpos_0");
   const int nq = data.model().nq();
-  std::filesystem::create_directories(frames);
-  int frame = 0;
   int episode = -1;
   double episode_return = 0.0;
   while (std::getline(csv, line)) {
@@ -298,11 +299,11 @@ void draw_frames(const std::filesystem::path& csv_path, const std::filesystem::p
     char text[128];
     std::snprintf(text, sizeof text, "episode %d  step %s  return %.1f  head %s", episode + 1, row[step_at].c_str(),
                   episode_return, row[head_at].c_str());
-    char name[32];
-    std::snprintf(name, sizeof name, "frame-%05d.png", ++frame);
-    mj::write_png(frames / name, renderer.render(data, text), renderer.width(), renderer.height());
+    sink.add(renderer.render(data, text));
   }
-  std::printf("frames:     %s (%d)\n", frames.string().c_str(), frame);
+  sink.finish();
+  if (!frames.empty()) std::printf("frames:     %s (%d)\n", frames.c_str(), sink.count());
+  if (!video.empty()) std::printf("video:      %s (%d frames)\n", video.c_str(), sink.count());
 }
 
 // `rollout --run DIR`: a trained run's agent, of any algorithm on any env, rolled out by the train program beside
@@ -323,16 +324,19 @@ int roll_out_run(int argc, char** argv) {
   app.add_option("--sampler", sampler, "the head sampler: uniform, greedy or fixed:k")->capture_default_str();
   mapg::examples::add_count_option(app, "--episodes", episodes, "episodes to roll out", 1);
   app.add_option("--out", out, "the CSV file (default DIR/rollout-<sampler>.csv)")->type_name("FILE");
+  std::string video;
   app.add_option("--frames", frames, "also draw every step of a MuJoCo task headless to DIR/frame-NNNNN.png")
       ->type_name("DIR");
+  app.add_option("--video", video, "also draw every step of a MuJoCo task to an H.264 video (through ffmpeg)")
+      ->type_name("FILE.mp4");
   if (const auto status = mapg::examples::parse_flags(app, argc, argv, "rollout")) return *status;
 
   std::string task;
-  if (!frames.empty()) {
+  if (!frames.empty() || !video.empty()) {
     const auto config = mapg::examples::load_json(std::filesystem::path(run) / "config.json");
     task = config.at("env").at("name").get<std::string>();
     if (std::find(task_names.begin(), task_names.end(), task) == task_names.end()) {
-      std::fprintf(stderr, "rollout: --frames draws the MuJoCo tasks; %s is a run on %s\n", run.c_str(),
+      std::fprintf(stderr, "rollout: --frames and --video draw the MuJoCo tasks; %s is a run on %s\n", run.c_str(),
                    task.c_str());
       return 2;
     }
@@ -352,11 +356,11 @@ int roll_out_run(int argc, char** argv) {
                                       "--quiet"};
   const mapg::examples::ProcessResult result = mapg::examples::run_process(args);
   if (!result.ok()) return result.exit_code != 0 ? result.exit_code : 1;
-  if (task == "hopper") draw_frames<mj::Hopper>(out, frames);
-  if (task == "walker2d") draw_frames<mj::Walker2d>(out, frames);
-  if (task == "halfcheetah") draw_frames<mj::HalfCheetah>(out, frames);
-  if (task == "swimmer") draw_frames<mj::Swimmer>(out, frames);
-  if (task == "humanoid") draw_frames<mj::Humanoid>(out, frames);
+  if (task == "hopper") draw_frames<mj::Hopper>(out, frames, video);
+  if (task == "walker2d") draw_frames<mj::Walker2d>(out, frames, video);
+  if (task == "halfcheetah") draw_frames<mj::HalfCheetah>(out, frames, video);
+  if (task == "swimmer") draw_frames<mj::Swimmer>(out, frames, video);
+  if (task == "humanoid") draw_frames<mj::Humanoid>(out, frames, video);
   return 0;
 }
 

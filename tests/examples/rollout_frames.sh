@@ -2,7 +2,8 @@
 # rollout --frames DIR draws every step headless (examples/mujoco/offscreen_renderer.hpp: MuJoCo's renderer on
 # Mesa's EGL, no display): Hopper standing in its reference pose (zero actions, 5 steps) gives 5 PNGs of 640x480,
 # not uniform, whose body pixels (neither the black sky nor the grey floor) lie around the picture's centre
-# column, the camera tracking the torso.
+# column, the camera tracking the torso; --video FILE.mp4 gives the same steps as an H.264 video (ffprobe: codec,
+# size, 1/dt frames per second, frame count).
 # Usage: rollout_frames.sh ROLLOUT_PROGRAM SCRATCH_DIR
 set -euo pipefail
 rollout=$1
@@ -49,4 +50,10 @@ print(f"{len(xs)} body pixels around ({cx:.0f}, {cy:.0f})")
 assert abs(cx - width / 2) < 80, f"the body is not near the centre column: x = {cx:.0f}"
 assert height * 0.15 < cy < height * 0.85, f"the body is not in the picture's middle: y = {cy:.0f}"
 PY
-echo "rollout --frames: OK"
+# The same steps as an H.264 video through ffmpeg: 5 frames of 640x480 at 1/dt = 125 frames per second.
+"$rollout" --env hopper --policy zero --episodes 1 --env.max_episode_steps 5 --env.reset_noise_scale 0 \
+  --video "$dir/hopper.mp4" --out "$dir/video.csv" > "$dir/video.log" 2>&1 || { cat "$dir/video.log"; exit 1; }
+probe=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=codec_name,width,height,r_frame_rate,nb_read_frames \
+  -of csv=p=0 "$dir/hopper.mp4")
+[ "$probe" = "h264,640,480,125/1,5" ] || { echo "FAIL: ffprobe says '$probe', not h264,640,480,125/1,5"; exit 1; }
+echo "rollout --frames and --video: OK"

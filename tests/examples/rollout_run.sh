@@ -81,5 +81,5 @@ cp -r "$dir/mapg" "$dir/edited"
 sed -i 's/"heads": 3/"heads": 4/' "$dir/edited/config.json"
 refuse edited "does not fit the agent of .*config.json: .*heads = 3.*heads = 4" --run "$dir/edited"
 refuse head "sampler fixed:7: the agent has 3 heads" --run "$dir/mapg" --sampler fixed:7
-refuse frames "rollout: --frames draws the MuJoCo tasks; .* is a run on pendulum" --run "$dir/mapg" --frames "$dir/x"
+refuse frames "rollout: --frames and --video draw the MuJoCo tasks; .* is a run on pendulum" --run "$dir/mapg" --frames "$dir/x"
 echo "rollout --run: OK"
