@@ -46,6 +46,10 @@ public:
     if (model_ == nullptr) fail("mujoco.OffscreenRenderer", "mj_copyModel failed");
     model_->vis.global.offwidth = width;
     model_->vis.global.offheight = height;
+    // A plane of half-size 0 is drawn without end: a runner 200 m down the track still has a floor under it.
+    for (int g = 0; g < model_->ngeom; ++g) {
+      if (model_->geom_type[g] == mjGEOM_PLANE) model_->geom_size[3 * g] = model_->geom_size[3 * g + 1] = 0;
+    }
     mjv_defaultScene(&scene_);
     mjv_defaultCamera(&camera_);
     mjv_defaultOption(&option_);
@@ -54,8 +58,10 @@ public:
     mjr_makeContext(model_, &context_, mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
     if (context_.currentBuffer != mjFB_OFFSCREEN) fail("mujoco.OffscreenRenderer", "no offscreen buffer");
-    camera_.type = mjCAMERA_TRACKING;
-    camera_.trackbodyid = model_->nbody > 1 ? 1 : 0;  // the torso: the first body after the world
+    // A free camera whose point of interest is set to the tracked body at every picture: MuJoCo's own tracking
+    // camera follows through a filter, and lags behind a fast runner.
+    camera_.type = mjCAMERA_FREE;
+    body_ = model_->nbody > 1 ? 1 : 0;  // the torso: the first body after the world
     camera_.azimuth = 90.0;  // from the side: the planar tasks move along x, in the picture's plane
     camera_.elevation = -15.0;
     camera_.distance = 3.0;
@@ -77,7 +83,7 @@ public:
   /// The camera tracks body `body` (1: the first body after the world, the torso of every task here) at `distance`.
   void track(int body, double distance) {
     require(body >= 0 && body < model_->nbody, "mujoco.OffscreenRenderer.track", "needs a body of the model", body);
-    camera_.trackbodyid = body;
+    body_ = body;
     camera_.distance = distance;
   }
 
@@ -85,6 +91,7 @@ public:
   /// step) and `text` in the top left corner; returns width · height · 3 bytes, RGB, top row first.
   const std::vector<unsigned char>& render(const Data& data, const std::string& text = {}) {
     const mjrRect viewport{0, 0, width_, height_};
+    for (int i = 0; i < 3; ++i) camera_.lookat[i] = data.get()->xpos[3 * body_ + i];
     mjv_updateScene(model_, const_cast<mjData*>(data.get()), &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
     mjr_render(viewport, &scene_, &context_);
     if (!text.empty()) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, text.c_str(), nullptr, &context_);
@@ -135,6 +142,7 @@ private:
   EGLDisplay display_ = EGL_NO_DISPLAY;
   EGLContext egl_context_ = EGL_NO_CONTEXT;
   mjModel* model_ = nullptr;
+  int body_ = 0;  ///< the body the camera looks at
   mjvScene scene_{};
   mjvCamera camera_{};
   mjvOption option_{};
