@@ -67,6 +67,7 @@ if(mujoco_FOUND)
   find_package(OpenGL REQUIRED COMPONENTS EGL)
   find_package(ZLIB REQUIRED)
   target_link_libraries(rollout PRIVATE mapg_programs mujoco::mujoco OpenGL::EGL ZLIB::ZLIB)
+  target_link_libraries(train PRIVATE OpenGL::EGL ZLIB::ZLIB)  # train --video-every
   target_compile_definitions(rollout PRIVATE MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
   add_dependencies(rollout train)  # rollout --run DIR hands the run to train
 else()

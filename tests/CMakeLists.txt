@@ -137,7 +137,7 @@ if(MAPG_BUILD_EXAMPLES AND mujoco_FOUND)
   # Frames drawn headless: MuJoCo's renderer on Mesa's EGL.
   add_test(NAME example.rollout_frames
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/rollout_frames.sh $<TARGET_FILE:rollout>
-      ${CMAKE_CURRENT_BINARY_DIR}/rollout_frames)
+      ${CMAKE_CURRENT_BINARY_DIR}/rollout_frames $<TARGET_FILE:train>)
   set_tests_properties(example.rollout_frames PROPERTIES LABELS "examples")
 endif()
 if(mujoco_FOUND)

@@ -46,6 +46,7 @@ struct TrainOptions {
   bool plot = true;
   bool dry_run = false;               ///< check the settings, print config.json, run nothing
   bool save_agent = true;             ///< save the final agent, without its replay, to DIR/agent.ckpt
+  std::int64_t video_every = 0;       ///< film an evaluation episode to DIR/videos/ after every N steps (MuJoCo)
   RolloutOptions rollout{};
 };
 
@@ -225,6 +226,10 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
   app.add_flag("--quiet", options.quiet, "no progress display");
   app.add_flag_callback("--no-plot", [&options] { options.plot = false; }, "do not draw learning_curve.png");
   app.add_flag("--dry-run", options.dry_run, "check the settings, print config.json to stdout and exit");
+  app.add_option("--video-every", options.video_every,
+                 "on a MuJoCo task, film one noise-free evaluation episode (the first sampler) to "
+                 "DIR/videos/step-N.mp4 at the first episode end after every N steps (off-policy agents), and one at "
+                 "the end; off by default")->type_name("N")->check(CLI::NonNegativeNumber);
   app.add_flag_callback("--no-save-agent", [&options] { options.save_agent = false; },
                         "do not save the final agent to DIR/agent.ckpt (which rollout --run DIR loads)");
   app.add_option("--rollout", options.rollout.run,

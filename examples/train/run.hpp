@@ -20,6 +20,10 @@
 #include <mapg/train/parameter_hash.hpp>
 #include <mapg/train/records.hpp>
 
+#ifdef MAPG_WITH_MUJOCO
+#include "mujoco/offscreen_renderer.hpp"
+#endif
+
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -115,6 +119,11 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   const bool measure_spread = plan.evaluation.head_spread && HeadSpreadMeasurable<Agent, Vector<S>>;
   Env eval_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
 
+  // --video-every: an evaluation episode drawn headless (mujoco/offscreen_renderer.hpp), on the MuJoCo tasks.
+  constexpr bool filmable = requires(Env& e) { e.data().qpos(); e.model(); e.dt(); };
+  if (o.video_every > 0 && !filmable) {
+    throw UsageError{"--video-every: films the MuJoCo tasks; " + identity.env + " is not one"};
+  }
   TrainConfig schedule = plan.train;
   schedule.progress.quiet = o.quiet || ranks.rank() != 0;
   schedule.progress.stream = stderr;
@@ -156,14 +165,45 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   EpisodeLog episodes(dir / "episodes.csv", resumed, WallClock::excluded);
   CsvWriter times(dir / "episode_times.csv", {"episode", "end_step", "seconds", "elapsed_seconds"}, resumed);
 
+  // With --video-every, one noise-free evaluation episode (the first sampler, a copy of the evaluation engine) on
+  // an env of its own, drawn to DIR/videos/step-N.mp4 at 1/dt frames per second. Training does not see it.
+  const auto film = [&](std::int64_t step) {
+#ifdef MAPG_WITH_MUJOCO
+    if constexpr (filmable) {
+      Env film_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
+      mujoco::OffscreenRenderer renderer(film_env.model());
+      std::filesystem::create_directories(dir / "videos");
+      const auto video = dir / "videos" / ("step-" + std::to_string(step) + ".mp4");
+      mujoco::FrameSink sink({}, video, renderer.width(), renderer.height(), 1.0 / film_env.dt());
+      Rng rng = eval_rng;
+      double total = 0.0;
+      (void)detail::evaluate_with(plan.samplers.front(), 1, film_env, agent, rng, {}, [&](const EvaluationStep<S>& s) {
+        total += s.reward;
+        char text[128];
+        std::snprintf(text, sizeof text, "after %lld steps  step %d  return %.1f  head %d",
+                      static_cast<long long>(step), s.step + 1, total, s.head);
+        sink.add(renderer.render(film_env.data(), text));
+      });
+      sink.finish();
+    }
+#else
+    (void)step;
+#endif
+  };
+
   // With --checkpoint-every, the first episode end after every N steps saves the run as a stop would.
   std::int64_t saved_at = position.steps;
+  std::int64_t filmed_at = position.steps;
   const auto save_periodically = [&](const TrainPosition& reached) {
     if constexpr (detail::Checkpointable<Agent>) {
       if (o.checkpoint_every > 0 && reached.steps - saved_at >= o.checkpoint_every) {
         save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = has_replay, .position = &reached});
         saved_at = reached.steps;
       }
+    }
+    if (o.video_every > 0 && reached.steps - filmed_at >= o.video_every) {
+      film(reached.steps);
+      filmed_at = reached.steps;
     }
   };
 
@@ -221,6 +261,8 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   std::printf("trained %lld steps (%lld episodes, %lld updates) in %.1f s, %.0f steps/s\n",
               static_cast<long long>(summary.steps), static_cast<long long>(summary.episodes),
               static_cast<long long>(summary.updates), summary.seconds, summary.steps_per_second);
+
+  if (o.video_every > 0) film(summary.steps);
 
   // The trained agent without its replay, small beside a checkpoint, for `rollout --run DIR`.
   if constexpr (detail::Checkpointable<Agent>) {

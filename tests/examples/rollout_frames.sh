@@ -4,10 +4,13 @@
 # not uniform, whose body pixels (neither the black sky nor the grey floor) lie around the picture's centre
 # column, the camera tracking the torso; --video FILE.mp4 gives the same steps as an H.264 video (ffprobe: codec,
 # size, 1/dt frames per second, frame count).
-# Usage: rollout_frames.sh ROLLOUT_PROGRAM SCRATCH_DIR
+# train --video-every N films evaluation episodes while it trains (one after every N steps, one at the end) without
+# changing the run: its episodes.csv and eval.csv are those of the same run without it.
+# Usage: rollout_frames.sh ROLLOUT_PROGRAM SCRATCH_DIR TRAIN_PROGRAM
 set -euo pipefail
 rollout=$1
 dir=$2
+train=$3
 rm -rf "$dir" && mkdir -p "$dir"
 "$rollout" --env hopper --policy zero --episodes 1 --env.max_episode_steps 5 --env.reset_noise_scale 0 \
   --frames "$dir/frames" --out "$dir/rollout.csv" > "$dir/log.txt" 2>&1 || { cat "$dir/log.txt"; exit 1; }
@@ -56,4 +59,19 @@ PY
 probe=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=codec_name,width,height,r_frame_rate,nb_read_frames \
   -of csv=p=0 "$dir/hopper.mp4")
 [ "$probe" = "h264,640,480,125/1,5" ] || { echo "FAIL: ffprobe says '$probe', not h264,640,480,125/1,5"; exit 1; }
-echo "rollout --frames and --video: OK"
+# train --video-every: 3000 steps filmed every 1000.
+run=(--env hopper --algo ddpg --steps 3000 --evaluation.episodes 2 --quiet --no-plot)
+"$train" "${run[@]}" --out "$dir/plain" > "$dir/plain.log" 2>&1 || { cat "$dir/plain.log"; exit 1; }
+"$train" "${run[@]}" --video-every 1000 --out "$dir/filmed" > "$dir/filmed.log" 2>&1 ||
+  { cat "$dir/filmed.log"; exit 1; }
+for f in episodes.csv eval.csv; do
+  cmp -s "$dir/plain/$f" "$dir/filmed/$f" || { echo "FAIL: --video-every changed $f"; exit 1; }
+done
+videos=("$dir"/filmed/videos/step-*.mp4)
+[ "${#videos[@]}" -ge 3 ] || { echo "FAIL: ${#videos[@]} videos, not one per 1000 steps and one at the end"; exit 1; }
+[ -e "$dir/filmed/videos/step-3000.mp4" ] || { echo "FAIL: no video at the end (step-3000.mp4)"; exit 1; }
+for video in "${videos[@]}"; do
+  probe=$(ffprobe -v error -select_streams v:0 -show_entries stream=codec_name,width,height,r_frame_rate -of csv=p=0 "$video")
+  [ "$probe" = "h264,640,480,125/1" ] || { echo "FAIL: $video: ffprobe says '$probe'"; exit 1; }
+done
+echo "rollout --frames and --video, train --video-every: OK"
