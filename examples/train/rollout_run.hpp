@@ -12,14 +12,14 @@
 #include <mapg/analysis/head_spread.hpp>
 #include <mapg/core/error.hpp>
 #include <mapg/train/checkpoint.hpp>
+#include <mapg/train/csv.hpp>
 #include <mapg/train/evaluate.hpp>
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mapg::examples {
@@ -64,34 +64,27 @@ int run_rollout(const RolloutOptions& r, const RunPlan<typename EnvKind::Config>
   constexpr bool has_qpos = requires { eval_env.data().qpos(); };
   Index positions = 0;
   if constexpr (has_qpos) positions = eval_env.data().qpos().size();
-  std::string header = "episode,step,reward";
-  for (Index i = 0; i < observations; ++i) header += ",obs_" + std::to_string(i);
-  for (Index i = 0; i < actions; ++i) header += ",act_" + std::to_string(i);
-  header += ",head,heads_action_sigma";
-  for (Index i = 0; i < positions; ++i) header += ",qpos_" + std::to_string(i);
-  header += "\r\n";
-  std::FILE* csv = std::fopen(out.c_str(), "wb");
-  if (csv == nullptr) fail("--rollout", "cannot write '", out, "': ", std::strerror(errno));
-  std::fputs(header.c_str(), csv);
+  std::vector<std::string> header{"episode", "step", "reward"};
+  for (Index i = 0; i < observations; ++i) header.push_back("obs_" + std::to_string(i));
+  for (Index i = 0; i < actions; ++i) header.push_back("act_" + std::to_string(i));
+  header.insert(header.end(), {"head", "heads_action_sigma"});
+  for (Index i = 0; i < positions; ++i) header.push_back("qpos_" + std::to_string(i));
+  CsvTable csv(std::move(header));
+  std::vector<double> row;
   const auto write_step = [&](const EvaluationStep<S>& step) {
-    std::fprintf(csv, "%d,%d,%.17g", step.episode, step.step + 1, step.reward);
-    for (Index i = 0; i < observations; ++i) std::fprintf(csv, ",%.9g", static_cast<double>(step.observation(i)));
-    for (Index i = 0; i < actions; ++i) std::fprintf(csv, ",%.9g", static_cast<double>(step.action(i)));
-    std::fprintf(csv, ",%d,%.9g", step.head, step.spread != nullptr ? step.spread->mean_action_std : 0.0);
+    row.assign({static_cast<double>(step.episode), static_cast<double>(step.step + 1), step.reward});
+    for (Index i = 0; i < observations; ++i) row.push_back(static_cast<double>(step.observation(i)));
+    for (Index i = 0; i < actions; ++i) row.push_back(static_cast<double>(step.action(i)));
+    row.push_back(static_cast<double>(step.head));
+    row.push_back(step.spread != nullptr ? step.spread->mean_action_std : 0.0);
     if constexpr (has_qpos) {
-      for (Index i = 0; i < positions; ++i) std::fprintf(csv, ",%.17g", eval_env.data().qpos()(i));
+      for (Index i = 0; i < positions; ++i) row.push_back(eval_env.data().qpos()(i));
     }
-    std::fputs("\r\n", csv);
+    csv.add_numeric_row(row);
   };
-  Evaluation evaluation;
-  try {
-    evaluation = detail::evaluate_with(r.sampler, r.episodes, eval_env, agent, eval_rng,
-                                       {.measure_head_spread = spread}, write_step);
-  } catch (...) {
-    std::fclose(csv);
-    throw;
-  }
-  if (std::fclose(csv) != 0) fail("--rollout", "cannot write '", out, "': ", std::strerror(errno));
+  const Evaluation evaluation = detail::evaluate_with(r.sampler, r.episodes, eval_env, agent, eval_rng,
+                                                      {.measure_head_spread = spread}, write_step);
+  csv.save(out);  // at once, atomically: a rollout that fails leaves no CSV
   for (int e = 0; e < evaluation.episodes(); ++e) {
     std::printf("episode %d: return %.6g over %d steps\n", e + 1, evaluation.returns[static_cast<std::size_t>(e)],
                 evaluation.lengths[static_cast<std::size_t>(e)]);

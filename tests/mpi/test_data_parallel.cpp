@@ -99,7 +99,7 @@ TEST_CASE("mpi: a RuntimeReplica trains alone as LocalReplica and over mpi::Tran
   const auto train_runtime = [&](mapg::RuntimeReplica sync) {
     mapg::Rng rng(mapg::replica_seed(seed, sync.alone() ? 0 : comm.rank()));
     mapg::Pendulum<float> env;
-    RuntimeAgent agent(env, small_config(), rng, {}, {}, {}, sync);
+    RuntimeAgent agent(env, small_config(), rng, mapg::OrnsteinUhlenbeck{}, {}, {}, sync);
     mapg::train(env, agent, schedule, rng);
     return agent;
   };

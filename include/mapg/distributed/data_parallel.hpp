@@ -4,6 +4,10 @@
 // flat gradient over the ranks before its Adam step (one MPI_Allreduce per network), so the replicas stay equal;
 // the observation statistics take every rank's observations. Optional: needs MPI (CMake target mapg::mpi).
 
+#if !__has_include(<mpi.h>)
+#error "mapg/distributed/data_parallel.hpp needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
+#endif
+
 #include "mapg/agents/mapg.hpp"
 #include "mapg/agents/runtime_replica.hpp"
 #include "mapg/agents/svg0.hpp"
