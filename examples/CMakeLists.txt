@@ -11,6 +11,8 @@ find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 add_library(mapg_programs INTERFACE)
 target_link_libraries(mapg_programs INTERFACE mapg::mapg mapg_project_options CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(mapg_programs INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# Drawn frames are written as PNG through zlib (common/frame_sink.hpp; Debian: zlib1g-dev).
+find_package(ZLIB REQUIRED)
 target_compile_definitions(mapg_programs INTERFACE MAPG_VERSION="${PROJECT_VERSION}")
 
 # The git commit of the sources, for config.json: regenerated at every build (written only when it changed, so that
@@ -27,7 +29,7 @@ add_dependencies(mapg_source_commit mapg_git_commit)
 
 # One translation unit per env family, so that the program's instantiations compile in parallel.
 add_executable(train train.cpp train/train_pendulum.cpp)
-target_link_libraries(train PRIVATE mapg_programs mapg_source_commit)
+target_link_libraries(train PRIVATE mapg_programs mapg_source_commit ZLIB::ZLIB)
 # Under mpirun, train trains one agent data-parallel over the ranks (docs/distributed.md); built without MPI, it
 # refuses a launch of several ranks.
 if(MAPG_HAS_MPI)
@@ -65,9 +67,8 @@ if(mujoco_FOUND)
   add_executable(rollout mujoco/rollout.cpp)
   # --frames: MuJoCo's renderer on Mesa's EGL (examples/mujoco/offscreen_renderer.hpp), PNGs through zlib.
   find_package(OpenGL REQUIRED COMPONENTS EGL)
-  find_package(ZLIB REQUIRED)
   target_link_libraries(rollout PRIVATE mapg_programs mujoco::mujoco OpenGL::EGL ZLIB::ZLIB)
-  target_link_libraries(train PRIVATE OpenGL::EGL ZLIB::ZLIB)  # train --video-every
+  target_link_libraries(train PRIVATE OpenGL::EGL)  # train --video-every, train --rollout-video
   target_compile_definitions(rollout PRIVATE MAPG_MUJOCO_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/mujoco/models")
   add_dependencies(rollout train)  # rollout --run DIR hands the run to train
 else()

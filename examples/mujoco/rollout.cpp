@@ -23,6 +23,7 @@
 //   rollout --env walker2d --policy trained --algo mapg --heads 10 --train-steps 50000 --out walker.csv
 //   rollout --env hopper --env.terminate_when_unhealthy false --env.max_episode_steps 200
 
+#include "../common/frame_sink.hpp"
 #include "../common/parse_flags.hpp"
 #include "../common/process.hpp"
 #include "../common/run_records.hpp"
@@ -48,9 +49,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -59,6 +58,7 @@
 namespace {
 
 namespace mj = mapg::mujoco;
+using mapg::examples::FrameSink;
 
 struct Options {
   std::string env = "hopper";
@@ -133,10 +133,10 @@ std::string roll_out(const Options& o, Env& env, Act&& act, mapg::Rng& rng, doub
   csv += "\r\n";
   total_return = 0.0;
   std::unique_ptr<mj::OffscreenRenderer> renderer;
-  std::unique_ptr<mj::FrameSink> sink;
+  std::unique_ptr<FrameSink> sink;
   if (!o.frames.empty() || !o.video.empty()) {
     renderer = std::make_unique<mj::OffscreenRenderer>(env.model());
-    sink = std::make_unique<mj::FrameSink>(o.frames, o.video, renderer->width(), renderer->height(), 1.0 / env.dt());
+    sink = std::make_unique<FrameSink>(o.frames, o.video, renderer->width(), renderer->height(), 1.0 / env.dt());
   }
   for (int episode = 0; episode < o.episodes; ++episode) {
     auto obs = env.reset(rng);
@@ -258,86 +258,40 @@ int parse_and_run(int argc, char** argv) {
   return run<mj::TaskEnv<T>>(o, settings);
 }
 
-// Draws the rows of a `rollout --run` CSV of task T (its qpos_* columns, the state after each step) to
-// frames/frame-NNNNN.png, with the episode, step, return so far and executed head in the corner.
-template <mj::Task T>
-void draw_frames(const std::filesystem::path& csv_path, const std::string& frames, const std::string& video) {
-  const auto env = mj::MujocoSettings<T>{}.make();  // the task's model; the run's settings change no geometry
-  mj::Data data(env.shared_model());
-  mj::OffscreenRenderer renderer(env.model());
-  mj::FrameSink sink(frames, video, renderer.width(), renderer.height(), 1.0 / env.dt());
-  std::ifstream csv(csv_path);
-  if (!csv) mapg::fail("rollout --frames", "cannot read ", csv_path.string());
-  const auto fields = [](const std::string& line) {
-    std::vector<std::string> out;
-    std::string field;
-    std::istringstream in(line.substr(0, line.find_last_not_of("\r\n") + 1));
-    while (std::getline(in, field, ',')) out.push_back(field);
-    return out;
-  };
-  std::string line;
-  std::getline(csv, line);
-  const std::vector<std::string> header = fields(line);
-  const auto column = [&](const std::string& name) {
-    const auto at = std::find(header.begin(), header.end(), name);
-    if (at == header.end()) mapg::fail("rollout --frames", csv_path.string(), " has no column ", name);
-    return static_cast<std::size_t>(at - header.begin());
-  };
-  const std::size_t episode_at = column("episode"), step_at = column("step"), reward_at = column("reward"),
-                    head_at = column("head"), qpos_at = column("qpos_0");
-  const int nq = data.model().nq();
-  int episode = -1;
-  double episode_return = 0.0;
-  while (std::getline(csv, line)) {
-    const std::vector<std::string> row = fields(line);
-    if (row.size() != header.size()) mapg::fail("rollout --frames", csv_path.string(), ": a row of ", row.size(),
-                                                " fields under ", header.size(), " columns");
-    if (std::stoi(row[episode_at]) != episode) episode = std::stoi(row[episode_at]), episode_return = 0.0;
-    episode_return += std::stod(row[reward_at]);
-    for (int i = 0; i < nq; ++i) data.qpos()(i) = std::stod(row[qpos_at + static_cast<std::size_t>(i)]);
-    mj_forward(data.model().get(), data.get());
-    char text[128];
-    std::snprintf(text, sizeof text, "episode %d  step %s  return %.1f  head %s", episode + 1, row[step_at].c_str(),
-                  episode_return, row[head_at].c_str());
-    sink.add(renderer.render(data, text));
-  }
-  sink.finish();
-  if (!frames.empty()) std::printf("frames:     %s (%d)\n", frames.c_str(), sink.count());
-  if (!video.empty()) std::printf("video:      %s (%d frames)\n", video.c_str(), sink.count());
-}
-
 // `rollout --run DIR`: a trained run's agent, of any algorithm on any env, rolled out by the train program beside
-// this one (`train --config DIR/config.json --rollout DIR`), which has every env and agent compiled in; with
-// --frames, the MuJoCo tasks' steps are then drawn from the CSV's joint positions.
+// this one (`train --config DIR/config.json --rollout DIR`), which has every env and agent compiled in and draws the
+// frames as the steps happen: the MuJoCo tasks through MuJoCo's renderer, the racing simulator from above.
 int roll_out_run(int argc, char** argv) {
   std::string run;
   std::string sampler = "uniform";
   int episodes = 1;
   std::string out;
   std::string frames;
+  std::string video;
   CLI::App app("rollout --run DIR: rolls out the agent a train run saved (DIR/agent.ckpt, with DIR/config.json's\n"
                "settings), noise-free, one CSV row per step: episode, step, reward, obs_0.., act_0.., head,\n"
                "heads_action_sigma, and on a MuJoCo task qpos_0... With the run's seed and first sampler it replays\n"
-               "the run's evaluation episodes.",
+               "the run's evaluation episodes. --frames and --video draw the steps of a MuJoCo or racing run.",
                "rollout");
   app.add_option("--run", run, "the run's directory")->required()->type_name("DIR");
   app.add_option("--sampler", sampler, "the head sampler: uniform, greedy or fixed:k")->capture_default_str();
   mapg::examples::add_count_option(app, "--episodes", episodes, "episodes to roll out", 1);
   app.add_option("--out", out, "the CSV file (default DIR/rollout-<sampler>.csv)")->type_name("FILE");
-  std::string video;
-  app.add_option("--frames", frames, "also draw every step of a MuJoCo task headless to DIR/frame-NNNNN.png")
+  app.add_option("--frames", frames,
+                 "also draw every step headless to DIR/frame-NNNNN.png: a MuJoCo task with MuJoCo's renderer on EGL, "
+                 "the racing simulator from above")
       ->type_name("DIR");
-  app.add_option("--video", video, "also draw every step of a MuJoCo task to an H.264 video (through ffmpeg)")
+  app.add_option("--video", video, "also draw every step to an H.264 video (through ffmpeg), at 1/dt frames per second")
       ->type_name("FILE.mp4");
   if (const auto status = mapg::examples::parse_flags(app, argc, argv, "rollout")) return *status;
 
-  std::string task;
   if (!frames.empty() || !video.empty()) {
     const auto config = mapg::examples::load_json(std::filesystem::path(run) / "config.json");
-    task = config.at("env").at("name").get<std::string>();
-    if (std::find(task_names.begin(), task_names.end(), task) == task_names.end()) {
-      std::fprintf(stderr, "rollout: --frames and --video draw the MuJoCo tasks; %s is a run on %s\n", run.c_str(),
-                   task.c_str());
+    const auto task = config.at("env").at("name").get<std::string>();
+    const bool mujoco = std::find(task_names.begin(), task_names.end(), task) != task_names.end();
+    if (!mujoco && !task.starts_with("torcs")) {
+      std::fprintf(stderr, "rollout: --frames and --video draw the MuJoCo tasks and the racing simulator; %s is a run "
+                   "on %s\n", run.c_str(), task.c_str());
       return 2;
     }
   }
@@ -349,18 +303,15 @@ int roll_out_run(int argc, char** argv) {
   std::error_code error;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
   if (error) mapg::fail("rollout", "cannot find its own location, and so the train program beside it");
-  const std::vector<std::string> args{(self.parent_path() / "train").string(),
-                                      "--config", (std::filesystem::path(run) / "config.json").string(),
-                                      "--rollout", run, "--rollout-sampler", sampler,
-                                      "--rollout-episodes", std::to_string(episodes), "--rollout-out", out,
-                                      "--quiet"};
+  std::vector<std::string> args{(self.parent_path() / "train").string(),
+                                "--config", (std::filesystem::path(run) / "config.json").string(),
+                                "--rollout", run, "--rollout-sampler", sampler,
+                                "--rollout-episodes", std::to_string(episodes), "--rollout-out", out,
+                                "--quiet"};
+  if (!frames.empty()) args.insert(args.end(), {"--rollout-frames", frames});
+  if (!video.empty()) args.insert(args.end(), {"--rollout-video", video});
   const mapg::examples::ProcessResult result = mapg::examples::run_process(args);
   if (!result.ok()) return result.exit_code != 0 ? result.exit_code : 1;
-  if (task == "hopper") draw_frames<mj::Hopper>(out, frames, video);
-  if (task == "walker2d") draw_frames<mj::Walker2d>(out, frames, video);
-  if (task == "halfcheetah") draw_frames<mj::HalfCheetah>(out, frames, video);
-  if (task == "swimmer") draw_frames<mj::Swimmer>(out, frames, video);
-  if (task == "humanoid") draw_frames<mj::Humanoid>(out, frames, video);
   return 0;
 }
 

@@ -9,8 +9,9 @@ target_link_libraries(mapg_torcs INTERFACE mapg::mapg)
 # drive and torcs_server read their flags with CLI11 (header-only), made from the settings' descriptions.
 find_package(CLI11 CONFIG REQUIRED)
 
+# drive --video/--frames writes its frames through common/frame_sink.hpp (zlib, and ffmpeg at run time).
 add_executable(drive drive.cpp)
-target_link_libraries(drive PRIVATE mapg_torcs mapg_project_options CLI11::CLI11)
+target_link_libraries(drive PRIVATE mapg_torcs mapg_project_options CLI11::CLI11 ZLIB::ZLIB)
 
 add_executable(torcs_server torcs_server.cpp)
 target_link_libraries(torcs_server PRIVATE mapg_torcs mapg_project_options CLI11::CLI11)

@@ -3,18 +3,22 @@
 // (DDPG, or MAPG with 10 heads) that `drive` first trains with mapg::train and evaluates with
 // mapg::evaluate on the training and a validation track: the thesis's driving check (§5.3.2), whose
 // metric is the distance raced per episode. With --scr the scripted driver drives over the SCR protocol.
+// --video FILE.mp4 and --frames DIR film the episodes driven from the start line from above (torcs/film.hpp).
 // Every setting of the env, the SCR client and the scripted driver is a flag (`--env.car.mass 1200`), made from
 // the settings' descriptions, as is the table `--list-settings` prints.
 //
 //   drive --track oval --out runs/oval                       # the scripted driver, one lap-long episode
 //   drive --driver mapg --track ridge --validation canyon --steps 100000 --out runs/mapg
 //   drive --scr 127.0.0.1:3001 --out runs/scr                 # against torcs_server or a real TORCS
+//   drive --track ridge --video ridge.mp4                     # the scripted driver's lap, filmed
 //   drive --env.random_start true --env.stuck_speed 2 --scripted.max_speed 60
 
+#include "common/frame_sink.hpp"
 #include "common/parse_flags.hpp"
 #include "common/settings_cli.hpp"
 #include "common/settings_table.hpp"
 #include "mapg/mapg.hpp"
+#include "torcs/film.hpp"
 #include "torcs/picture.hpp"
 #include "torcs/scr_client_env.hpp"
 #include "torcs/scripted_driver.hpp"
@@ -28,6 +32,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +46,8 @@ struct Options {
   std::string driver = "scripted";
   bool scr = false;  // drive over SCR (--scr HOST:PORT or any --scr.* setting)
   std::string out = "drive-out";
+  std::string video;   // the episodes from the start line as H.264 (one per track for a trained driver), or none
+  std::string frames;  // ... as PNG frames, or none
   std::int64_t steps = 100000;
   std::int64_t warmup = 1000;
   int eval_episodes = 100;
@@ -56,6 +63,8 @@ struct Options {
 // The flags of drive; `o` receives the values.
 void add_flags(CLI::App& app, Options& o, bool& list_settings) {
   using mapg::examples::add_count_option;
+  // An empty path (an unset shell variable) is refused: it would silently mean "none".
+  const auto non_empty = [](const std::string& text) { return text.empty() ? std::string("needs a path") : std::string(); };
   app.add_option("--driver", o.driver, "scripted, ddpg or mapg (trained first, then evaluated)")
       ->check(CLI::IsMember({"scripted", "ddpg", "mapg"}))
       ->capture_default_str();
@@ -66,6 +75,13 @@ void add_flags(CLI::App& app, Options& o, bool& list_settings) {
   add_count_option(app, "--eval-episodes", o.eval_episodes, "for a trained driver: evaluation episodes per track", 1);
   app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
   app.add_option("--out", o.out, "directory of the CSV files and pictures")->capture_default_str();
+  app.add_option("--video", o.video,
+                 "film the episode from the start line from above, as H.264 through ffmpeg at 1/control_period "
+                 "frames per second (a trained driver: one per track, FILE-<track>.mp4)")
+      ->type_name("FILE.mp4")->check(non_empty);
+  app.add_option("--frames", o.frames,
+                 "film the episode from the start line to DIR/frame-NNNNN.png (a trained driver: DIR/<track>/)")
+      ->type_name("DIR")->check(non_empty);
   app.add_option_function<std::string>(
          "--scr",
          [&o](const std::string& address) {
@@ -129,26 +145,67 @@ struct Trace {
   }
 };
 
+// Where an episode's film goes: nowhere, or a video and/or frames' directory.
+struct FilmPaths {
+  std::filesystem::path video, frames;
+  [[nodiscard]] bool empty() const { return video.empty() && frames.empty(); }
+};
+
+// The film paths of the episode on `track` when a driver drives several tracks: FILE-<track>.mp4 and DIR/<track>.
+FilmPaths film_paths(const Options& o, const std::string& track) {
+  FilmPaths paths;
+  if (!o.video.empty()) {
+    std::filesystem::path video = o.video;
+    const std::string extension = video.extension().string();
+    video.replace_extension();
+    video += "-" + track + (extension.empty() ? std::string(".mp4") : extension);
+    paths.video = video;
+  }
+  if (!o.frames.empty()) paths.frames = std::filesystem::path(o.frames) / track;
+  return paths;
+}
+
 // Drives one episode from the start line with `policy(observation, sensors) -> action` and writes
-// <stem>.csv/.svg/.png. Returns the episode's summary.
+// <stem>.csv/.svg/.png, and the film of every step if `film` names one. Returns the episode's summary.
 template <class Policy>
 EpisodeSummary drive_episode(TorcsEnv<float>& env, Policy&& policy, const std::filesystem::path& stem,
-                             const std::string& title, mapg::Rng& rng) {
+                             const std::string& title, mapg::Rng& rng, const FilmPaths& film = {}) {
   Trace trace;
+  std::optional<RaceFilm> camera;
+  std::optional<mapg::examples::FrameSink> sink;
+  if (!film.empty()) {
+    camera.emplace(env.simulation().track(), env.simulation().car().params());
+    sink.emplace(film.frames, film.video, camera->width(), camera->height(), 1.0 / env.config().rules.control_period);
+  }
+  double episode_return = 0.0;
+  const auto shoot = [&](int step) {
+    if (!camera) return;
+    const Simulation& sim = env.simulation();
+    char caption[160];
+    std::snprintf(caption, sizeof caption, "%s  step %d  return %.1f\n%.0f km/h  %.0f m raced  lap %d", title.c_str(),
+                  step, episode_return, sim.speed() * 3.6, sim.distance_raced(), sim.laps() + 1);
+    sink->add(camera->draw(sim.car().state(), sim.speed() * 3.6, caption));
+  };
   auto obs = env.reset(rng);
   trace.add(0, env.simulation(), env.sensors(), 0, 0, 0, 0);
+  shoot(0);
   for (;;) {
     const mapg::Vector<float> action = policy(obs, env.sensors());
     auto r = env.step(action);
+    episode_return += static_cast<double>(r.reward);
     trace.add(env.episode_step(), env.simulation(), env.sensors(), action[0], action[1], std::max(0.0f, action[2]),
               r.reward);
+    shoot(env.episode_step());
     if (r.done()) break;
     obs = std::move(r.observation);
   }
+  if (sink) sink->finish();
   auto csv = stem;
   csv += ".csv";
   mapg::write_file_atomically(csv, trace.csv, "drive");
   write_track_pictures(stem, env.simulation().track(), trace.line, title);
+  if (!film.video.empty()) std::printf("wrote %s (%d frames)\n", film.video.string().c_str(), sink->count());
+  if (!film.frames.empty()) std::printf("wrote %s/frame-*.png (%d)\n", film.frames.string().c_str(), sink->count());
   return env.episode_log().back();
 }
 
@@ -177,7 +234,7 @@ int run_scripted(const Options& o) {
         top = std::max(top, s.speed_x);
         return action_of(driver.drive(s));
       },
-      std::filesystem::path(o.out) / "drive", "scripted driver", rng);
+      std::filesystem::path(o.out) / "drive", "scripted driver", rng, {o.video, o.frames});
   print_summary("scripted driver", e, env.config().rules.control_period);
   std::printf("top speed %.1f km/h; last lap %.2f s\n", top, env.sensors().last_lap_time);
   std::printf("wrote %s/drive.csv, drive.svg, drive.png\n", o.out.c_str());
@@ -268,7 +325,7 @@ int run_learning(const Options& o) {
     mapg::Rng show_rng(o.seed);
     const auto e = drive_episode(
         show, [&](const mapg::Vector<float>& obs, const Sensors&) { return agent.act(obs, sampler, show_rng); },
-        dir / ("drive_" + name), o.driver, show_rng);
+        dir / ("drive_" + name), o.driver, show_rng, film_paths(o, name));
     print_summary(("  from the start line on " + name).c_str(), e, show.config().rules.control_period);
   }
   std::fflush(stdout);
@@ -293,6 +350,10 @@ int main(int argc, char** argv) {
     o.env.validate("env");
     o.client.validate("scr");
     o.scripted.validate("scripted");
+    if (o.scr && (!o.video.empty() || !o.frames.empty())) {
+      mapg::fail("drive", "--video and --frames film the built-in simulator; over SCR the car's position is the "
+                 "server's");
+    }
     if (!o.scr) (void)load_track(o.env.track, shipped_track_dir());
     if (!o.scr && o.driver != "scripted") (void)load_track(o.validation, shipped_track_dir());
   } catch (const mapg::Error& e) {

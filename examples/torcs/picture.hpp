@@ -200,26 +200,33 @@ inline std::string track_svg(const Track& track, const std::vector<LinePoint>& l
   return svg;
 }
 
-/// The same picture as an RGB raster, `max_side` pixels on its longer side; returns width, height, pixels.
+/// An RGB picture of a part of the plane seen from above, north up: pixel (column, row)'s centre is the point
+/// (left + (column + 0.5) / scale, top − (row + 0.5) / scale), scale in pixels per metre.
 struct Raster {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;
+  double left = 0.0, top = 0.0, scale = 1.0;
 };
 
-inline Raster track_raster(const Track& track, const std::vector<LinePoint>& line, int max_side = 1000) {
-  require(max_side >= 16, "torcs.track_raster", "max_side must be >= 16", max_side);
-  const auto b = detail::picture_bounds(track, line);
-  const double scale = max_side / std::max(b.x1 - b.x0, b.y1 - b.y0);  // pixels per metre
+namespace detail {
+
+inline constexpr Rgb grass{0x3b, 0x6e, 0x2e}, kerb{240, 240, 240}, asphalt{119, 119, 119};
+
+// The track and `line` drawn at `scale` pixels per metre over the bounds `b`.
+inline Raster draw_track(const Track& track, const std::vector<LinePoint>& line, const Bounds& b, double scale) {
   Raster r;
   r.width = std::max(1, static_cast<int>((b.x1 - b.x0) * scale));
   r.height = std::max(1, static_cast<int>((b.y1 - b.y0) * scale));
-  r.rgb.assign(static_cast<std::size_t>(r.width) * r.height * 3, 0);
+  r.left = b.x0;
+  r.top = b.y1;
+  r.scale = scale;
+  r.rgb.resize(static_cast<std::size_t>(r.width) * r.height * 3);
   for (std::size_t i = 0; i < r.rgb.size(); i += 3) {
-    r.rgb[i] = 0x3b;
-    r.rgb[i + 1] = 0x6e;
-    r.rgb[i + 2] = 0x2e;
+    r.rgb[i] = grass.r;
+    r.rgb[i + 1] = grass.g;
+    r.rgb[i + 2] = grass.b;
   }
-  const auto disc = [&](double x, double y, double radius, detail::Rgb c) {
+  const auto disc = [&](double x, double y, double radius, Rgb c) {
     const double cx = (x - b.x0) * scale, cy = (b.y1 - y) * scale;
     const int x0 = std::max(0, static_cast<int>(cx - radius)), x1 = std::min(r.width - 1, static_cast<int>(cx + radius) + 1);
     const int y0 = std::max(0, static_cast<int>(cy - radius)), y1 = std::min(r.height - 1, static_cast<int>(cy + radius) + 1);
@@ -235,13 +242,13 @@ inline Raster track_raster(const Track& track, const std::vector<LinePoint>& lin
     }
   };
   const double spacing = std::max(0.25, 0.5 / scale);
-  const auto samples = detail::centre_samples(track, spacing);
-  for (const auto& c : samples) disc(c.x, c.y, (track.width() / 2.0 + 0.5) * scale, {240, 240, 240});
-  for (const auto& c : samples) disc(c.x, c.y, track.width() / 2.0 * scale, {119, 119, 119});
-  const auto [lo, hi] = detail::speed_range(line);
+  const auto samples = centre_samples(track, spacing);
+  for (const auto& c : samples) disc(c.x, c.y, (track.width() / 2.0 + 0.5) * scale, kerb);
+  for (const auto& c : samples) disc(c.x, c.y, track.width() / 2.0 * scale, asphalt);
+  const auto [lo, hi] = speed_range(line);
   const double line_radius = std::max(1.0, 0.8 * scale);
   for (std::size_t i = 1; i < line.size(); ++i) {
-    const auto c = detail::speed_colour((line[i].speed - lo) / (hi - lo));
+    const auto c = speed_colour((line[i].speed - lo) / (hi - lo));
     const double d = std::hypot(line[i].x - line[i - 1].x, line[i].y - line[i - 1].y) * scale;
     const int n = std::max(1, static_cast<int>(d / 0.5));
     for (int k = 0; k <= n; ++k) {
@@ -251,6 +258,22 @@ inline Raster track_raster(const Track& track, const std::vector<LinePoint>& lin
     }
   }
   return r;
+}
+
+}  // namespace detail
+
+/// The picture of `track_svg` as a raster, `max_side` pixels on its longer side.
+inline Raster track_raster(const Track& track, const std::vector<LinePoint>& line, int max_side = 1000) {
+  require(max_side >= 16, "torcs.track_raster", "max_side must be >= 16", max_side);
+  const auto b = detail::picture_bounds(track, line);
+  return detail::draw_track(track, line, b, max_side / std::max(b.x1 - b.x0, b.y1 - b.y0));
+}
+
+/// The track alone at `scale` pixels per metre (the film's map: torcs/film.hpp).
+inline Raster track_raster_at(const Track& track, double scale) {
+  require(scale > 0.0 && std::isfinite(scale), "torcs.track_raster_at", "needs a positive scale (pixels per metre)",
+          scale);
+  return detail::draw_track(track, {}, detail::picture_bounds(track, {}), scale);
 }
 
 /// Writes `<stem>.svg` and `<stem>.png` (atomically) for `track` and the driven `line`.

@@ -33,6 +33,8 @@ struct RolloutOptions {
   SamplerChoice sampler{};  ///< the head sampler
   int episodes = 1;
   std::string out;          ///< the per-step CSV (default DIR/rollout-<sampler>.csv)
+  std::string frames;       ///< a directory for one PNG per step (MuJoCo and racing runs), or none
+  std::string video;        ///< an H.264 video of every step (MuJoCo and racing runs), or none
 };
 
 /// What train does with a run besides its settings: where the records go, checkpoints, what it shows.
@@ -46,7 +48,7 @@ struct TrainOptions {
   bool plot = true;
   bool dry_run = false;               ///< check the settings, print config.json, run nothing
   bool save_agent = true;             ///< save the final agent, without its replay, to DIR/agent.ckpt
-  std::int64_t video_every = 0;       ///< film an evaluation episode to DIR/videos/ after every N steps (MuJoCo)
+  std::int64_t video_every = 0;       ///< film an evaluation episode to DIR/videos/ after every N steps
   RolloutOptions rollout{};
 };
 
@@ -227,9 +229,9 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
   app.add_flag_callback("--no-plot", [&options] { options.plot = false; }, "do not draw learning_curve.png");
   app.add_flag("--dry-run", options.dry_run, "check the settings, print config.json to stdout and exit");
   app.add_option("--video-every", options.video_every,
-                 "on a MuJoCo task, film one noise-free evaluation episode (the first sampler) to "
-                 "DIR/videos/step-N.mp4 at the first episode end after every N steps (off-policy agents), and one at "
-                 "the end; off by default")->type_name("N")->check(CLI::NonNegativeNumber);
+                 "on a MuJoCo task or the racing simulator, film one noise-free evaluation episode (the first "
+                 "sampler) to DIR/videos/step-N.mp4 at the first episode end after every N steps (off-policy agents), "
+                 "and one at the end; off by default")->type_name("N")->check(CLI::NonNegativeNumber);
   app.add_flag_callback("--no-save-agent", [&options] { options.save_agent = false; },
                         "do not save the final agent to DIR/agent.ckpt (which rollout --run DIR loads)");
   app.add_option("--rollout", options.rollout.run,
@@ -245,6 +247,12 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
       ->type_name("N")->check(CLI::Range(1, 1000000))->group("Rollout");
   app.add_option("--rollout-out", options.rollout.out, "the per-step CSV (default DIR/rollout-<sampler>.csv)")
       ->type_name("FILE")->group("Rollout")->check(non_empty("file path"));
+  app.add_option("--rollout-frames", options.rollout.frames,
+                 "also draw every step of the rollout to DIR/frame-NNNNN.png (MuJoCo tasks and the racing simulator)")
+      ->type_name("DIR")->group("Rollout")->check(non_empty("directory"));
+  app.add_option("--rollout-video", options.rollout.video,
+                 "also draw every step of the rollout to an H.264 video through ffmpeg, at 1/dt frames per second")
+      ->type_name("FILE.mp4")->group("Rollout")->check(non_empty("file path"));
 }
 
 /// Refuses, before a run starts, checkpoint paths it could not use (UsageError naming the flag and the path):

@@ -2,11 +2,13 @@
 // Rolling out a trained run (`rollout --run DIR`, which hands it to `train --rollout DIR`): the agent a run saved in
 // DIR/agent.ckpt, built from the settings of DIR/config.json, acts noise-free in the run's evaluation env with one
 // head sampler for N episodes, and every step goes to a CSV. With the run's seed and its first sampler it replays
-// the run's own evaluation episodes, so the returns are those of its eval.csv.
+// the run's own evaluation episodes, so the returns are those of its eval.csv. With frames or a video
+// (--rollout-frames, --rollout-video), every step of a MuJoCo task or the racing simulator is drawn as it happens.
 
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "train/command_line.hpp"
+#include "train/film.hpp"
 #include "train/run.hpp"
 
 #include <mapg/analysis/head_spread.hpp>
@@ -17,9 +19,12 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 namespace mapg::examples {
@@ -51,6 +56,12 @@ int run_rollout(const RolloutOptions& r, const RunPlan<typename EnvKind::Config>
                      std::to_string(agent.heads()) + (agent.heads() == 1 ? " head" : " heads")};
   }
 
+  const bool filming = !r.frames.empty() || !r.video.empty();
+  if (filming && !filmable<Env>) {
+    throw UsageError{"--rollout-frames and --rollout-video draw the MuJoCo tasks and the racing simulator; " +
+                     std::string(env_name) + " is neither"};
+  }
+
   Env eval_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
   const Index observations = eval_env.observation_size();
   const Index actions = eval_env.action_size();
@@ -71,6 +82,11 @@ int run_rollout(const RolloutOptions& r, const RunPlan<typename EnvKind::Config>
   for (Index i = 0; i < positions; ++i) header.push_back("qpos_" + std::to_string(i));
   CsvTable csv(std::move(header));
   std::vector<double> row;
+  std::optional<std::conditional_t<filmable<Env>, EpisodeFilm<Env>, std::monostate>> film;
+  if constexpr (filmable<Env>) {
+    if (filming) film.emplace(eval_env, r.frames, r.video);
+  }
+  double episode_return = 0.0;
   const auto write_step = [&](const EvaluationStep<S>& step) {
     row.assign({static_cast<double>(step.episode), static_cast<double>(step.step + 1), step.reward});
     for (Index i = 0; i < observations; ++i) row.push_back(static_cast<double>(step.observation(i)));
@@ -81,9 +97,21 @@ int run_rollout(const RolloutOptions& r, const RunPlan<typename EnvKind::Config>
       for (Index i = 0; i < positions; ++i) row.push_back(eval_env.data().qpos()(i));
     }
     csv.add_numeric_row(row);
+    if constexpr (filmable<Env>) {
+      if (film) {
+        episode_return = step.step == 0 ? step.reward : episode_return + step.reward;
+        char caption[128];
+        std::snprintf(caption, sizeof caption, "episode %d  step %d  return %.1f  head %d", step.episode + 1,
+                      step.step + 1, episode_return, step.head);
+        film->add(eval_env, step, caption);
+      }
+    }
   };
   const Evaluation evaluation = detail::evaluate_with(r.sampler, r.episodes, eval_env, agent, eval_rng,
                                                       {.measure_head_spread = spread}, write_step);
+  if constexpr (filmable<Env>) {
+    if (film) film->finish();
+  }
   csv.save(out);  // at once, atomically: a rollout that fails leaves no CSV
   for (int e = 0; e < evaluation.episodes(); ++e) {
     std::printf("episode %d: return %.6g over %d steps\n", e + 1, evaluation.returns[static_cast<std::size_t>(e)],
@@ -91,6 +119,10 @@ int run_rollout(const RolloutOptions& r, const RunPlan<typename EnvKind::Config>
   }
   std::printf("rollout:    %s\n", format_evaluation(evaluation, r.sampler.label()).c_str());
   std::printf("steps:      %s\n", out.c_str());
+  if constexpr (filmable<Env>) {
+    if (!r.frames.empty()) std::printf("frames:     %s (%d)\n", r.frames.c_str(), film->frames());
+    if (!r.video.empty()) std::printf("video:      %s (%d frames)\n", r.video.c_str(), film->frames());
+  }
   return 0;
 }
 

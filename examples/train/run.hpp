@@ -7,6 +7,7 @@
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
 #include "train/command_line.hpp"
+#include "train/film.hpp"
 #include "train/ranks.hpp"
 
 #include <mapg/analysis/head_spread.hpp>
@@ -19,10 +20,6 @@
 #include <mapg/train/loop.hpp>
 #include <mapg/train/parameter_hash.hpp>
 #include <mapg/train/records.hpp>
-
-#ifdef MAPG_WITH_MUJOCO
-#include "mujoco/offscreen_renderer.hpp"
-#endif
 
 #include <atomic>
 #include <csignal>
@@ -119,10 +116,10 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   const bool measure_spread = plan.evaluation.head_spread && HeadSpreadMeasurable<Agent, Vector<S>>;
   Env eval_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
 
-  // --video-every: an evaluation episode drawn headless (mujoco/offscreen_renderer.hpp), on the MuJoCo tasks.
-  constexpr bool filmable = requires(Env& e) { e.data().qpos(); e.model(); e.dt(); };
-  if (o.video_every > 0 && !filmable) {
-    throw UsageError{"--video-every: films the MuJoCo tasks; " + identity.env + " is not one"};
+  // --video-every: an evaluation episode drawn headless (train/film.hpp), on the MuJoCo tasks and the racing one.
+  if (o.video_every > 0 && !filmable<Env>) {
+    throw UsageError{"--video-every: films the MuJoCo tasks and the racing simulator; " + identity.env +
+                     " is neither"};
   }
   TrainConfig schedule = plan.train;
   schedule.progress.quiet = o.quiet || ranks.rank() != 0;
@@ -168,13 +165,10 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   // With --video-every, one noise-free evaluation episode (the first sampler, a copy of the evaluation engine) on
   // an env of its own, drawn to DIR/videos/step-N.mp4 at 1/dt frames per second. Training does not see it.
   const auto film = [&](std::int64_t step) {
-#ifdef MAPG_WITH_MUJOCO
-    if constexpr (filmable) {
+    if constexpr (filmable<Env>) {
       Env film_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
-      mujoco::OffscreenRenderer renderer(film_env.model());
       std::filesystem::create_directories(dir / "videos");
-      const auto video = dir / "videos" / ("step-" + std::to_string(step) + ".mp4");
-      mujoco::FrameSink sink({}, video, renderer.width(), renderer.height(), 1.0 / film_env.dt());
+      EpisodeFilm<Env> camera(film_env, {}, dir / "videos" / ("step-" + std::to_string(step) + ".mp4"));
       Rng rng = eval_rng;
       double total = 0.0;
       (void)detail::evaluate_with(plan.samplers.front(), 1, film_env, agent, rng, {}, [&](const EvaluationStep<S>& s) {
@@ -182,13 +176,12 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
         char text[128];
         std::snprintf(text, sizeof text, "after %lld steps  step %d  return %.1f  head %d",
                       static_cast<long long>(step), s.step + 1, total, s.head);
-        sink.add(renderer.render(film_env.data(), text));
+        camera.add(film_env, s, text);
       });
-      sink.finish();
+      camera.finish();
+    } else {
+      (void)step;
     }
-#else
-    (void)step;
-#endif
   };
 
   // With --checkpoint-every, the first episode end after every N steps saves the run as a stop would.

@@ -3,10 +3,10 @@
 #   1. a run keeps its agent (DIR/agent.ckpt, without the replay), and rolling it out with the run's seed and first
 #      sampler reproduces the run's evaluation returns exactly, one CSV row per step with the executed head;
 #   2. every sampler: fixed:k executes head k at every step, and a multi-head agent records the heads' action σ;
-#   3. other algorithms and envs: A3C on the pendulum, TD3 on the racing simulator; on Hopper the CSV has the joint
-#      positions, and --frames draws one picture per step;
+#   3. other algorithms and envs: A3C on the pendulum, TD3 on the racing simulator, whose steps --video and --frames
+#      draw from above; on Hopper the CSV has the joint positions, and --frames draws one picture per step;
 #   4. refused with a message, writing no CSV: a run saved with --no-save-agent, a config.json that does not fit the
-#      checkpoint, a fixed head the agent does not have, frames of a run that is not on a MuJoCo task.
+#      checkpoint, a fixed head the agent does not have, frames of a run on the pendulum.
 # Usage: rollout_run.sh TRAIN_PROGRAM ROLLOUT_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
@@ -54,6 +54,15 @@ for run in "a3c pendulum 20000" "td3 torcs 1500"; do
   grep -q "rollout: *$mean ± " "$dir/$1-rollout.log" || { cat "$dir/$1-rollout.log"; fail "$1: not the run's $mean"; }
 done
 
+# The racing run drawn from above: one picture per step, and a video of as many frames at 1/control_period = 25/s.
+"$rollout" --run "$dir/td3" --episodes 1 --video "$dir/torcs.mp4" --frames "$dir/torcs-frames" --out "$dir/torcs.csv" \
+  > "$dir/torcs-film.log" 2>&1 || { cat "$dir/torcs-film.log"; fail "rollout --run --video on the racing run failed"; }
+rows=$(column "$dir/torcs.csv" step | wc -l)
+[ "$(ls "$dir/torcs-frames" | wc -l)" = "$rows" ] || fail "racing: not one frame per step ($rows steps)"
+probe=$(ffprobe -v error -count_frames -select_streams v:0 \
+  -show_entries stream=codec_name,width,height,r_frame_rate,nb_read_frames -of csv=p=0 "$dir/torcs.mp4")
+[ "$probe" = "h264,640,480,25/1,$rows" ] || fail "racing video: ffprobe says '$probe', not h264,640,480,25/1,$rows"
+
 # A MuJoCo run: the CSV has the joint positions after each step, and --frames draws one picture per row.
 "$train" --env hopper --algo ddpg --steps 2000 --evaluation.episodes 1 "${quiet[@]}" --out "$dir/hopper" \
   > "$dir/hopper.log" 2>&1 || { cat "$dir/hopper.log"; fail "train on hopper failed"; }
@@ -81,5 +90,5 @@ cp -r "$dir/mapg" "$dir/edited"
 sed -i 's/"heads": 3/"heads": 4/' "$dir/edited/config.json"
 refuse edited "does not fit the agent of .*config.json: .*heads = 3.*heads = 4" --run "$dir/edited"
 refuse head "sampler fixed:7: the agent has 3 heads" --run "$dir/mapg" --sampler fixed:7
-refuse frames "rollout: --frames and --video draw the MuJoCo tasks; .* is a run on pendulum" --run "$dir/mapg" --frames "$dir/x"
+refuse frames "rollout: --frames and --video draw the MuJoCo tasks and the racing simulator; .* is a run on pendulum" --run "$dir/mapg" --frames "$dir/x"
 echo "rollout --run: OK"

@@ -1,7 +1,7 @@
 # Tests of the TORCS-style simulator and its SCR protocol (examples/torcs): one Catch2 binary. The SCR
 # tests talk over loopback (127.0.0.1, ports picked by the system) with bounded loops and time-outs.
 add_executable(mapg_torcs_tests
-  test_track.cpp test_car.cpp test_env.cpp test_scr.cpp test_picture.cpp test_settings.cpp)
+  test_track.cpp test_car.cpp test_env.cpp test_scr.cpp test_picture.cpp test_film.cpp test_settings.cpp)
 target_include_directories(mapg_torcs_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(mapg_torcs_tests PRIVATE MAPG_TORCS_TRACK_DIR="${PROJECT_SOURCE_DIR}/examples/torcs/tracks")
 # test_settings.cpp walks the settings through the programs' flags and config.json (header-only libraries).
@@ -18,6 +18,12 @@ if(MAPG_BUILD_EXAMPLES)
     COMMAND drive --track oval --episode-steps 300 --out ${CMAKE_CURRENT_BINARY_DIR}/drive-smoke)
   set_tests_properties(example.torcs_drive PROPERTIES
     LABELS "examples" PASS_REGULAR_EXPRESSION "scripted driver: [0-9.]+ m raced in 300 steps")
+
+  # drive --video/--frames and train --video-every on the racing simulator (needs ffmpeg: scripts/install-deps.sh).
+  add_test(NAME example.drive_video
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/examples/drive_video.sh $<TARGET_FILE:drive> $<TARGET_FILE:train>
+      ${CMAKE_CURRENT_BINARY_DIR}/drive_video)
+  set_tests_properties(example.drive_video PROPERTIES LABELS "examples")
 
   # The command lines of drive and torcs_server: help, flags made from the settings, bad input refused with
   # status 2 naming the flag and the value; and the docs' settings tables against the descriptions.
