@@ -15,12 +15,10 @@
 #include "torcs/film.hpp"
 #endif
 
-#include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <type_traits>
 #include <string>
-#include <vector>
+#include <type_traits>
 
 namespace mapg::examples {
 
