@@ -49,7 +49,11 @@ public:
   void new_episode() { trail_.clear(); }
 
   /// The frame of the car in `state` at `speed_kmh`, with `caption` (lines split at '\n') in the top left corner.
+  /// mapg::Error, drawing nothing, for a position, yaw or speed that is not finite.
   const std::vector<std::uint8_t>& draw(const CarState& state, double speed_kmh, std::string_view caption) {
+    for (const double value : {state.x, state.y, state.yaw, speed_kmh}) {
+      require(std::isfinite(value), "torcs.RaceFilm.draw", "needs a finite position, yaw and speed", value);
+    }
     trail_.push_back({state.x, state.y, speed_kmh});
     frame_.left = state.x - frame_.width / (2.0 * frame_.scale);
     frame_.top = state.y + frame_.height / (2.0 * frame_.scale);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -144,12 +145,18 @@ TEST_CASE("draw_text lights the glyph's pixels, capitals for small letters, '?' 
   CHECK(r.rgb.size() == 40u * 10u * 3u);
 }
 
-TEST_CASE("a film refuses a frame too small or a scale out of bounds", "[torcs][film]") {
+TEST_CASE("a film refuses a frame too small, a scale out of bounds and a state not finite", "[torcs][film]") {
   const Track oval = load_track("oval", shipped_track_dir());
   CHECK_THROWS_WITH(RaceFilm(oval, CarParams{}, {.width = 8}), Catch::Contains("width") && Catch::Contains("8"));
   CHECK_THROWS_WITH(RaceFilm(oval, CarParams{}, {.height = 4}), Catch::Contains("height") && Catch::Contains("4"));
   CHECK_THROWS_WITH(RaceFilm(oval, CarParams{}, {.pixels_per_metre = 0.0}), Catch::Contains("pixels_per_metre"));
   CHECK_THROWS_WITH(RaceFilm(oval, CarParams{}, {.trail_top_speed = -1.0}), Catch::Contains("trail_top_speed"));
+  RaceFilm film(oval, CarParams{});
+  const std::vector<std::uint8_t> before = film.draw(car_at(100.0, 0.0, 0.0), 100.0, "");
+  CHECK_THROWS_WITH(film.draw(car_at(std::nan(""), 0.0, 0.0), 100.0, ""), Catch::Contains("finite"));
+  const double infinity = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(film.draw(car_at(100.0, 0.0, 0.0), infinity, ""), Catch::Contains("finite"));
+  CHECK(film.draw(car_at(100.0, 0.0, 0.0), 100.0, "") == before);  // the refused frames left no line behind
 }
 
 TEST_CASE("track_raster says where its pixels lie", "[torcs][picture]") {
