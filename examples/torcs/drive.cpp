@@ -64,7 +64,9 @@ struct Options {
 void add_flags(CLI::App& app, Options& o, bool& list_settings) {
   using mapg::examples::add_count_option;
   // An empty path (an unset shell variable) is refused: it would silently mean "none".
-  const auto non_empty = [](const std::string& text) { return text.empty() ? std::string("needs a path") : std::string(); };
+  const auto non_empty = [](const std::string& text) {
+    return text.empty() ? std::string("needs a non-empty path") : std::string();
+  };
   app.add_option("--driver", o.driver, "scripted, ddpg or mapg (trained first, then evaluated)")
       ->check(CLI::IsMember({"scripted", "ddpg", "mapg"}))
       ->capture_default_str();

@@ -48,7 +48,8 @@ print(f"{len(xs)} car pixels around ({cx:.0f}, {cy:.0f})")
 assert abs(cx - 320) < 6 and abs(cy - 240) < 6, "the car is not at the centre"
 PY
 
-run=(--env torcs:oval --algo ddpg --steps 1200 --evaluation.episodes 2 --evaluation.max_episode_steps 100 --quiet --no-plot)
+run=(--env torcs:oval --algo ddpg --steps 1200 --evaluation.episodes 2 --evaluation.max_episode_steps 100
+  --quiet --no-plot)
 "$train" "${run[@]}" --out "$dir/plain" > "$dir/plain.log" 2>&1 || { cat "$dir/plain.log"; fail "train failed"; }
 "$train" "${run[@]}" --video-every 600 --out "$dir/filmed" > "$dir/filmed.log" 2>&1 ||
   { cat "$dir/filmed.log"; fail "train --video-every failed"; }
@@ -59,14 +60,17 @@ videos=("$dir"/filmed/videos/step-*.mp4)
 [ "${#videos[@]}" -ge 2 ] || fail "${#videos[@]} videos, not one after 600 steps and one at the end"
 [ -e "$dir/filmed/videos/step-1200.mp4" ] || fail "no video at the end (step-1200.mp4)"
 for video in "${videos[@]}"; do
-  probe=$(ffprobe -v error -select_streams v:0 -show_entries stream=codec_name,width,height,r_frame_rate -of csv=p=0 "$video")
+  probe=$(ffprobe -v error -select_streams v:0 -show_entries stream=codec_name,width,height,r_frame_rate \
+    -of csv=p=0 "$video")
   [ "$probe" = "h264,640,480,25/1" ] || fail "$video: ffprobe says '$probe'"
 done
 
 status=0
 "$drive" --scr 127.0.0.1:3001 --video "$dir/scr.mp4" > "$dir/scr.log" 2>&1 || status=$?
-[ "$status" = 2 ] && grep -q "over SCR the car's position is the server's" "$dir/scr.log" || { cat "$dir/scr.log"; fail "--video over SCR was not refused"; }
+[ "$status" = 2 ] && grep -q "over SCR the car's position is the server's" "$dir/scr.log" ||
+  { cat "$dir/scr.log"; fail "--video over SCR was not refused"; }
 status=0
 "$drive" --track oval --video "" > "$dir/empty.log" 2>&1 || status=$?
-[ "$status" = 2 ] && grep -q -- "--video" "$dir/empty.log" || { cat "$dir/empty.log"; fail "an empty --video was not refused"; }
+[ "$status" = 2 ] && grep -q -- "--video" "$dir/empty.log" ||
+  { cat "$dir/empty.log"; fail "an empty --video was not refused"; }
 echo "drive --video and --frames, train --video-every on the racing simulator: OK"
