@@ -6,6 +6,7 @@
 // protocol of thesis §5.3 (mean return ± 3σ over 100 noise-free episodes, with chosen head samplers, §5.5), the
 // head-spread analyses (§5.4–5.5) and the run records: DIR/config.json (every setting: `train --config` runs it
 // again), DIR/episodes.csv, DIR/eval.csv (one eval-<sampler>.csv per further sampler), DIR/trace.csv,
+// DIR/eval_curve.csv (evaluations while training, with evaluation.every),
 // DIR/agent.ckpt (the final agent, for `rollout --run DIR`), DIR/summary.json and DIR/learning_curve.png (drawn by
 // scripts/plot_learning_curve.py). Every setting is a flag named by its key path in config.json; the experiment
 // runner (mapg-experiment) runs this program for every cell of an experiment grid. `train --rollout DIR` rolls out

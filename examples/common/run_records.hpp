@@ -205,7 +205,7 @@ struct RunIdentity {
 /// "ranks" is their count, and equal hashes show identical replicas.
 inline void write_summary_json(const std::filesystem::path& path, const RunIdentity& run, const TrainSummary& summary,
                                const std::vector<EvaluationRecord>& evaluations,
-                               const std::vector<std::uint64_t>& parameter_hashes) {
+                               const std::vector<std::uint64_t>& parameter_hashes, const Json& periodic = nullptr) {
   const auto finite_or_null = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
   Json json = {{"format", "mapg.train.summary"},
                {"version", 1},
@@ -251,6 +251,7 @@ inline void write_summary_json(const std::filesystem::path& path, const RunIdent
     if (!record.end_reasons.empty()) list.back()["end_reasons"] = record.end_reasons;
   }
   json["evaluations"] = list;
+  if (!periodic.is_null()) json["periodic_evaluation"] = periodic;  // evaluation.every: the best row of eval_curve.csv
   save_json(path, json, "summary.json");
 }
 

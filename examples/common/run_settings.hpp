@@ -26,6 +26,8 @@ struct EvaluationSettings {
   int trace_episodes = 1;                        ///< episodes of the first sampler written step by step (Fig. 5.3)
   bool head_spread = true;                       ///< measure the heads' action σ and Eq. 5.1 deviation (§5.4–5.5)
   int max_episode_steps = 0;                     ///< the evaluation env's time limit; 0: the env's own
+  std::int64_t every = 0;                        ///< also evaluate while training, after every N steps; 0: off
+  int periodic_episodes = 10;                    ///< episodes of each evaluation while training
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {
@@ -39,6 +41,12 @@ struct EvaluationSettings {
     visit(Setting("max_episode_steps", self.max_episode_steps,
                   "time limit of the evaluation episodes in env steps; 0: the env's own (env.max_episode_steps)")
               .at_least(0));
+    visit(Setting("every", self.every,
+                  "also evaluate while training, at the first episode end at or after each multiple of N steps "
+                  "(the first sampler, periodic_episodes episodes), to eval_curve.csv; 0: off")
+              .at_least(0));
+    visit(Setting("periodic_episodes", self.periodic_episodes, "episodes of each evaluation while training (every)")
+              .at_least(1));
   }
 };
 

@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,36 @@ EnvConfig evaluation_env_settings(const EnvConfig& env, const EvaluationSettings
   }
   return config;
 }
+
+namespace detail {
+
+/// One row of eval_curve.csv: the step it was taken at and its mean return.
+struct CurvePoint {
+  std::int64_t step = 0;
+  double mean = 0.0;
+};
+
+/// The rows of an eval_curve.csv (its columns step, episodes, mean, ...), or none if there is no such file.
+inline std::vector<CurvePoint> read_curve(const std::filesystem::path& path) {
+  std::vector<CurvePoint> points;
+  if (!std::filesystem::exists(path)) return points;
+  std::istringstream text(read_file(path, "eval_curve.csv"));
+  std::string line;
+  std::getline(text, line);  // the header
+  while (std::getline(text, line)) {
+    CurvePoint point;
+    char comma = 0;
+    int episodes = 0;
+    std::istringstream row(line);
+    if (!(row >> point.step >> comma >> episodes >> comma >> point.mean)) {
+      fail("train", path.string(), ": a row that is not step,episodes,mean,...: '", line, "'");
+    }
+    points.push_back(point);
+  }
+  return points;
+}
+
+}  // namespace detail
 
 /// The parts of a run's settings the run itself reads (the agent's are in the agent it was given).
 template <class EnvConfig>
@@ -184,10 +215,42 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     }
   };
 
+  // With evaluation.every N, a noise-free evaluation while training (the first sampler, periodic_episodes episodes,
+  // a copy of the evaluation engine, an env of its own) at the first episode end at or after each multiple of N
+  // steps, one row of eval_curve.csv each; the TD3 paper reports the best of such evaluations. At fixed multiples,
+  // so that a resumed run evaluates where an uninterrupted one does, and before a checkpoint at the same boundary.
+  const std::int64_t every = plan.evaluation.every;
+  std::optional<CsvWriter> curve;
+  std::optional<detail::CurvePoint> best;
+  std::int64_t next_evaluation = every > 0 ? (position.steps / every + 1) * every : 0;
+  if (every > 0) {
+    const auto file = dir / "eval_curve.csv";
+    std::size_t kept = 0;
+    if (resumed) {
+      for (const auto& point : detail::read_curve(file)) {
+        if (point.step > position.steps) break;
+        ++kept;
+        if (!best || point.mean > best->mean) best = point;
+      }
+      if (std::filesystem::exists(file)) truncate_csv_rows(file, kept);
+    }
+    curve.emplace(file, std::vector<std::string>{"step", "episodes", "mean", "stddev", "min", "max"}, resumed);
+  }
+  const auto evaluate_periodically = [&](std::int64_t step) {
+    Env periodic_env = EnvKind::make(evaluation_env_settings(plan.env, plan.evaluation));
+    Rng rng = eval_rng;
+    const Evaluation e = detail::evaluate_with(plan.samplers.front(), plan.evaluation.periodic_episodes,
+                                               periodic_env, agent, rng, {}, IgnoreSteps{});
+    curve->write_row(step, e.episodes(), e.mean, e.stddev, e.min, e.max);
+    if (!best || e.mean > best->mean) best = detail::CurvePoint{step, e.mean};
+    next_evaluation = (step / every + 1) * every;
+  };
+
   // With --checkpoint-every, the first episode end after every N steps saves the run as a stop would.
   std::int64_t saved_at = position.steps;
   std::int64_t filmed_at = position.steps;
   const auto save_periodically = [&](const TrainPosition& reached) {
+    if (every > 0 && reached.steps >= next_evaluation) evaluate_periodically(reached.steps);
     if constexpr (detail::Checkpointable<Agent>) {
       if (o.checkpoint_every > 0 && reached.steps - saved_at >= o.checkpoint_every) {
         save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = has_replay, .position = &reached});
@@ -256,6 +319,10 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
               static_cast<long long>(summary.updates), summary.seconds, summary.steps_per_second);
 
   if (o.video_every > 0) film(summary.steps);
+  if (every > 0) {
+    if (!summary.stopped && summary.steps >= next_evaluation) evaluate_periodically(summary.steps);
+    curve->close();
+  }
 
   // The trained agent without its replay, small beside a checkpoint, for `rollout --run DIR`.
   if constexpr (detail::Checkpointable<Agent>) {
@@ -280,7 +347,12 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     if (primary && trace_episodes > 0) trace.save(dir / "trace.csv");
     evaluations.push_back(std::move(record));
   }
-  write_summary_json(dir / "summary.json", identity, summary, evaluations, parameter_hashes);
+  Json periodic = nullptr;
+  if (best) {
+    periodic = {{"file", "eval_curve.csv"}, {"every", every}, {"episodes", plan.evaluation.periodic_episodes},
+                {"best_step", best->step}, {"best_mean", best->mean}};
+  }
+  write_summary_json(dir / "summary.json", identity, summary, evaluations, parameter_hashes, periodic);
 
   std::optional<std::string> plot_problem;
   if (o.plot) {
@@ -300,6 +372,10 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
       std::printf("            heads: mean action sigma %.4g, mean Eq. 5.1 Q deviation %.3g %%\n",
                   record.evaluation.mean_head_std(), 100.0 * record.evaluation.mean_q_deviation());
     }
+  }
+  if (best) {
+    std::printf("while training: best evaluation %.1f at step %lld (%s)\n", best->mean,
+                static_cast<long long>(best->step), (dir / "eval_curve.csv").string().c_str());
   }
   std::printf("records:    %s\n", (dir / "config.json").string().c_str());
   std::printf("            %s\n", (dir / "episodes.csv").string().c_str());

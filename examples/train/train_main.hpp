@@ -136,6 +136,10 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
       throw UsageError{"--checkpoint-every is for the off-policy agents; " + settings.agent.name +
                        " saves its checkpoint when it stops"};
     }
+    if (!Training::has_replay && settings.evaluation.every > 0) {
+      throw UsageError{"evaluation.every is for the off-policy agents; " + settings.agent.name +
+                       " is evaluated when it ends"};
+    }
     const RunPlan<typename EnvKind::Config> plan{settings.env.config, settings.train, settings.evaluation,
                                                  settings.samplers()};
     if (rollout) return run_rollout<EnvKind>(options.rollout, plan, agent, eval_rng, env.name());

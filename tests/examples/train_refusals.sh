@@ -42,9 +42,11 @@ fi
 # Refused once the agent is known: still no directory.
 refused a3c_every "--checkpoint-every is for the off-policy agents" --env pendulum --algo a3c --steps 2000 --quiet \
   --out "$dir/g" --checkpoint "$dir/g.ckpt" --checkpoint-every 100
+refused a3c_evaluation_every "evaluation.every is for the off-policy agents; a3c is evaluated when it ends" \
+  --env pendulum --algo a3c --steps 2000 --quiet --out "$dir/i" --evaluation.every 500
 refused video_every "--video-every: films the MuJoCo tasks and the racing simulator; pendulum is neither" \
   "${common[@]}" --out "$dir/h" --video-every 100
-for out in a b c d e f g h; do
+for out in a b c d e f g h i; do
   if [ -e "$dir/$out" ]; then echo "FAILED: a refused start left $dir/$out behind"; failures=$((failures + 1)); fi
 done
 [ ! -e "$dir/g.ckpt.tmp" ] || { echo "FAILED: the writability check left $dir/g.ckpt.tmp"; failures=$((failures + 1)); }

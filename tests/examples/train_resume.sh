@@ -2,13 +2,16 @@
 # A run of `train` checkpointed and resumed ends exactly like one uninterrupted run: the same episode records and the
 # same evaluation. Checkpointed at step 4000 (an episode's end) and resumed to 8000; and checkpointed at the end of a
 # budget that ends inside an episode (pendulum episodes are 200 steps: --steps 1300), which finishes that episode and
-# saves at 1400, then resumed to 3000. A3C on two threads, whose workers rarely end together, saves at its end too.
+# saves at 1400, then resumed to 3000. Both evaluate every 1000 steps while training (evaluation.every), and the
+# resumed run's eval_curve.csv is the uninterrupted run's. A3C on two threads, whose workers rarely end together,
+# saves at its end too.
 # Usage: train_resume.sh TRAIN_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
 dir=$2
 rm -rf "$dir" && mkdir -p "$dir"
-common=(--env pendulum --algo mapg --heads 3 --seed 5 --eval-episodes 5 --quiet --no-plot)
+common=(--env pendulum --algo mapg --heads 3 --seed 5 --eval-episodes 5 --quiet --no-plot
+  --evaluation.every 1000 --evaluation.periodic_episodes 2)
 
 # resumed NAME FIRST SAVED TOTAL: a run to FIRST steps, saved at step SAVED, resumed to TOTAL equals one run to TOTAL.
 resumed() {
@@ -26,6 +29,19 @@ resumed() {
   [ "$whole" = "$resumed" ] || { echo "$name: evaluation differs: '$whole' vs '$resumed'"; exit 1; }
   # Episode index, end step, length and return (columns 1-4) agree row for row; timings differ.
   diff <(cut -d, -f1-4 "$dir/$name-whole/episodes.csv") <(cut -d, -f1-4 "$dir/$name-parts/episodes.csv")
+  [ "$(wc -l < "$dir/$name-whole/eval_curve.csv")" = $((total / 1000 + 1)) ] ||
+    { echo "$name: not one evaluation per 1000 steps:"; cat "$dir/$name-whole/eval_curve.csv"; exit 1; }
+  diff "$dir/$name-whole/eval_curve.csv" "$dir/$name-parts/eval_curve.csv"
+  # summary.json names the best of those rows, the resumed run's too (it reads the rows from before its checkpoint).
+  for run in whole parts; do
+    /usr/bin/python3 - "$dir/$name-$run" <<'PY' || { echo "$name-$run: summary.json misnames the best evaluation"; exit 1; }
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/eval_curve.csv")))
+best = max(rows, key=lambda r: float(r["mean"]))
+periodic = json.load(open(sys.argv[1] + "/summary.json"))["periodic_evaluation"]
+sys.exit(0 if periodic["best_step"] == int(best["step"]) and abs(periodic["best_mean"] - float(best["mean"])) < 1e-9 else 1)
+PY
+  done
   echo "$name: the resumed run equals the uninterrupted run: $resumed"
 }
 resumed boundary 4000 4000 8000
