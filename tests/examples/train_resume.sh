@@ -5,6 +5,7 @@
 # saves at 1400, then resumed to 3000. Both evaluate every 1000 steps while training (evaluation.every), and the
 # resumed run's eval_curve.csv is the uninterrupted run's. A3C on two threads, whose workers rarely end together,
 # saves at its end too.
+# Last, a run with evaluation.every has the episodes.csv and eval.csv of the same run without.
 # Usage: train_resume.sh TRAIN_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
@@ -52,3 +53,13 @@ resumed inside 1300 1400 3000
 [ -f "$dir/a3c.ckpt" ] || { echo "A3C on two threads saved no checkpoint:"; cat "$dir/a3c.log"; exit 1; }
 grep -q "checkpoint: .*a3c.ckpt (step [0-9]*)" "$dir/a3c.log"
 echo "A3C on two threads: $(grep '^checkpoint:' "$dir/a3c.log")"
+
+# The evaluations while training leave the run as it is: the same episodes and final evaluation as without them.
+plain=(--env pendulum --algo ddpg --steps 2000 --seed 3 --eval-episodes 3 --quiet --no-plot)
+"$train" "${plain[@]}" --out "$dir/no-curve" > /dev/null
+"$train" "${plain[@]}" --evaluation.every 500 --evaluation.periodic_episodes 2 --out "$dir/curve" > /dev/null
+for f in episodes.csv eval.csv; do
+  cmp -s "$dir/no-curve/$f" "$dir/curve/$f" || { echo "evaluation.every changed $f"; exit 1; }
+done
+[ "$(wc -l < "$dir/curve/eval_curve.csv")" = 5 ] || { echo "not 4 evaluations in 2000 steps"; exit 1; }
+echo "evaluations while training: the run's episodes and evaluation unchanged"
