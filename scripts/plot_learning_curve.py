@@ -2,9 +2,10 @@
 """Draws the learning curve of one training run of mapg's `train` program.
 
 Reads DIR/episodes.csv (one row per training episode) and, if present, DIR/eval.csv (one row per
-evaluation episode) and DIR/config.json (for the title), and writes DIR/learning_curve.png: the return
-of every episode against the environment step at its end, a moving average, and the final evaluation
-as a horizontal band (mean +- 3 sigma, the thesis's measure, Tables 5.2-5.3).
+evaluation episode), DIR/eval_curve.csv and DIR/config.json (for the title), and writes DIR/learning_curve.png: the return
+of every episode against the environment step at its end, a moving average, the evaluations while
+training if DIR/eval_curve.csv is there (train's evaluation.every), and the final evaluation as a
+horizontal band (mean +- 3 sigma, the thesis's measure, Tables 5.2-5.3).
 
 It uses Debian's /usr/bin/python3 because that is where python3-matplotlib is installed.
 """
@@ -67,8 +68,14 @@ def title_from(directory):
         return os.path.basename(os.path.normpath(directory))
     except (OSError, json.JSONDecodeError) as error:
         fail(f"cannot read {path}: {error}")
-    parts = [str(config.get("env", "?")), str(config.get("algo", "?")).upper(),
-             f"M = {config.get('heads', '?')}", f"seed {config.get('seed', '?')}"]
+    env = config.get("env", {})
+    agent = config.get("agent", {})
+    env_name = env.get("name", "?") if isinstance(env, dict) else env
+    algo = agent.get("name", "?") if isinstance(agent, dict) else config.get("algo", "?")
+    heads = agent.get("heads", "?") if isinstance(agent, dict) else config.get("heads", "?")
+    parts = [str(env_name), str(algo).upper(), f"M = {heads}", f"seed {config.get('seed', '?')}"]
+    if config.get("preset"):
+        parts.append(f"preset {config['preset']}")
     return ", ".join(parts)
 
 
@@ -104,6 +111,14 @@ def main():
             sigma = math.sqrt(sum((v - mean) ** 2 for v in values) / len(values))  # population sigma
             evaluation = (mean, sigma, len(values))
 
+    # With evaluation.every, train's noise-free evaluations while training: step, episodes, mean, ...
+    curve = []
+    curve_path = os.path.join(args.directory, "eval_curve.csv")
+    if os.path.exists(curve_path):
+        curve_rows = read_rows(curve_path, ["step", "episodes", "mean"])
+        curve = [(number(row, "step", curve_path, i + 2), number(row, "mean", curve_path, i + 2),
+                  int(number(row, "episodes", curve_path, i + 2))) for i, row in enumerate(curve_rows)]
+
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -117,6 +132,11 @@ def main():
               label="episode return")
     axes.plot(steps, moving_average(returns, args.window), color="tab:blue", linewidth=2,
               label=f"moving average ({args.window} episodes)")
+    if curve:
+        best = max(curve, key=lambda point: point[1])
+        axes.plot([p[0] for p in curve], [p[1] for p in curve], color="tab:green", linewidth=1.5, marker="o",
+                  markersize=3, label=f"evaluations while training ({curve[0][2]} episodes each; "
+                                      f"best {best[1]:.1f} at step {best[0]:.0f})")
     if evaluation is not None:
         mean, sigma, count = evaluation
         axes.axhspan(mean - 3 * sigma, mean + 3 * sigma, color="tab:orange", alpha=0.15)

@@ -67,6 +67,11 @@ add_test(NAME example.experiment_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py
     ${PROJECT_SOURCE_DIR}/scripts/experiment_report.py ${CMAKE_CURRENT_BINARY_DIR}/experiment_report)
 set_tests_properties(example.experiment_report PROPERTIES LABELS "examples")
+# train's learning-curve script on a synthetic run: the title from config.json, eval_curve.csv drawn, bad input refused.
+add_test(NAME example.plot_learning_curve
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_plot_learning_curve.py
+    ${PROJECT_SOURCE_DIR}/scripts/plot_learning_curve.py ${CMAKE_CURRENT_BINARY_DIR}/plot_learning_curve)
+set_tests_properties(example.plot_learning_curve PROPERTIES LABELS "examples")
 # The report's statistics over runs (scripts/rl_stats.py): its unit tests, and the report's tables of them on a
 # synthetic experiment. Both need numpy (Debian's python3-numpy) and are skipped without it.
 foreach(script rl_stats report_statistics)
