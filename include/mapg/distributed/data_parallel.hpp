@@ -4,9 +4,8 @@
 // flat gradient over the ranks before its Adam step (one MPI_Allreduce per network), so the replicas stay equal;
 // the observation statistics take every rank's observations. Optional: needs MPI (CMake target mapg::mpi).
 
-#if !__has_include(<mpi.h>)
-#error "mapg/distributed/data_parallel.hpp needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
-#endif
+// First: communicator.hpp says so when MPI's headers are missing, and asks <mpi.h> for its C API only.
+#include "mapg/distributed/communicator.hpp"
 
 #include "mapg/agents/mapg.hpp"
 #include "mapg/agents/runtime_replica.hpp"
@@ -15,9 +14,10 @@
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
 #include "mapg/core/types.hpp"
-#include "mapg/distributed/communicator.hpp"
 #include "mapg/train/checkpoint.hpp"
 #include "mapg/train/parameter_hash.hpp"
+
+#include <mpi.h>
 
 #include <cstdint>
 #include <span>
