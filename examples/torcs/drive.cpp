@@ -184,9 +184,8 @@ EpisodeSummary drive_episode(TorcsEnv<float>& env, Policy&& policy, const std::f
     if (!camera) return;
     const Simulation& sim = env.simulation();
     char caption[160];
-    std::snprintf(caption, sizeof caption, "%s  step %d  return %.1f\n%.0f km/h  %.0f m raced  lap %d", title.c_str(),
-                  step, episode_return, sim.speed() * 3.6, sim.distance_raced(), sim.laps() + 1);
-    sink->add(camera->draw(sim.car().state(), sim.speed() * 3.6, caption));
+    std::snprintf(caption, sizeof caption, "%s  step %d  return %.1f\n", title.c_str(), step, episode_return);
+    sink->add(camera->draw(sim.car().state(), sim.speed() * 3.6, caption + car_caption(sim)));
   };
   auto obs = env.reset(rng);
   trace.add(0, env.simulation(), env.sensors(), 0, 0, 0, 0);

@@ -8,11 +8,13 @@
 #include "torcs/car.hpp"
 #include "torcs/picture.hpp"
 #include "torcs/pixel_font.hpp"
+#include "torcs/simulation.hpp"
 #include "torcs/track.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +28,14 @@ struct FilmOptions {
   int map_side = 160;                ///< the corner map's longer side, in pixels (0: no map)
   double trail_top_speed = 250.0;    ///< km/h drawn red on the driven line (0 km/h blue), the same in every frame
 };
+
+/// The caption's line of the car's state: its speed, the distance raced and the lap it is on.
+inline std::string car_caption(const Simulation& sim) {
+  char line[96];
+  std::snprintf(line, sizeof line, "%.0f km/h  %.0f m raced  lap %d", sim.speed() * 3.6, sim.distance_raced(),
+                sim.laps() + 1);
+  return line;
+}
 
 /// Draws frames of one car on one track; `draw` returns width · height · 3 bytes, RGB, top row first.
 class RaceFilm {

@@ -15,7 +15,6 @@
 #include "torcs/film.hpp"
 #endif
 
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <type_traits>
@@ -80,10 +79,7 @@ public:
     if constexpr (racing) {
       if (step.step == 0) camera_.new_episode();
       const auto& sim = env.simulation();
-      char line[96];
-      std::snprintf(line, sizeof line, "\n%.0f km/h  %.0f m raced  lap %d", sim.speed() * 3.6, sim.distance_raced(),
-                    sim.laps() + 1);
-      sink_.add(camera_.draw(sim.car().state(), sim.speed() * 3.6, caption + line));
+      sink_.add(camera_.draw(sim.car().state(), sim.speed() * 3.6, caption + "\n" + torcs::car_caption(sim)));
     } else {
       (void)step;
       sink_.add(camera_.render(env.data(), caption));
