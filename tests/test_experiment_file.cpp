@@ -127,6 +127,31 @@ TEST_CASE("an experiment expands to env x agent x seed runs with train's dotted 
                                 "--evaluation.samplers=uniform,fixed:0", "--agent.name=ddpg"});
 }
 
+TEST_CASE("runs start unfinished ones first, then seed round by seed round in the grid's order", "[experiment]") {
+  // Seeds listed out of numeric order: a round is a position in "seeds", not a seed's value.
+  const auto path = write_file("rounds.json", replaced(experiment_text(two_agents), "[1, 2]", "[7, 3]"));
+  const auto experiment = mapg::experiment::load_experiment(path);
+  const auto runs = mapg::experiment::expand(experiment);
+  REQUIRE(runs.size() == 8);
+  using mapg::experiment::RunState;
+  std::vector<RunState> states(runs.size(), RunState::fresh);
+  const auto ids_in = [&](const std::vector<std::size_t>& order) {
+    Strings ids;
+    for (const auto i : order) ids.push_back(runs[i].id);
+    return ids;
+  };
+  CHECK(ids_in(mapg::experiment::start_order(experiment, runs, states)) ==
+        Strings{"pendulum-ddpg-s7", "pendulum-mapg-M4-s7", "torcs-ridge-ddpg-s7", "torcs-ridge-mapg-M4-s7",
+                "pendulum-ddpg-s3", "pendulum-mapg-M4-s3", "torcs-ridge-ddpg-s3", "torcs-ridge-mapg-M4-s3"});
+  // Two runs with checkpoints come first, in the grid's order; a complete run keeps its place (the runner skips it).
+  states[7] = RunState::resumable;  // torcs-ridge-mapg-M4-s3
+  states[2] = RunState::resumable;  // pendulum-mapg-M4-s7
+  states[0] = RunState::complete;   // pendulum-ddpg-s7
+  CHECK(ids_in(mapg::experiment::start_order(experiment, runs, states)) ==
+        Strings{"pendulum-mapg-M4-s7", "torcs-ridge-mapg-M4-s3", "pendulum-ddpg-s7", "torcs-ridge-ddpg-s7",
+                "torcs-ridge-mapg-M4-s7", "pendulum-ddpg-s3", "pendulum-mapg-M4-s3", "torcs-ridge-ddpg-s3"});
+}
+
 TEST_CASE("a preset is passed to train before the settings, and an agent's own preset replaces the experiment's",
           "[experiment]") {
   const std::string agents = R"([{"label": "DDPG", "settings": {"agent": {"name": "ddpg"}}},

@@ -23,12 +23,13 @@ inline constexpr const char* runner_description =
     "--jobs at a time, and writes DIR/report.md with the tables and DIR/figures/. Before any run starts, each run's\n"
     "settings are checked by train itself (train --dry-run), the reports by the report script, and no two runs may\n"
     "share a directory. Run it again after a stop (Ctrl-C, SIGTERM, a kill)\n"
-    "and it resumes: complete runs are skipped, unfinished ones continue from their last checkpoint.\n"
+    "and it resumes: complete runs are skipped, unfinished ones continue from their last checkpoint. Unfinished\n"
+    "runs start first, then the grid seed by seed: every cell's first seed before any cell's second.\n"
     "Under mpirun (mpirun -np N mapg-experiment FILE) rank 0 hands the runs to the other N-1 ranks, one run each at\n"
     "a time, on a file system they share (docs/distributed.md).\n"
     "\n"
     "Shipped experiments (examples/experiments/): table-5.2, table-5.3, torcs, pendulum-analysis, exploration,\n"
-    "hopper-ablation, td3-modern;\n"
+    "hopper-ablation, torcs-study, td3-modern;\n"
     "each has a quick size that finishes in minutes on 2 cores.";
 
 /// The train program beside this one (both are built into the same directory).
@@ -61,7 +62,8 @@ inline std::optional<RunnerOptions> parse_command_line(int argc, char** argv) {
                          ->check(CLI::Range(1, 4096).description(""));
   app.add_option("--train", o.train, "the train program (default: the one beside this program)")->type_name("PATH");
   app.add_flag("--dry-run", o.dry_run,
-               "check every setting with train --dry-run, list the runs, their state and command lines; run nothing");
+               "check every setting with train --dry-run, list the runs in the order they would start, their state and "
+               "command lines; run nothing");
   app.add_flag("--wait", o.wait,
                "if DIR is in use by another runner (or the runs of a killed one), wait for it to finish");
   bool no_report = false;

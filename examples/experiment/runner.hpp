@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <numeric>
 #include <sstream>
 #include <span>
 #include <string>
@@ -178,6 +179,25 @@ inline const char* state_name(RunState state) {
 
 }  // namespace detail
 
+/// The order in which the runner starts the runs of `experiment` (`runs`, in the grid's order, with their
+/// `states`): the unfinished runs first, since their checkpoints hold work already done; then seed round by seed
+/// round, so that a long grid stopped part-way has every cell at its first seeds rather than some cells at every
+/// seed and others at none. Within a round, the grid's order (expand: env by env, then agent by agent).
+inline std::vector<std::size_t> start_order(const Experiment& experiment, const std::vector<Run>& runs,
+                                            const std::vector<RunState>& states) {
+  const auto round = [&](std::size_t i) {
+    return std::find(experiment.seeds.begin(), experiment.seeds.end(), runs[i].seed) - experiment.seeds.begin();
+  };
+  std::vector<std::size_t> order(runs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const bool a_resumes = states[a] == RunState::resumable, b_resumes = states[b] == RunState::resumable;
+    if (a_resumes != b_resumes) return a_resumes;
+    return round(a) < round(b);
+  });
+  return order;
+}
+
 /// Runs the experiment `o.file` as docs/experiments.md describes, its runs in `pool`; returns the program's exit
 /// status (0: every run complete and the report written; 1: some failed; 130: stopped, to be continued by the same
 /// command).
@@ -200,6 +220,7 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
     files.emplace_back(dir / "runs" / run.id);
     states.push_back(inspect(run, experiment, files.back()));
   }
+  const std::vector<std::size_t> order = start_order(experiment, runs, states);
   const auto count = [&](RunState s) { return static_cast<long>(std::count(states.begin(), states.end(), s)); };
   std::printf("experiment %s (size %s): %zu runs, %lld steps each, into %s\n", experiment.name.c_str(),
               experiment.size.c_str(), runs.size(),
@@ -225,7 +246,7 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
     return args;
   };
   if (o.dry_run) {
-    for (std::size_t i = 0; i < runs.size(); ++i) {
+    for (const std::size_t i : order) {
       std::printf("%-9s %s:\n  %s\n", detail::state_name(states[i]), runs[i].id.c_str(),
                   examples::command_text(train_args(i)).c_str());
     }
@@ -244,7 +265,7 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
 
   std::vector<std::chrono::steady_clock::time_point> started(runs.size());
   std::vector<std::size_t> failed;
-  std::size_t next = 0;
+  std::size_t next = 0;  // the next position in `order`
   auto finished = static_cast<std::size_t>(count(RunState::complete));
   bool stopping = false;
   const auto progress = [&] { return "[" + std::to_string(finished) + "/" + std::to_string(runs.size()) + "]"; };
@@ -260,21 +281,22 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
     if (detail::stop_requests > 1) {  // a second Ctrl-C: stop at once, the periodic checkpoints stay
       pool.signal_all(SIGKILL);
     }
-    while (!stopping && next < runs.size()) {
-      if (states[next] == RunState::complete) {
+    while (!stopping && next < order.size()) {
+      const std::size_t i = order[next];
+      if (states[i] == RunState::complete) {
         ++next;
         continue;
       }
-      const int slots = slots_of(next);
+      const int slots = slots_of(i);
       if (!pool.can_start(slots)) break;
-      const RunFiles& f = files[next];
+      const RunFiles& f = files[i];
       fs::create_directories(f.dir);
-      write_json_file(f.record, run_record(runs[next], experiment));
+      write_json_file(f.record, run_record(runs[i], experiment));
       // A killed runner still leaves checkpoints behind: its pool's runs get SIGTERM when it dies.
-      const std::string where = pool.start(next, slots, train_args(next), f.log);
-      started[next] = std::chrono::steady_clock::now();
-      std::printf("%s %s %s%s\n", progress().c_str(), states[next] == RunState::resumable ? "resuming" : "started ",
-                  runs[next].id.c_str(), where.c_str());
+      const std::string where = pool.start(i, slots, train_args(i), f.log);
+      started[i] = std::chrono::steady_clock::now();
+      std::printf("%s %s %s%s\n", progress().c_str(), states[i] == RunState::resumable ? "resuming" : "started ",
+                  runs[i].id.c_str(), where.c_str());
       std::fflush(stdout);
       ++next;
     }
