@@ -945,7 +945,25 @@ def agent_series(data, env, label, column):
 
 
 def agent_curve(data, env, label, column):
-    return binned(agent_series(data, env, label, column))
+    """An agent's curve of an episodes.csv `column` over its seeds, as binned() gives it, but with the band of the
+    learning curves where numpy is there: the 95 % percentile bootstrap interval of the mean over the seeds in each
+    bin. Without numpy the band stays the seeds' min and max (curve_band_text says which)."""
+    series = agent_series(data, env, label, column)
+    x, mean, low, high, seeds = binned(series)
+    if data.stats.available() and x:
+        _, columns = binned_runs(series)
+        runs = [[math.nan if v is None else v for v in run] for run in zip(*columns)]
+        _, low, high = data.stats.module.curve_bands(runs, "mean", **data.stats.options())
+        low, high = [float(v) for v in low], [float(v) for v in high]
+    return x, mean, low, high, seeds
+
+
+def curve_band_text(data):
+    """What the band of agent_curve's curves is."""
+    if data.stats.available():
+        return (f"the band is the 95 % percentile bootstrap interval of the mean over the seeds in each bin "
+                f"({data.stats.resamples} resamples; with 2 or more seeds)")
+    return "the band spans the seeds' min and max (numpy is not available for the bootstrap)"
 
 
 def learning_curves(report, data, figures):
@@ -1185,7 +1203,7 @@ def spread_curve(report, data, figures):
     curves = {env: (agent_curve(data, env, label, "mean_head_std"), agent_curve(data, env, label, "return"))
               for env in envs}
     section.text("From episodes.csv: the mean standard deviation of the actions across the heads and the training "
-                 "return against environment step, binned and averaged over seeds.")
+                 f"return against environment step, binned and averaged over seeds; {curve_band_text(data)}.")
     rows = []
     for env in envs:
         spread, returns = curves[env]
