@@ -14,6 +14,9 @@
 #               hopper-ablation torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2
 #               table-5.3 td3-modern:curves, in that order
 #
+# A run that another experiment's directory under --runs holds complete, with the same train arguments, is copied
+# from there (mapg-experiment --reuse) instead of trained again.
+#
 # It expects a built tree in build/ (the README's commands). Run it in the background with
 #   nohup scripts/reproduce.sh > runs/reproduce.log 2>&1 &
 set -euo pipefail
@@ -28,7 +31,7 @@ while [[ $# -gt 0 ]]; do
     --jobs) jobs="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
-    -h | --help) sed -n '2,18s/^# \{0,1\}//p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,21s/^# \{0,1\}//p' "$0"; exit 0 ;;
     -*) echo "reproduce.sh: unknown option '$1'" >&2; exit 2 ;;
     *) experiments+=("$1"); shift ;;
   esac
@@ -56,8 +59,14 @@ for entry in "${experiments[@]}"; do
   [[ -f "$file" ]] || { echo "reproduce.sh: no experiment file $file" >&2; exit 2; }
   out="$runs/$record"
   echo "reproduce.sh: $name (size $size) -> $out ($(date -u +%FT%TZ))"
+  # A run that another experiment under --runs has complete with the same train arguments is copied, not trained
+  # again (mapg-experiment --reuse): Table 5.3's DDPG and M = 10 are Table 5.2's runs.
+  reuse=()
+  for other in "$runs"/*/experiment.json; do
+    [[ -e "$other" && "$(dirname "$other")" != "$out" ]] && reuse+=(--reuse "$(dirname "$other")")
+  done
   status=0
-  "$runner" "$file" --size "$size" --out "$out" --jobs "$jobs" || status=$?
+  "$runner" "$file" --size "$size" --out "$out" --jobs "$jobs" "${reuse[@]}" || status=$?
   /usr/bin/python3 "$root/scripts/collect_results.py" "$out" "$root/results/$record"
   if [[ $status -ne 0 ]]; then
     echo "reproduce.sh: $name stopped with status $status" >&2

@@ -22,9 +22,9 @@ inline constexpr const char* runner_description =
     "Runs the grid of an experiment file (envs x agents x seeds, docs/experiments.md) with the train program,\n"
     "--jobs at a time, and writes DIR/report.md with the tables and DIR/figures/. Before any run starts, each run's\n"
     "settings are checked by train itself (train --dry-run), the reports by the report script, and no two runs may\n"
-    "share a directory. Run it again after a stop (Ctrl-C, SIGTERM, a kill)\n"
-    "and it resumes: complete runs are skipped, unfinished ones continue from their last checkpoint. Unfinished\n"
-    "runs start first, then the grid seed by seed: every cell's first seed before any cell's second.\n"
+    "share a directory. Run it again after a stop (Ctrl-C, SIGTERM, a kill) and it resumes: complete runs are\n"
+    "skipped, unfinished ones continue from their last checkpoint. Unfinished runs start first, then the grid seed\n"
+    "by seed: every cell's first seed before any cell's second.\n"
     "Under mpirun (mpirun -np N mapg-experiment FILE) rank 0 hands the runs to the other N-1 ranks, one run each at\n"
     "a time, on a file system they share (docs/distributed.md).\n"
     "\n"
@@ -66,6 +66,10 @@ inline std::optional<RunnerOptions> parse_command_line(int argc, char** argv) {
                "command lines; run nothing");
   app.add_flag("--wait", o.wait,
                "if DIR is in use by another runner (or the runs of a killed one), wait for it to finish");
+  app.add_option("--reuse", o.reuse,
+                 "another experiment's output directory: a run not started here that is complete there with the same "
+                 "train arguments is copied instead of trained again (repeatable)")
+      ->type_name("DIR");
   bool no_report = false;
   app.add_flag("--no-report", no_report, "do not write the report at the end");
   try {

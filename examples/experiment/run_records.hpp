@@ -15,6 +15,7 @@
 #include <span>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace mapg::experiment {
@@ -93,6 +94,40 @@ inline RunState inspect(const Run& run, const Experiment& experiment, const RunF
     return RunState::complete;
   }
   return fs::exists(files.checkpoint) ? RunState::resumable : RunState::fresh;
+}
+
+/// Whether `source`, a run directory of another output directory, holds `run` complete: its run.json has the same
+/// train arguments as `run` here, and its summary.json says complete.
+inline bool holds_complete(const Run& run, const Experiment& experiment, const RunFiles& source) {
+  if (!fs::exists(source.record) || !fs::exists(source.summary)) return false;
+  const Json recorded = read_json_file(source.record);
+  const Json expected = run_record(run, experiment);
+  return recorded.value("version", 0) == expected["version"] && recorded.value("args", Json()) == expected["args"] &&
+         read_json_file(source.summary).value("status", "") == "complete";
+}
+
+/// Copies the records of a complete run, the run directory `source`, into `target`, a run that has not started here
+/// (it holds at most the files of a start stopped before its first checkpoint, which it replaces): every file but
+/// the checkpoint. The files go to a temporary directory beside `target` that is then renamed, so that a stop
+/// part-way leaves the run fresh, never half copied. mapg::Error naming both directories if it fails.
+inline void copy_complete_run(const fs::path& source, const RunFiles& target) {
+  const fs::path temporary = target.dir.parent_path() / ("." + target.dir.filename().string() + ".copy");
+  try {
+    fs::remove_all(temporary);
+    fs::create_directories(temporary);
+    const std::string checkpoint = target.checkpoint.filename().string();  // and its temporary files
+    for (const auto& entry : fs::directory_iterator(source)) {
+      const fs::path name = entry.path().filename();
+      if (!entry.is_regular_file() || name.string().starts_with(checkpoint)) continue;
+      fs::copy_file(entry.path(), temporary / name);
+    }
+    fs::remove_all(target.dir);
+    fs::rename(temporary, target.dir);
+  } catch (const fs::filesystem_error& e) {
+    std::error_code ignored;
+    fs::remove_all(temporary, ignored);
+    fail(target.dir.string(), "cannot take the complete run of ", source.string(), ": ", e.code().message());
+  }
 }
 
 /// "-150.2 ± 240.3": a complete run's first evaluation, mean ± 3σ.

@@ -4,6 +4,7 @@
 // an MPI launch), stopped cleanly on Ctrl-C or SIGTERM and resumed on the next start, and the report written at the
 // end.
 
+#include "common/command_line.hpp"  // UsageError
 #include "common/process.hpp"
 #include "experiment/experiment_file.hpp"
 #include "experiment/lock_file.hpp"
@@ -22,6 +23,7 @@
 #include <sstream>
 #include <span>
 #include <string>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -41,6 +43,9 @@ struct RunnerOptions {
   bool dry_run = false;
   bool wait = false;
   bool report = true;
+  /// Output directories of other experiments: a run that has not started here and is complete there, with the same
+  /// train arguments, is copied from there instead of trained again (--reuse).
+  std::vector<std::string> reuse;
   std::string python = "/usr/bin/python3";
   std::string report_script = "scripts/experiment_report.py";
   /// How every child (train, the report script) is started: under MPI, without the launch's variables, so that
@@ -205,6 +210,13 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
   const Experiment experiment = load_experiment(o.file, o.size);
   const std::vector<Run> runs = expand(experiment);
   const fs::path dir = o.out.empty() ? fs::path("runs") / (experiment.name + "-" + experiment.size) : fs::path(o.out);
+  for (const auto& other : o.reuse) {
+    if (!fs::is_directory(fs::path(other) / "runs")) {
+      throw examples::UsageError{"--reuse " + other + ": not an output directory of mapg-experiment (it has no runs/)"};
+    }
+    std::error_code error;
+    if (fs::equivalent(other, dir, error)) throw examples::UsageError{"--reuse " + other + ": is the output directory"};
+  }
   const std::vector<Json> configs = check_with_train(o.train, experiment, runs, o.child);
   if (o.report) check_reports(o.python, o.report_script, experiment, runs, configs, o.child);
   if (!o.dry_run) {
@@ -219,6 +231,23 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
   for (const auto& run : runs) {
     files.emplace_back(dir / "runs" / run.id);
     states.push_back(inspect(run, experiment, files.back()));
+  }
+  // Runs that have not started here but are complete in a --reuse directory with the same arguments: copied, and
+  // complete here too (listed as "reuse" by --dry-run, which copies nothing).
+  std::vector<fs::path> complete_elsewhere(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (states[i] != RunState::fresh) continue;
+    for (const auto& other : o.reuse) {
+      const RunFiles source(fs::path(other) / "runs" / runs[i].id);
+      if (holds_complete(runs[i], experiment, source)) {
+        complete_elsewhere[i] = source.dir;
+        break;
+      }
+    }
+    if (o.dry_run || complete_elsewhere[i].empty()) continue;
+    copy_complete_run(complete_elsewhere[i], files[i]);
+    states[i] = RunState::complete;
+    std::printf("reused   %s: the complete run of %s\n", runs[i].id.c_str(), complete_elsewhere[i].string().c_str());
   }
   const std::vector<std::size_t> order = start_order(experiment, runs, states);
   const auto count = [&](RunState s) { return static_cast<long>(std::count(states.begin(), states.end(), s)); };
@@ -247,6 +276,10 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
   };
   if (o.dry_run) {
     for (const std::size_t i : order) {
+      if (!complete_elsewhere[i].empty()) {
+        std::printf("reuse     %s:\n  copied from %s\n", runs[i].id.c_str(), complete_elsewhere[i].string().c_str());
+        continue;
+      }
       std::printf("%-9s %s:\n  %s\n", detail::state_name(states[i]), runs[i].id.c_str(),
                   examples::command_text(train_args(i)).c_str());
     }

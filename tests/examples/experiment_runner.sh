@@ -7,7 +7,9 @@
 #   2. killed (SIGKILL) once some run has checkpointed, then started again: it resumes and ends with exactly the
 #      records of the whole run (the runs' children checkpoint when the runner dies); while the first runner lives,
 #      a second one is refused the directory;
-#   3. a second start of a complete experiment runs nothing, and one with other settings is refused the directory.
+#   3. a second start of a complete experiment runs nothing, and one with other settings is refused the directory;
+#   4. with --reuse, a grid with one more agent copies the complete runs of the first grid and trains only the new
+#      agent's; a --reuse directory that is not an output directory is refused before anything runs.
 # Usage: experiment_runner.sh MAPG_EXPERIMENT_PROGRAM TRAIN_PROGRAM EXPERIMENT_FILE SCRATCH_DIR
 set -euo pipefail
 runner=$1
@@ -96,4 +98,32 @@ status=0
 [ "$status" = 1 ] && grep -q "holds a run with other settings" "$dir/other.log" &&
   grep -q -- "--agent.batch_size=16" "$dir/other.log" ||
   { cat "$dir/other.log"; fail "a directory of other settings was not refused (status $status)"; }
-echo "the runner refused bad settings up front, ran, resumed after SIGKILL to the same records, kept its lock, skipped complete runs and refused a directory of other settings"
+
+# 4. Complete runs of another output directory reused.
+edit "$file" "$dir/more.json" \
+  'd["agents"].append({"label": "M = 2", "settings": {"agent": {"name": "mapg", "heads": 2}}})'
+status=0
+"$runner" "$dir/more.json" --size resume --train "$train" --out "$dir/more" --reuse "$dir/none" \
+  > "$dir/no-reuse.log" 2>&1 || status=$?
+[ "$status" = 2 ] && grep -q -- "--reuse $dir/none: not an output directory" "$dir/no-reuse.log" ||
+  { cat "$dir/no-reuse.log"; fail "a --reuse directory without runs/ was not refused (status $status)"; }
+[ ! -e "$dir/more" ] || fail "a refused --reuse wrote $dir/more"
+"$runner" "$dir/more.json" --size resume --train "$train" --out "$dir/more" --reuse "$dir/whole" --dry-run \
+  > "$dir/more-dry.log" 2>&1 || { cat "$dir/more-dry.log"; fail "the dry run with --reuse failed"; }
+[ "$(grep -c "^reuse " "$dir/more-dry.log")" = 4 ] ||
+  { cat "$dir/more-dry.log"; fail "the dry run does not list 4 reused runs"; }
+[ ! -e "$dir/more/runs/pendulum-ddpg-s1" ] || fail "the dry run copied a run"
+"$runner" "$dir/more.json" --size resume --jobs 2 --train "$train" --out "$dir/more" --reuse "$dir/whole" \
+  > "$dir/more.log" 2>&1 || { cat "$dir/more.log"; fail "the runner with --reuse failed"; }
+[ "$(grep -c "^reused " "$dir/more.log")" = 4 ] || { cat "$dir/more.log"; fail "not 4 runs reused"; }
+[ "$(grep -c "started " "$dir/more.log")" = 2 ] && grep -q "started  pendulum-mapg-M2-s1" "$dir/more.log" ||
+  { cat "$dir/more.log"; fail "not only the new agent's 2 runs were trained"; }
+grep -q "all 6 runs complete" "$dir/more.log" || { cat "$dir/more.log"; fail "the grid with --reuse did not complete"; }
+for run in "${runs[@]}"; do
+  for f in eval.csv episodes.csv summary.json run.json; do
+    cmp -s "$dir/whole/runs/$run/$f" "$dir/more/runs/$run/$f" || fail "the reused $run/$f differs from its source"
+  done
+done
+[ -z "$(find "$dir/more/runs" -maxdepth 1 -name '.*')" ] || fail "a temporary copy was left in $dir/more/runs"
+echo "the runner refused bad settings up front, ran, resumed after SIGKILL to the same records, kept its lock," \
+  "skipped complete runs, refused a directory of other settings and reused the complete runs of another"
