@@ -7,8 +7,10 @@ DIR/report.md (Markdown) and DIR/figures/*.png, one section per entry of the exp
 list. The tables are also printed to stdout, followed by the path of report.md.
 
 Report kinds: score_table (Tables 5.2/5.3), box_plot (Fig. 5.2), learning_curves (Figs. 5.5/5.6),
-sampler_table (Sec. 5.5, Eq. 5.1), trace (Fig. 5.3), spread_curve (Fig. 5.4), wall_clock, saturation_table
-(the share of the actor's outputs with |tanh| > 0.99 at given training steps, beside each run's final score).
+evaluation_curves (the evaluations during training of eval_curve.csv: each run's best, the TD3 paper's measure,
+beside its final evaluation, and their curves), sampler_table (Sec. 5.5, Eq. 5.1), trace (Fig. 5.3),
+spread_curve (Fig. 5.4), wall_clock, saturation_table (the share of the actor's outputs with |tanh| > 0.99 at
+given training steps, beside each run's final score), episode_ends.
 
 Numbers: a cell is the mean and the population standard deviation (divide by n) of the per-episode
 values pooled over all seeds, printed as "mean ± 3σ" (the thesis's measure). Both numbers are
@@ -16,7 +18,8 @@ rounded to integers when |mean| >= 100 and to one decimal otherwise. `nan` value
 are left out; a cell without any value prints "—". The Eq. 5.1 deviation is printed in percent with
 two decimals, head standard deviations with three significant digits. Runs without summary.json are
 listed as missing and their cells say "(n of N seeds)"; a malformed file is an error (exit status 1).
-Figures are named figures/<experiment name>-<box|curves|trace|spread>.png (a repeated kind adds -2, -3).
+Figures are named figures/<experiment name>-<box|curves|evaluations|trace|spread>.png (a repeated kind adds
+-2, -3).
 
 Statistics over runs (rl_stats.py, after Agarwal et al. 2021): a score_table also gives, per env and
 agent, the mean and the interquartile mean (IQM) of the runs' scores (a run's score: the mean of its
@@ -46,8 +49,8 @@ from mapg_figures import save_figure
 PROGRAM = "experiment_report"
 DASH = "\u2014"
 PM = "\u00b1"
-KINDS = ("score_table", "box_plot", "learning_curves", "sampler_table", "trace", "spread_curve", "wall_clock",
-         "saturation_table", "episode_ends")
+KINDS = ("score_table", "box_plot", "learning_curves", "evaluation_curves", "sampler_table", "trace", "spread_curve",
+         "wall_clock", "saturation_table", "episode_ends")
 EVAL_COLUMNS = ("episode", "return", "length", "head_std", "q_deviation", "distance", "laps", "braking_share")
 END_REASONS = ("off_track", "backwards", "stuck", "time_limit")
 CURVE_BINS = 50
@@ -945,10 +948,14 @@ def agent_series(data, env, label, column):
 
 
 def agent_curve(data, env, label, column):
-    """An agent's curve of an episodes.csv `column` over its seeds, as binned() gives it, but with the band of the
+    """An agent's curve of an episodes.csv `column` over its seeds: agent_curve_of its runs' series."""
+    return agent_curve_of(data, agent_series(data, env, label, column))
+
+
+def agent_curve_of(data, series):
+    """A curve over seeds of `series` (one (steps, values) per seed), as binned() gives it, but with the band of the
     learning curves where numpy is there: the 95 % percentile bootstrap interval of the mean over the seeds in each
     bin. Without numpy the band stays the seeds' min and max (curve_band_text says which)."""
-    series = agent_series(data, env, label, column)
     x, mean, low, high, seeds = binned(series)
     if data.stats.available() and x:
         _, columns = binned_runs(series)
@@ -1035,6 +1042,75 @@ def learning_curves(report, data, figures):
     figure.suptitle(section.title)
     figure.tight_layout()
     publish(section, figures, figure, "curves")
+    return section
+
+
+def format_over_runs(scores):
+    """"mean ± σ" over runs' scores (population σ, as the TD3 paper gives its trials'), "mean (1 run)" for one."""
+    if not scores:
+        return DASH
+    mean, sigma = mean_sigma(scores)
+    digits = decimals_for(mean)
+    if len(scores) == 1:
+        return f"{_fixed(mean, digits)} (1 run)"
+    return f"{_fixed(mean, digits)} {PM} {_fixed(sigma, digits)}"
+
+
+def evaluation_curves(report, data, figures):
+    """The noise-free evaluations during training (eval_curve.csv, train's evaluation.every): per env and agent the
+    best evaluation of each run, which is the TD3 paper's measure (a maximum over training), beside the final
+    evaluation, and the curves of those evaluations."""
+    exp = data.exp
+    section = Section(report.get("title") or "Evaluations during training")
+    labels = [a["label"] for a in exp["agents"]]
+    sampler = exp["samplers"][0]
+    rows, curves = [], {}
+    for env in exp["envs"]:
+        for label in labels:
+            best, final, series = [], [], []
+            for run in data.runs(env, label):
+                table = data.table(os.path.join(run["dir"], "eval_curve.csv"), ["step", "mean"])
+                if table is None or not table["step"]:
+                    data.note(run, "no evaluations during training (eval_curve.csv; train's evaluation.every)")
+                    continue
+                best.append(max(table["mean"]))
+                series.append((table["step"], table["mean"]))
+                returns = data.eval_column(run, sampler, "return")
+                if returns:
+                    final.append(mean_sigma(returns)[0])
+            expected = len(data.runs(env, label, complete=False))
+            rows.append([env, label, f"{len(best)} of {expected}", format_over_runs(best), format_over_runs(final)])
+            curves[(env, label)] = agent_curve_of(data, series)
+    section.text("From eval_curve.csv: the noise-free evaluations during training (`evaluation.every`). A run's best "
+                 "evaluation is the highest mean return of those evaluations, the TD3 paper's measure (a maximum over "
+                 "training, so optimistic); its final evaluation is the mean return of its evaluation after training "
+                 f"(sampler `{sampler}`). Each is given as mean {PM} σ over the runs.")
+    section.table(["Environment", "Agent", "Runs", f"Best evaluation during training, mean {PM} σ",
+                   f"Final evaluation, mean {PM} σ"], rows, caption=section.title)
+    plt = figures.pyplot_for(section)
+    if plt is None:
+        return section
+    section.text(f"The curves: evaluation return against environment step, the mean over seeds; "
+                 f"{curve_band_text(data)}.")
+    figure, axes = grid(plt, len(exp["envs"]))
+    for ax, env in zip(axes, exp["envs"]):
+        for index, label in enumerate(labels):
+            x, mean, low, high, seeds = curves[(env, label)]
+            if not x:
+                continue
+            color = f"C{index % 10}"
+            ax.plot(x, mean, color=color, linewidth=1.6, label=label)
+            if max(seeds) >= 2:
+                ax.fill_between(x, low, high, color=color, alpha=0.2, linewidth=0)
+        ax.set_title(env)
+        ax.set_xlabel("environment step")
+        ax.set_ylabel("evaluation return (mean over seeds)")
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize="small")
+    figure.suptitle(section.title)
+    figure.tight_layout()
+    publish(section, figures, figure, "evaluations")
     return section
 
 
@@ -1268,6 +1344,7 @@ def wall_clock(report, data, figures):
 
 
 BUILDERS = {"score_table": score_table, "box_plot": box_plot, "learning_curves": learning_curves,
+            "evaluation_curves": evaluation_curves,
             "sampler_table": sampler_table, "trace": trace, "spread_curve": spread_curve, "wall_clock": wall_clock,
             "saturation_table": saturation_table, "episode_ends": episode_ends}
 

@@ -50,6 +50,15 @@ def train_return(episode, seed, agent_index):
     return -500.0 + 10.0 * episode + 15.0 * seed * math.sin(episode) + 50.0 * agent_index
 
 
+def eval_curve(env, agent_index, seed):
+    """Known evaluations during training (eval_curve.csv) of a hopper run: (steps, means), the best one second."""
+    base = eval_returns(env, agent_index, seed, 0)[0]
+    return [250, 500, 750, 1000], [base + 10.0 * seed, base + 60.0 + seed, base + 40.0, base + 30.0]
+
+
+NO_CURVE = "hopper-m10-s2"  # trained without evaluation.every: its cell counts one run of two
+
+
 def write_csv(path, header, rows):
     with open(path, "w", encoding="utf-8") as handle:
         handle.write(",".join(header) + "\n")
@@ -97,6 +106,11 @@ def build(directory):
                                         "max": max(finite), "mean_head_std": None, "mean_q_deviation": None,
                                         "mean_distance": None,
                                         "end_reasons": {"off_track": seed, "time_limit": EPISODES - seed}})
+                if env == "hopper" and rid != NO_CURVE:
+                    steps, means = eval_curve(env, a, seed)
+                    write_csv(os.path.join(run_dir, "eval_curve.csv"), ["step", "episodes", "mean", "stddev", "min",
+                                                                       "max"],
+                              [[step, 10, mean, 1.5, mean - 2.0, mean + 2.0] for step, mean in zip(steps, means)])
                 header = ["episode", "end_step", "length", "return", "terminated", "truncated", "seconds",
                           "elapsed_seconds", "updates", "mean_critic_loss", "mean_q", "mean_head_std",
                           "mean_q_deviation", "actor_saturation"]
@@ -132,6 +146,7 @@ def build(directory):
             {"kind": "box_plot", "metric": "return"},
             {"kind": "score_table", "metric": "distance", "title": "Distance raced"},
             {"kind": "learning_curves"},
+            {"kind": "evaluation_curves"},
             {"kind": "sampler_table"},
             {"kind": "trace", "agent": "M = 10, no noise", "seed": 1},
             {"kind": "spread_curve", "agent": "M = 10, no noise"},
@@ -281,6 +296,29 @@ class ExperimentReport(unittest.TestCase):
             mean = sum(train_return(39, s, a) for s in seeds) / len(seeds)
             self.assertEqual(cell(table, ["hopper"], agent["label"]), f"{mean:.{0 if abs(mean) >= 100 else 1}f}")
 
+    def test_evaluation_curves(self):
+        # Each hopper run's best evaluation is its second, base + 60 + seed; its final evaluation the mean of eval.csv.
+        table = find_table(self.report, ["Environment", "Agent", "Runs", "Best evaluation during training, mean ± σ"])
+        best_column, final_column = table[0][3], table[0][4]
+
+        def over_runs(values):
+            mean = sum(values) / len(values)
+            sigma = math.sqrt(sum((v - mean) ** 2 for v in values) / len(values))
+            return f"{mean:.0f} ± {sigma:.0f}" if len(values) > 1 else f"{mean:.0f} (1 run)"
+
+        best = [eval_curve("hopper", 0, seed)[1][1] for seed in SEEDS]
+        finals = [sum(self.returns[("hopper", "DDPG", seed, "uniform")]) / EPISODES for seed in SEEDS]
+        self.assertEqual(cell(table, ["hopper", "DDPG"], "Runs"), "2 of 2")
+        self.assertEqual(cell(table, ["hopper", "DDPG"], best_column), over_runs(best))
+        self.assertEqual(cell(table, ["hopper", "DDPG"], final_column), over_runs(finals))
+        # M = 5's seed 2 never finished; M = 10's seed 2 has no eval_curve.csv: one run each.
+        self.assertEqual(cell(table, ["hopper", "M = 5"], "Runs"), "1 of 2")
+        self.assertEqual(cell(table, ["hopper", "M = 5"], best_column), over_runs([eval_curve("hopper", 1, 1)[1][1]]))
+        self.assertEqual(cell(table, ["hopper", "M = 10, no noise"], "Runs"), "1 of 2")
+        self.assertIn(f"`{NO_CURVE}`: no evaluations during training", self.report)
+        self.assertEqual(cell(table, ["pendulum", "DDPG"], "Runs"), "0 of 2")
+        self.assertEqual(cell(table, ["pendulum", "DDPG"], best_column), DASH)
+
     def test_saturation_table(self):
         # Episode e ends at step 25 (e + 1) with saturation 0.01 e + 0.1 seed: step 100 is in episode 3, 990 in 39.
         table = find_table(self.report, ["Environment", "Agent", "saturated at 100 steps"])
@@ -331,7 +369,7 @@ class ExperimentReport(unittest.TestCase):
     def test_figures(self):
         if not has_matplotlib():
             self.skipTest("matplotlib is not available to " + sys.executable)
-        for suffix in ("box", "curves", "trace", "spread"):
+        for suffix in ("box", "curves", "evaluations", "trace", "spread"):
             path = os.path.join(self.dir, "figures", f"table-test-{suffix}.png")
             self.assertTrue(os.path.isfile(path), path)
             self.assertGreater(os.path.getsize(path), 1000, path)
