@@ -1023,26 +1023,33 @@ def learning_curves(report, data, figures):
     plt = figures.pyplot_for(section)
     if plt is None:
         return section
+    curve_figure(plt, section, figures, exp, curves, f"training return ({name} over seeds)", "curves")
+    return section
+
+
+def curve_figure(plt, section, figures, exp, curves, ylabel, kind):
+    """One panel per env and in it one line per agent, with its band where 2 or more seeds have a value, published as
+    the next figure of `kind`. `curves` maps (env, agent label) to (x, estimate, low, high, seeds); low is None for
+    curves without a band."""
     figure, axes = grid(plt, len(exp["envs"]))
     for ax, env in zip(axes, exp["envs"]):
-        for index, label in enumerate(labels):
-            x, estimate, low, high, seeds = curves[(env, label)]
+        for index, agent in enumerate(exp["agents"]):
+            x, estimate, low, high, seeds = curves[(env, agent["label"])]
             if not x:
                 continue
             color = f"C{index % 10}"
-            ax.plot(x, estimate, color=color, linewidth=1.6, label=label)
+            ax.plot(x, estimate, color=color, linewidth=1.6, label=agent["label"])
             if low is not None and max(seeds) >= 2:
                 ax.fill_between(x, low, high, color=color, alpha=0.2, linewidth=0)
         ax.set_title(env)
         ax.set_xlabel("environment step")
-        ax.set_ylabel(f"training return ({name} over seeds)")
+        ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize="small")
     figure.suptitle(section.title)
     figure.tight_layout()
-    publish(section, figures, figure, "curves")
-    return section
+    publish(section, figures, figure, kind)
 
 
 def format_over_runs(scores):
@@ -1092,25 +1099,7 @@ def evaluation_curves(report, data, figures):
         return section
     section.text(f"The curves: evaluation return against environment step, the mean over seeds; "
                  f"{curve_band_text(data)}.")
-    figure, axes = grid(plt, len(exp["envs"]))
-    for ax, env in zip(axes, exp["envs"]):
-        for index, label in enumerate(labels):
-            x, mean, low, high, seeds = curves[(env, label)]
-            if not x:
-                continue
-            color = f"C{index % 10}"
-            ax.plot(x, mean, color=color, linewidth=1.6, label=label)
-            if max(seeds) >= 2:
-                ax.fill_between(x, low, high, color=color, alpha=0.2, linewidth=0)
-        ax.set_title(env)
-        ax.set_xlabel("environment step")
-        ax.set_ylabel("evaluation return (mean over seeds)")
-        ax.grid(True, alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize="small")
-    figure.suptitle(section.title)
-    figure.tight_layout()
-    publish(section, figures, figure, "evaluations")
+    curve_figure(plt, section, figures, exp, curves, "evaluation return (mean over seeds)", "evaluations")
     return section
 
 
