@@ -232,18 +232,20 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
     files.emplace_back(dir / "runs" / run.id);
     states.push_back(inspect(run, experiment, files.back()));
   }
-  // Runs that have not started here but are complete in a --reuse directory with the same arguments: copied, and
+  // Runs that have not started here but are complete in a --reuse directory with the same arguments: all found
+  // first (a record there that cannot be read stops the runner before anything is copied), then copied, and
   // complete here too (listed as "reuse" by --dry-run, which copies nothing).
   std::vector<fs::path> complete_elsewhere(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    if (states[i] != RunState::fresh) continue;
     for (const auto& other : o.reuse) {
       const RunFiles source(fs::path(other) / "runs" / runs[i].id);
-      if (holds_complete(runs[i], experiment, source)) {
+      if (states[i] == RunState::fresh && holds_complete(runs[i], experiment, source)) {
         complete_elsewhere[i] = source.dir;
         break;
       }
     }
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) {
     if (o.dry_run || complete_elsewhere[i].empty()) continue;
     copy_complete_run(complete_elsewhere[i], files[i]);
     states[i] = RunState::complete;
