@@ -129,12 +129,42 @@ TEST_CASE("layer norm forward: each column normalised over its features, then sc
   }
 }
 
+TEMPLATE_TEST_CASE("a column's layer norm, forward and backward, is the same in a batch of any size, bit for bit",
+                   "[nn][layer_norm]", float, double) {
+  using M = mapg::Matrix<TestType>;
+  using V = mapg::Vector<TestType>;
+  mapg::Rng rng(24);
+  // 19 columns: two blocks of layer_norm_columns, then three one by one.
+  STATIC_REQUIRE(mapg::detail::layer_norm_columns == 8);
+  const M z = random_matrix(13, 19, rng, 2.0).cast<TestType>();
+  const M dy = random_matrix(13, 19, rng, 1.0).cast<TestType>();
+  const V gain = (Vec::Ones(13) + random_matrix(13, 1, rng, 0.5)).cast<TestType>();
+  const V shift = random_matrix(13, 1, rng, 0.5).cast<TestType>();
+  M batch = z, batch_gradient = dy, untaped = z;
+  mapg::detail::LayerNormTape<TestType> tape;
+  mapg::detail::layer_norm_forward(batch, gain, shift, &tape);
+  mapg::detail::layer_norm_forward(untaped, gain, shift);
+  mapg::detail::layer_norm_input_gradient(batch_gradient, tape, gain);
+  CHECK(untaped == batch);
+  for (mapg::Index j = 0; j < z.cols(); ++j) {
+    M column = z.col(j), column_gradient = dy.col(j);
+    mapg::detail::LayerNormTape<TestType> alone;
+    mapg::detail::layer_norm_forward(column, gain, shift, &alone);
+    mapg::detail::layer_norm_input_gradient(column_gradient, alone, gain);
+    CHECK(column.col(0) == batch.col(j));
+    CHECK(alone.normalized.col(0) == tape.normalized.col(j));
+    CHECK(alone.inverse_std(0) == tape.inverse_std(j));
+    CHECK(column_gradient.col(0) == batch_gradient.col(j));
+  }
+}
+
 TEST_CASE("layer norm backward matches finite differences in input, gain and shift", "[nn][layer_norm]") {
   mapg::Rng rng(23);
-  Mat z = random_matrix(6, 5, rng, 1.0);
+  // 11 columns: one block of layer_norm_columns and three one by one.
+  Mat z = random_matrix(6, 11, rng, 1.0);
   Vec gain = Vec::Ones(6) + random_matrix(6, 1, rng, 0.5);
   Vec shift = random_matrix(6, 1, rng, 0.5);
-  const Mat weights = random_matrix(6, 5, rng, 1.0);  // L = Σ weights ⊙ LN(z)
+  const Mat weights = random_matrix(6, 11, rng, 1.0);  // L = Σ weights ⊙ LN(z)
   auto loss = [&] {
     Mat y = z;
     mapg::detail::layer_norm_forward(y, gain, shift);
