@@ -98,6 +98,7 @@ struct Options {
   int repeats = 3;
   double warmup_seconds = 0.2;
   mapg::CriticTarget target = mapg::CriticTarget::mean_over_heads;
+  bool layer_norm = false;
 };
 
 // FLOPs of one update, 2·m·n·k for each matrix product (an m x k matrix times a k x n one), forward and
@@ -222,6 +223,7 @@ Timing time_case(const Case& c, const Options& options) {
   config.critic_hidden = {c.widths.first, c.widths.second};
   config.replay_capacity = 100'000;
   config.target = options.target;
+  config.layer_norm = options.layer_norm;
   mapg::Rng rng(static_cast<std::uint64_t>(1000 * c.obs + 100 * c.act + 10 * M + c.batch));
   AgentFor<M> agent(env, config, rng);
 
@@ -296,6 +298,8 @@ void print_help() {
       "  --repeats R        timed windows per case; the best is reported (default 3)\n"
       "  --warmup S         untimed warm-up seconds per case (default 0.2)\n"
       "  --target sampled   the sampled-head critic target; `mean` (default) is the mean over heads, Eq. 4.2\n"
+      "  --layer-norm on    LayerNorm in every hidden layer of actor and critic, as baselines2018 has them\n"
+      "                     (default off; its elementwise work is not counted in GFLOP/s)\n"
       "  --help             this text\n"
       "\n"
       "Run it on one core: taskset -c 1 ./update_bench\n"
@@ -383,6 +387,11 @@ std::optional<Options> parse(int argc, char** argv) {
       } else {
         mapg::fail("update_bench --target", "expected 'sampled' or 'mean', got '", value, "'");
       }
+    } else if (flag == "--layer-norm") {
+      if (value != "on" && value != "off") {
+        mapg::fail("update_bench --layer-norm", "expected 'on' or 'off', got '", value, "'");
+      }
+      options.layer_norm = value == "on";
     } else {
       mapg::fail("update_bench " + std::string(flag), "unknown flag (see --help)");
     }
@@ -404,10 +413,10 @@ int run(const Options& options) {
               peak_timing.rate, 100.0 * peak_timing.cpu_share, peak_512.rate, peak);
   std::printf("SGEMM 64x64 * 64x64 and 256x256 * 256x256 for scale (best of 200): %.1f and %.1f GFLOP/s\n",
               eigen_sgemm_gflops(64, 200).rate, eigen_sgemm_gflops(256, 200).rate);
-  std::printf("critic target: %s; replay: %lld random transitions, sampled inside each update; "
+  std::printf("critic target: %s; hidden layers: %s; replay: %lld random transitions, sampled inside each update; "
               "best of %d windows of %.2f s per case\n",
-              std::string(mapg::to_string(options.target)).c_str(), static_cast<long long>(replay_fill),
-              options.repeats, options.seconds);
+              std::string(mapg::to_string(options.target)).c_str(), options.layer_norm ? "LayerNorm" : "plain",
+              static_cast<long long>(replay_fill), options.repeats, options.seconds);
   std::printf("%7s %4s %4s %3s %5s %13s %13s %8s %8s %5s %11s %8s %7s\n", "widths", "obs", "act", "M", "batch",
               "updates_per_s", "us_per_update", "GFLOP/s", "of_peak", "cpu%", "fastest_us", "of_peak", "faults");
   std::fflush(stdout);
