@@ -63,7 +63,7 @@ for entry in "${experiments[@]}"; do
   # again (mapg-experiment --reuse): Table 5.3's DDPG and M = 10 are Table 5.2's runs.
   reuse=()
   for other in "$runs"/*/experiment.json; do
-    [[ -e "$other" && "$(dirname "$other")" != "$out" ]] && reuse+=(--reuse "$(dirname "$other")")
+    if [[ -e "$other" && "$(dirname "$other")" != "$out" ]]; then reuse+=(--reuse "$(dirname "$other")"); fi
   done
   status=0
   "$runner" "$file" --size "$size" --out "$out" --jobs "$jobs" "${reuse[@]}" || status=$?
