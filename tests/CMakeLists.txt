@@ -1,4 +1,4 @@
-# mapg's unit tests: one Catch2 binary built from tests/test_*.cpp, each test case registered with ctest.
+# mapg's unit tests: Catch2 binaries built from tests/test_*.cpp, each test case registered with ctest.
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
@@ -11,14 +11,23 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/sanitizers.cmake)
 
 file(GLOB MAPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(REMOVE_ITEM MAPG_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_learning.cpp)
+# The unit tests that train agents for thousands of steps: a binary of their own, at -O1 (tests/cmake/sanitizers.cmake;
+# in mapg_tests the linker could keep the -O0 copies of the templates they share with the other sources).
+set(MAPG_TRAINING_TEST_SOURCES test_checkpoint.cpp test_guide.cpp test_train.cpp)
+list(TRANSFORM MAPG_TRAINING_TEST_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+list(REMOVE_ITEM MAPG_TEST_SOURCES ${MAPG_TRAINING_TEST_SOURCES})
 add_executable(mapg_tests ${MAPG_TEST_SOURCES})
-target_link_libraries(mapg_tests PRIVATE mapg::mapg mapg_test_main mapg_project_options mapg_test_sanitizers)
-# test_experiment_file.cpp and test_process.cpp check the experiment runner's file format and the programs' process
-# helper (examples/experiment/, examples/common/).
-target_include_directories(mapg_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
-target_compile_definitions(mapg_tests PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/examples/experiments")
-# -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
-catch_discover_tests(mapg_tests EXTRA_ARGS -w NoTests)
+add_executable(mapg_training_tests ${MAPG_TRAINING_TEST_SOURCES})
+mapg_compile_optimized(${MAPG_TRAINING_TEST_SOURCES})
+foreach(binary mapg_tests mapg_training_tests)
+  target_link_libraries(${binary} PRIVATE mapg::mapg mapg_test_main mapg_project_options mapg_test_sanitizers)
+  # test_experiment_file.cpp and test_process.cpp check the experiment runner's file format and the programs'
+  # process helper (examples/experiment/, examples/common/).
+  target_include_directories(${binary} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(${binary} PRIVATE MAPG_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/examples/experiments")
+  # -w NoTests: a ctest entry whose filter matches no test case fails instead of passing silently.
+  catch_discover_tests(${binary} EXTRA_ARGS -w NoTests)
+endforeach()
 
 # The learning checks (agents trained on Pendulum, tests/test_learning.cpp): a binary of their own, without
 # sanitizers, so that they run at full speed.

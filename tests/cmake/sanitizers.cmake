@@ -7,7 +7,9 @@
 #
 # Of UBSan's checks, those that instrument every pointer use (alignment, null, object-size, pointer-overflow)
 # and vptr are off: they double the compile time of Eigen's kernels, and ASan already stops on the memory errors
-# they would report. -O1 keeps the instrumented code quick to compile and the suite quick to run.
+# they would report. The instrumented code is built at -O0, which compiles in about 60 % of -O1's time; the few
+# sources whose tests train agents for thousands of steps are built at -O1 (mapg_compile_optimized below), which
+# runs them about four times as fast.
 #
 # MAPG_SANITIZE_TESTS (default ON where the compiler can build and link it) turns this off, e.g. for a debugger
 # session or a profile; a build whose CMAKE_CXX_FLAGS already ask for a sanitizer leaves it off.
@@ -37,7 +39,7 @@ if(MAPG_SANITIZE_TESTS)
   endif()
   # -fno-omit-frame-pointer: whole stacks in the reports. Instrumented (seen at -O3), GCC 12 reports its own AVX-512
   # intrinsics (_mm512_undefined_ps, inlined from Eigen's kernels) as uninitialised: -Wno-uninitialized.
-  target_compile_options(mapg_test_sanitizers INTERFACE ${MAPG_TEST_SANITIZER_FLAGS} -O1 -fno-omit-frame-pointer
+  target_compile_options(mapg_test_sanitizers INTERFACE ${MAPG_TEST_SANITIZER_FLAGS} -O0 -fno-omit-frame-pointer
     -UNDEBUG $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
   target_compile_definitions(mapg_test_sanitizers INTERFACE _GLIBCXX_ASSERTIONS)
   target_link_options(mapg_test_sanitizers INTERFACE ${MAPG_TEST_SANITIZER_FLAGS})
@@ -48,10 +50,10 @@ else()
   message(STATUS "mapg: MAPG_SANITIZE_TESTS is OFF; the tests are built without sanitizers")
 endif()
 
-# Test sources that instantiate every setting, env and agent of the programs (the settings walks), and run in a
-# second or two: -O0 compiles each of them in a quarter of -O1's time. Called by the directories that own them.
-function(mapg_compile_unoptimized)
+# Test sources whose tests train agents for thousands of steps (seconds at -O1, four times as long at -O0):
+# -O1. Called by the directories that own them.
+function(mapg_compile_optimized)
   if(MAPG_SANITIZE_TESTS)
-    set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -O0)
+    set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -O1)
   endif()
 endfunction()

@@ -1,19 +1,24 @@
-# The MuJoCo adapter, task, runner and smoke-training tests: one Catch2 binary, mapg_mujoco_tests.
+# The MuJoCo adapter, task and runner tests (mapg_mujoco_tests) and the smoke-training tests (mapg_mujoco_smoke_tests).
 # tests/CMakeLists.txt adds this directory only when MuJoCo is found.
 include(${PROJECT_SOURCE_DIR}/examples/mujoco/find_mujoco.cmake)
 
 file(GLOB MAPG_MUJOCO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The smoke-training tests train every task: a binary of their own at -O1, as tests/CMakeLists.txt does for
+# mapg_training_tests.
+list(REMOVE_ITEM MAPG_MUJOCO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_mujoco_smoke.cpp)
 add_executable(mapg_mujoco_tests ${MAPG_MUJOCO_TEST_SOURCES})
+add_executable(mapg_mujoco_smoke_tests test_mujoco_smoke.cpp)
+mapg_compile_optimized(test_mujoco_smoke.cpp)
 # test_mujoco_settings.cpp walks the settings through the programs' flags and config.json (header-only libraries).
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
-target_link_libraries(mapg_mujoco_tests PRIVATE mapg::mapg mujoco::mujoco mapg_test_main mapg_project_options
-  mapg_test_sanitizers CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_include_directories(mapg_mujoco_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
-target_compile_definitions(mapg_mujoco_tests PRIVATE
-  MAPG_MUJOCO_MODEL_DIR="${PROJECT_SOURCE_DIR}/examples/mujoco/models")
-mapg_compile_unoptimized(test_mujoco_settings.cpp)  # settings walks: tests/cmake/sanitizers.cmake
-catch_discover_tests(mapg_mujoco_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS "mujoco")
+foreach(binary mapg_mujoco_tests mapg_mujoco_smoke_tests)
+  target_link_libraries(${binary} PRIVATE mapg::mapg mujoco::mujoco mapg_test_main mapg_project_options
+    mapg_test_sanitizers CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_include_directories(${binary} PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(${binary} PRIVATE MAPG_MUJOCO_MODEL_DIR="${PROJECT_SOURCE_DIR}/examples/mujoco/models")
+  catch_discover_tests(${binary} EXTRA_ARGS -w NoTests PROPERTIES LABELS "mujoco")
+endforeach()
 
 # rollout's command line: help with the task's settings as flags, bad input refused with status 2 naming the flag and
 # the value; and docs/mujoco.md's settings tables against the descriptions.

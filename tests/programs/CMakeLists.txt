@@ -12,5 +12,4 @@ if(mujoco_FOUND)
 endif()
 target_link_libraries(mapg_program_tests PRIVATE mapg_torcs)
 target_compile_definitions(mapg_program_tests PRIVATE MAPG_WITH_TORCS)
-mapg_compile_unoptimized(test_train_settings.cpp test_registry_entries.cpp test_presets.cpp)  # settings walks: tests/cmake/sanitizers.cmake
 catch_discover_tests(mapg_program_tests EXTRA_ARGS -w NoTests PROPERTIES LABELS "programs")

@@ -9,7 +9,6 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 target_link_libraries(mapg_torcs_tests PRIVATE mapg::mapg mapg_test_main mapg_project_options mapg_test_sanitizers
   CLI11::CLI11 nlohmann_json::nlohmann_json)
-mapg_compile_unoptimized(test_settings.cpp)  # settings walks: tests/cmake/sanitizers.cmake
 catch_discover_tests(mapg_torcs_tests EXTRA_ARGS -w NoTests)
 
 # The drive program end to end: the scripted driver on the oval, with its CSV and pictures.
