@@ -3,6 +3,11 @@
 // training uses, each throwing mapg::Error that names the MPI call and MPI's own error string.
 // Optional: this header needs MPI (link the CMake target mapg::mpi); nothing else in mapg includes it.
 
+// Without MPI's headers this says so, and nothing else: the whole header stands under the check.
+#if !__has_include(<mpi.h>)
+#error "mapg/distributed/communicator.hpp needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
+#else
+
 #include "mapg/core/error.hpp"
 
 // The C API only: MPI's deprecated C++ bindings (which Open MPI and MPICH still ship) are not used.
@@ -11,9 +16,6 @@
 #endif
 #ifndef MPICH_SKIP_MPICXX
 #define MPICH_SKIP_MPICXX 1
-#endif
-#if !__has_include(<mpi.h>)
-#error "mapg/distributed/ needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
 #endif
 #include <mpi.h>
 
@@ -175,3 +177,5 @@ private:
 };
 
 }  // namespace mapg::mpi
+
+#endif  // __has_include(<mpi.h>)

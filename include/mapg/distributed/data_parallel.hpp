@@ -4,7 +4,12 @@
 // flat gradient over the ranks before its Adam step (one MPI_Allreduce per network), so the replicas stay equal;
 // the observation statistics take every rank's observations. Optional: needs MPI (CMake target mapg::mpi).
 
-// First: communicator.hpp says so when MPI's headers are missing, and asks <mpi.h> for its C API only.
+// Without MPI's headers this says so, and nothing else: the whole header stands under the check.
+#if !__has_include(<mpi.h>)
+#error "mapg/distributed/data_parallel.hpp needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
+#else
+
+// First: communicator.hpp asks <mpi.h> for its C API only.
 #include "mapg/distributed/communicator.hpp"
 
 #include "mapg/agents/mapg.hpp"
@@ -145,3 +150,5 @@ template <class Agent>
 }
 
 }  // namespace mapg::mpi
+
+#endif  // __has_include(<mpi.h>)
