@@ -26,7 +26,8 @@ agent, the mean and the interquartile mean (IQM) of the runs' scores (a run's sc
 evaluation episodes), each with a 95 % percentile bootstrap interval, printed "estimate [low, high]"
 ("estimate (1 run)" when there is no interval), and the probability of improvement P(X > Y) of the
 MAPG agents (or the report's "compare" agents) over DDPG (or the report's "baseline"), per env and
-averaged over the envs, with a stratified bootstrap interval. With "normalization": {env: [low, high]}
+averaged over the envs, with a stratified bootstrap interval; "comparisons": [{"baseline": ..., "compare":
+[...]}, ...] gives one such table per baseline instead. With "normalization": {env: [low, high]}
 it adds the mean and IQM of the normalised scores over all envs. Learning curves have bootstrap
 bands (of the mean, or with "statistic": "iqm" the IQM, over seeds). The intervals use a fixed seed
 (--bootstrap-seed) and --resamples resamples, so a report is reproducible.
@@ -296,6 +297,20 @@ def load_experiment(directory):
     return exp
 
 
+def check_comparison(entry, path, where, labels, required):
+    """A probability-of-improvement comparison's "baseline" (an agent label) and "compare" (agent labels)."""
+    baseline = get(entry, "baseline", "str", path, f"{where}.baseline", required=required)
+    if baseline is not None and baseline not in labels:
+        fail(f"{path}: field \"{where}.baseline\" is {baseline!r}, which is not an agent label {labels}")
+    compare = get(entry, "compare", "list", path, f"{where}.compare", required=required)
+    if compare is not None:
+        for label in string_list(compare, path, f"{where}.compare"):
+            if label not in labels:
+                fail(f"{path}: field \"{where}.compare\" names {label!r}, which is not an agent label {labels}")
+        if required and not [label for label in compare if label != baseline]:
+            fail(f"{path}: field \"{where}.compare\" must name an agent other than the baseline {baseline!r}")
+
+
 def check_report(report, i, path, labels, seeds, envs):
     where = f"reports[{i}]"
     if not isinstance(report, dict):
@@ -325,14 +340,19 @@ def check_report(report, i, path, labels, seeds, envs):
         for env, name in names.items():
             if not isinstance(name, str):
                 fail(f"{path}: field \"{where}.thesis_env_names.{env}\" must be a string (got {describe(name)})")
-        baseline = get(report, "baseline", "str", path, f"{where}.baseline", required=False)
-        if baseline is not None and baseline not in labels:
-            fail(f"{path}: field \"{where}.baseline\" is {baseline!r}, which is not an agent label {labels}")
-        compare = get(report, "compare", "list", path, f"{where}.compare", required=False)
-        if compare is not None:
-            for label in string_list(compare, path, f"{where}.compare"):
-                if label not in labels:
-                    fail(f"{path}: field \"{where}.compare\" names {label!r}, which is not an agent label {labels}")
+        check_comparison(report, path, where, labels, required=False)
+        comparisons = get(report, "comparisons", "list", path, f"{where}.comparisons", required=False)
+        if comparisons is not None:
+            if "baseline" in report or "compare" in report:
+                fail(f"{path}: field \"{where}.comparisons\" replaces \"baseline\" and \"compare\"; give either "
+                     "the list or those two, not both")
+            if not comparisons:
+                fail(f"{path}: field \"{where}.comparisons\" must list at least one comparison")
+            for j, comparison in enumerate(comparisons):
+                if not isinstance(comparison, dict):
+                    fail(f"{path}: field \"{where}.comparisons[{j}]\" must be an object with \"baseline\" and "
+                         f"\"compare\" (got {describe(comparison)})")
+                check_comparison(comparison, path, f"{where}.comparisons[{j}]", labels, required=True)
         normalization = get(report, "normalization", "object", path, f"{where}.normalization", required=False,
                             default={})
         for env, bounds in normalization.items():
@@ -816,23 +836,31 @@ def run_statistics(report, data, section, stats, scores, what):
                   caption=section.title + " \u2014 mean and IQM over runs")
 
 
-def improvement_agents(report, exp):
-    """(baseline, compared): the report's "baseline" or the first DDPG agent, and the report's "compare" or the
-    MAPG agents, without the baseline."""
-    baseline = report.get("baseline")
-    if baseline is None:
-        baseline = next((a["label"] for a in exp["agents"] if a["algo"] == "ddpg"), None)
-    compared = report.get("compare")
-    if compared is None:
-        compared = [a["label"] for a in exp["agents"] if a["algo"] == "mapg"]
-    return baseline, [label for label in compared if label != baseline]
+def improvement_comparisons(report, exp):
+    """[(baseline, compared)]: the report's "comparisons", or one comparison of the report's "baseline" (or the first
+    DDPG agent) with its "compare" agents (or the MAPG agents); the baseline is never among the compared."""
+    comparisons = report.get("comparisons")
+    if comparisons is None:
+        baseline = report.get("baseline")
+        if baseline is None:
+            baseline = next((a["label"] for a in exp["agents"] if a["algo"] == "ddpg"), None)
+        compared = report.get("compare")
+        if compared is None:
+            compared = [a["label"] for a in exp["agents"] if a["algo"] == "mapg"]
+        comparisons = [{"baseline": baseline, "compare": compared}]
+    return [(c["baseline"], [label for label in c["compare"] if label != c["baseline"]]) for c in comparisons]
 
 
 def improvement(report, data, section, stats, scores):
-    """P(X > Y) of each compared agent over the baseline, per env and averaged over the envs."""
+    """One table of P(X > Y) per comparison: each compared agent over the baseline, per env and averaged over the
+    envs."""
+    for baseline, compared in improvement_comparisons(report, data.exp):
+        improvement_table(baseline, compared, data, section, stats, scores)
+
+
+def improvement_table(baseline, compared, data, section, stats, scores):
     exp = data.exp
     envs = exp["envs"]
-    baseline, compared = improvement_agents(report, exp)
     if baseline is None or not compared:
         section.text("*(no probability of improvement: " + ("no DDPG agent to compare with; name one with "
                      "\"baseline\"" if baseline is None else "no agent to compare with the baseline; name them "

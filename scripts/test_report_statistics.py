@@ -84,6 +84,8 @@ def build(directory, reports):
 REPORTS = [
     {"kind": "score_table", "title": "Scores", "thesis": THESIS},
     {"kind": "score_table", "title": "Against TD3", "compare": ["TD3", "M = 10"], "normalization": NORMALIZATION},
+    {"kind": "score_table", "title": "Two baselines",
+     "comparisons": [{"baseline": "DDPG", "compare": ["M = 10"]}, {"baseline": "TD3", "compare": ["M = 10", "DDPG"]}]},
     {"kind": "learning_curves", "title": "Curves of the IQM", "statistic": "iqm"},
     {"kind": "learning_curves", "title": "Curves of the mean"},
 ]
@@ -194,6 +196,18 @@ class ReportStatistics(unittest.TestCase):
                                                                 self.scores("swimmer", "DDPG")))) / 2
         self.assertEqual(td3["Mean over environments"], f"{mean:.2f} (no interval: 1 run on hopper)")
 
+    def test_comparisons(self):
+        text = section(self.report, "Two baselines")
+        _, over_ddpg = table(text, "P(X > DDPG)")
+        self.assertEqual(list(r for r in over_ddpg if isinstance(r, str)), ["M = 10"])
+        self.assertEqual(over_ddpg["M = 10"]["hopper"], "1.00 [1.00, 1.00]")
+        header, over_td3 = table(text, "P(X > TD3)")
+        self.assertEqual(header, ["P(X > TD3)", "hopper", "swimmer", "Mean over environments"])
+        self.assertEqual(list(r for r in over_td3 if isinstance(r, str)), ["M = 10", "DDPG"])
+        self.assertEqual(over_td3["DDPG"]["hopper"], "0.25 (4 vs 1 run)")  # only 1000 beats TD3's 500
+        self.assertEqual(over_td3["M = 10"]["swimmer"], ci(rl_stats.probability_of_improvement_ci(
+            [self.scores("swimmer", "M = 10")], [self.scores("swimmer", "TD3")]), 2))
+
     def test_normalized(self):
         header, rows = table(section(self.report, "Against TD3"), "Agent", "Environments")
         self.assertEqual(header, ["Agent", "Environments", "Normalised mean [95 % CI]", "Normalised IQM [95 % CI]"])
@@ -231,12 +245,22 @@ class ReportStatistics(unittest.TestCase):
                          ci(rl_stats.mean_ci(self.scores("hopper", "DDPG"), resamples=300, seed=5), 0))
 
     def test_bad_entries(self):
-        for entry, field in (({"kind": "score_table", "baseline": "PPO"}, "reports[0].baseline"),
-                             ({"kind": "score_table", "compare": ["M = 10", "SAC"]}, "reports[0].compare"),
-                             ({"kind": "score_table", "normalization": {"hopper": [1, 1]}},
-                              "reports[0].normalization.hopper"),
-                             ({"kind": "learning_curves", "statistic": "median"}, "reports[0].statistic")):
-            directory = os.path.join(self.root, f"bad-{field}")
+        bad_entries = [
+            ({"kind": "score_table", "baseline": "PPO"}, "reports[0].baseline"),
+            ({"kind": "score_table", "compare": ["M = 10", "SAC"]}, "reports[0].compare"),
+            ({"kind": "score_table", "comparisons": [{"baseline": "DDPG", "compare": ["SAC"]}]},
+             "reports[0].comparisons[0].compare"),
+            ({"kind": "score_table", "comparisons": [{"compare": ["M = 10"]}]}, "reports[0].comparisons[0].baseline"),
+            ({"kind": "score_table", "comparisons": [{"baseline": "DDPG", "compare": ["DDPG"]}]},
+             "reports[0].comparisons[0].compare"),
+            ({"kind": "score_table", "baseline": "DDPG", "comparisons": [{"baseline": "DDPG", "compare": ["M = 10"]}]},
+             "reports[0].comparisons"),
+            ({"kind": "score_table", "comparisons": []}, "reports[0].comparisons"),
+            ({"kind": "score_table", "normalization": {"hopper": [1, 1]}}, "reports[0].normalization.hopper"),
+            ({"kind": "learning_curves", "statistic": "median"}, "reports[0].statistic"),
+        ]
+        for n, (entry, field) in enumerate(bad_entries):
+            directory = os.path.join(self.root, f"bad-{n}")
             os.makedirs(directory)
             build(directory, [entry])
             with self.assertRaises(experiment_report.ReportError) as raised:
