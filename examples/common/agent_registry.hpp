@@ -3,10 +3,12 @@
 //   static constexpr std::string_view name, description;
 //   static constexpr std::array<std::string_view, N> noise_types;  the noise it takes, the default first
 //   using Config = ...;                                             a described config (core/settings.hpp)
+//   using Training = ...;                                           how it trains: OffPolicyTraining (from a
+//                                                                   replay) or A3cTraining; its has_replay
 //   static Config defaults(); static TrainConfig train_defaults(); the settings it starts from
 //   static int heads(const Config&); static void validate(const Config&, std::string_view name);
 //   static int build(const Env&, const Config&, const NoiseSettings&, Rng&, Use&& use);
-//     constructs the agent and returns use(agent, training), `training` a functor as OffPolicyTraining
+//     constructs the agent and returns use(agent, Training{})
 // and, for an agent that can train data-parallel over MPI ranks (train under mpirun, docs/distributed.md):
 //   static constexpr bool replicable = true;
 //   static int build(const Env&, const Config&, const NoiseSettings&, Rng&, RuntimeReplica, Use&& use);

@@ -19,6 +19,7 @@ struct GaussianMapgEntry {
   static constexpr std::string_view description = "MAPG exploring with Gaussian noise";
   static constexpr std::array<std::string_view, 1> noise_types{"gaussian"};  // the first is the default
   using Config = mapg::MapgConfig;
+  using Training = mapg::examples::OffPolicyTraining;  // how it trains: from a replay, as MAPG
 
   static Config defaults() { return {.heads = 10}; }
   static mapg::TrainConfig train_defaults() { return {.measure_head_spread = true}; }
@@ -31,7 +32,7 @@ struct GaussianMapgEntry {
                    Use&& use) {
     auto agent = mapg::Mapg<Env, mapg::dynamic_heads, mapg::GaussianNoise>(env, config, rng,
                                                                          mapg::GaussianNoise(noise.gaussian));
-    return use(agent, mapg::examples::OffPolicyTraining{});
+    return use(agent, Training{});
   }
 };
 

@@ -21,7 +21,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <type_traits>
 
 namespace mapg::examples {
 
@@ -114,6 +113,17 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
                   std::to_string(settings.seed);
   }
 
+  if constexpr (!AgentKind::Training::has_replay) {  // refused before --dry-run answers, as a run refuses them
+    if (options.checkpoint_every > 0) {
+      throw UsageError{"--checkpoint-every is for the off-policy agents; " + settings.agent.name +
+                       " saves its checkpoint when it stops"};
+    }
+    if (settings.evaluation.every > 0) {
+      throw UsageError{"evaluation.every is for the off-policy agents; " + settings.agent.name +
+                       " is evaluated when it ends"};
+    }
+  }
+
   const Json config = config_json(settings, EnvKind::info(settings.env.config), source_commit(), preset_used);
   if (options.dry_run) {
     std::printf("%s\n", config.dump(2).c_str());
@@ -131,15 +141,6 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   const RunIdentity identity{.env = choice.env_text, .algo = settings.agent.name, .heads = settings.heads(),
                              .seed = settings.seed, .noise = noise_label(settings.agent.name, settings.noise)};
   const auto use = [&](auto& agent, const auto& training) {
-    using Training = std::remove_cvref_t<decltype(training)>;
-    if (!Training::has_replay && options.checkpoint_every > 0) {
-      throw UsageError{"--checkpoint-every is for the off-policy agents; " + settings.agent.name +
-                       " saves its checkpoint when it stops"};
-    }
-    if (!Training::has_replay && settings.evaluation.every > 0) {
-      throw UsageError{"evaluation.every is for the off-policy agents; " + settings.agent.name +
-                       " is evaluated when it ends"};
-    }
     const RunPlan<typename EnvKind::Config> plan{settings.env.config, settings.train, settings.evaluation,
                                                  settings.samplers()};
     if (rollout) return run_rollout<EnvKind>(options.rollout, plan, agent, eval_rng, env.name());

@@ -2,7 +2,7 @@
 # train refuses, before it trains and with status 2 and a message naming the flag and the path, the checkpoint paths
 # it could not use: an empty --resume or --checkpoint (an unset variable), a directory, a directory that does not
 # exist, one it cannot write; a refused start leaves no --out directory behind and the records of an earlier run as
-# they were. Usage: train_refusals.sh TRAIN_PROGRAM SCRATCH_DIR
+# they were; --dry-run refuses what a run refuses. Usage: train_refusals.sh TRAIN_PROGRAM SCRATCH_DIR
 set -uo pipefail
 train=$1
 dir=$2
@@ -44,6 +44,11 @@ refused a3c_every "--checkpoint-every is for the off-policy agents" --env pendul
   --out "$dir/g" --checkpoint "$dir/g.ckpt" --checkpoint-every 100
 refused a3c_evaluation_every "evaluation.every is for the off-policy agents; a3c is evaluated when it ends" \
   --env pendulum --algo a3c --steps 2000 --quiet --out "$dir/i" --evaluation.every 500
+# --dry-run refuses what the run would refuse (a grid's check of its runs relies on it).
+refused a3c_every_dry_run "--checkpoint-every is for the off-policy agents" --env pendulum --algo a3c --dry-run \
+  --checkpoint "$dir/j.ckpt" --checkpoint-every 100
+refused a3c_evaluation_every_dry_run "evaluation.every is for the off-policy agents; a3c is evaluated when it ends" \
+  --env pendulum --algo a3c --dry-run --evaluation.every 500
 refused video_every "--video-every: films the MuJoCo tasks and the racing simulator; pendulum is neither" \
   "${common[@]}" --out "$dir/h" --video-every 100
 for out in a b c d e f g h i; do

@@ -28,6 +28,7 @@ struct A3cAgent {
   static constexpr std::string_view description = "A3C: asynchronous workers, Gaussian policy, n-step returns";
   static constexpr std::array<std::string_view, 1> noise_types{"none"};
   using Config = A3cConfig;
+  using Training = A3cTraining;
   /// No warm-up and no update schedule: A3C updates after every rollout (train.steps is all it reads).
   static constexpr bool warms_up = false;
 
@@ -40,7 +41,7 @@ struct A3cAgent {
   template <class Env, class Use>
   static int build(const Env& env, const Config& config, const NoiseSettings&, Rng& rng, Use&& use) {
     auto agent = A3c<Env>(env, config, rng);
-    return use(agent, A3cTraining{});
+    return use(agent, Training{});
   }
 };
 

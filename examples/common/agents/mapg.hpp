@@ -22,6 +22,7 @@ struct MapgAgent {
   static constexpr bool replicable = true;  ///< `build` takes a RuntimeReplica: it trains data-parallel
   static constexpr std::array<std::string_view, 2> noise_types{"ornstein_uhlenbeck", "none"};
   using Config = MapgConfig;
+  using Training = OffPolicyTraining;
 
   static Config defaults() { return {.heads = 10}; }
   static TrainConfig train_defaults() { return {.measure_head_spread = true}; }
@@ -39,11 +40,11 @@ struct MapgAgent {
                    Use&& use) {
     if (noise.type == "none") {
       auto agent = Agent<Env, NoNoise>(env, config, rng, NoNoise{}, {}, {}, sync);
-      return use(agent, OffPolicyTraining{});
+      return use(agent, Training{});
     }
     auto agent = Agent<Env, OrnsteinUhlenbeck>(env, config, rng, OrnsteinUhlenbeck(noise.ornstein_uhlenbeck), {}, {},
                                                sync);
-    return use(agent, OffPolicyTraining{});
+    return use(agent, Training{});
   }
 };
 

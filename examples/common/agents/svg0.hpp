@@ -18,6 +18,7 @@ struct Svg0Agent : ExtendedActorCritic<Svg0Config> {
   static constexpr std::string_view description = "SVG(0): reparameterised stochastic actor, replay";
   static constexpr bool replicable = true;  ///< `build` takes a RuntimeReplica: it trains data-parallel
   static constexpr std::array<std::string_view, 1> noise_types{"none"};
+  using Training = OffPolicyTraining;
 
   static TrainConfig train_defaults() { return {.measure_head_spread = true}; }
 
@@ -26,7 +27,7 @@ struct Svg0Agent : ExtendedActorCritic<Svg0Config> {
                    Use&& use) {
     using Agent = Svg0<Env, dynamic_heads, NoNoise, UniformHead, MapgNetworks<typename Env::Scalar>, RuntimeReplica>;
     auto agent = Agent(env, config, rng, NoNoise{}, {}, {}, sync);
-    return use(agent, OffPolicyTraining{});
+    return use(agent, Training{});
   }
 };
 

@@ -19,6 +19,7 @@ struct Td3Agent : ExtendedActorCritic<Td3Config> {
   static constexpr std::string_view description = "TD3: twin critics, target smoothing, delayed actor";
   static constexpr bool replicable = true;  ///< `build` takes a RuntimeReplica: it trains data-parallel
   static constexpr std::array<std::string_view, 1> noise_types{"gaussian"};
+  using Training = OffPolicyTraining;
 
   static TrainConfig train_defaults() { return {.uniform_warmup = true, .measure_head_spread = true}; }
 
@@ -28,7 +29,7 @@ struct Td3Agent : ExtendedActorCritic<Td3Config> {
     using Agent =
         Td3<Env, dynamic_heads, GaussianNoise, UniformHead, MapgNetworks<typename Env::Scalar>, RuntimeReplica>;
     auto agent = Agent(env, config, rng, GaussianNoise(noise.gaussian), {}, {}, sync);
-    return use(agent, OffPolicyTraining{});
+    return use(agent, Training{});
   }
 };
 
