@@ -3,8 +3,9 @@
 // training uses, each throwing mapg::Error that names the MPI call and MPI's own error string.
 // Optional: this header needs MPI (link the CMake target mapg::mpi); nothing else in mapg includes it.
 
-// Without MPI's headers this says so, and nothing else: the whole header stands under the check.
-#if !__has_include(<mpi.h>)
+// Without MPI's headers this says so, and nothing else: the whole header stands under the check. MPI's header is
+// <mpi.h> under mpicxx or mapg::mpi, and <mpi/mpi.h> on Debian's multiarch path (its default MPI, mpi-default-dev).
+#if !__has_include(<mpi.h>) && !__has_include(<mpi/mpi.h>)
 #error "mapg/distributed/communicator.hpp needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
 #else
 
@@ -17,7 +18,11 @@
 #ifndef MPICH_SKIP_MPICXX
 #define MPICH_SKIP_MPICXX 1
 #endif
+#if __has_include(<mpi.h>)
 #include <mpi.h>
+#else
+#include <mpi/mpi.h>
+#endif
 
 #include <climits>
 #include <concepts>
@@ -178,4 +183,4 @@ private:
 
 }  // namespace mapg::mpi
 
-#endif  // __has_include(<mpi.h>)
+#endif  // MPI's headers

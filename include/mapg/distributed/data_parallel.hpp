@@ -5,11 +5,11 @@
 // the observation statistics take every rank's observations. Optional: needs MPI (CMake target mapg::mpi).
 
 // Without MPI's headers this says so, and nothing else: the whole header stands under the check.
-#if !__has_include(<mpi.h>)
+#if !__has_include(<mpi.h>) && !__has_include(<mpi/mpi.h>)  // as communicator.hpp looks for them
 #error "mapg/distributed/data_parallel.hpp needs MPI's headers: link the target mapg::mpi (find_package(mapg COMPONENTS mpi)), or compile with mpicxx"
 #else
 
-// First: communicator.hpp asks <mpi.h> for its C API only.
+// First: communicator.hpp includes MPI's header, for its C API only.
 #include "mapg/distributed/communicator.hpp"
 
 #include "mapg/agents/mapg.hpp"
@@ -22,7 +22,6 @@
 #include "mapg/train/checkpoint.hpp"
 #include "mapg/train/parameter_hash.hpp"
 
-#include <mpi.h>
 
 #include <cstdint>
 #include <span>
@@ -151,4 +150,4 @@ template <class Agent>
 
 }  // namespace mapg::mpi
 
-#endif  // __has_include(<mpi.h>)
+#endif  // MPI's headers
