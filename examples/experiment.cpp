@@ -11,8 +11,9 @@
 // DIR/runs/<env>-<agent>-s<seed>/ with train's records, its output (log.txt), the runner's record of its
 // arguments (run.json) and, while it is unfinished, a checkpoint saved every `checkpoint_every` steps. Ctrl-C or
 // SIGTERM stops every run at the end of its episode with a checkpoint; the same command then continues each from
-// there (bit for bit, as train --resume does), and skips the complete ones. When all are complete,
-// scripts/experiment_report.py writes DIR/report.md and DIR/figures/. The file format is in docs/experiments.md.
+// there (bit for bit, as train --resume does), and skips the complete ones. When the grid has run (every run
+// complete, or some failed), scripts/experiment_report.py writes DIR/report.md and DIR/figures/. The file format
+// is in docs/experiments.md.
 //
 // The pieces: experiment/experiment_file.hpp (the file), experiment/cli.hpp (this command line),
 // experiment/runner.hpp (train's checks, the loop over the runs, signals), experiment/run_pool.hpp (where the runs
