@@ -805,6 +805,19 @@ def runs_text(count, expected):
     return str(count) if count == expected else f"{count} of {expected}"
 
 
+def against_thesis(interval, cell):
+    """Where the runs' mean stands against the thesis's mean: "above" or "below" when its whole 95 % interval lies
+    on that side, "within the CI" when the interval holds the thesis's mean, None without an interval (fewer than 2
+    runs) or without a published number."""
+    if cell is None or interval is None or interval.low is None:
+        return None
+    if interval.low > cell[0]:
+        return "above"
+    if interval.high < cell[0]:
+        return "below"
+    return "within the CI"
+
+
 def run_statistics(report, data, section, stats, scores, what):
     """The mean and IQM over runs, each with its bootstrap interval, beside the thesis's mean ± 3σ."""
     exp = data.exp
@@ -815,25 +828,38 @@ def run_statistics(report, data, section, stats, scores, what):
                  "interquartile mean (IQM, the mean of the middle 50 % of the runs' scores) of the scores, each with "
                  f"a 95 % percentile bootstrap confidence interval over the runs ({data.stats.resamples} resamples), "
                  "printed as estimate [low, high]; with 1 run there is no interval"
-                 + (f". The last column is the thesis's mean {PM} 3\u03c3 of the per-episode {what}, for comparison"
-                    if thesis else "") + ".")
+                 + (f". Beside them are the thesis's mean {PM} 3\u03c3 of the per-episode {what}, for comparison, "
+                    "and where the mean over runs stands against the thesis's mean: above or below it when its whole "
+                    "interval is, within the CI when the interval holds it" if thesis else "") + ".")
     rows = []
+    standing = {}  # "above", "below", "within the CI" -> the cells
     for env in exp["envs"]:
         for label in labels:
             values, expected = scores[(env, label)]
             row = [env, label, runs_text(len(values), expected)]
+            mean = None
             if values:
                 note = runs_phrase(len(values))
-                row += [format_interval(stats.mean_ci(values, **options), note),
-                        format_interval(stats.iqm_ci(values, **options), note)]
+                mean = stats.mean_ci(values, **options)
+                row += [format_interval(mean, note), format_interval(stats.iqm_ci(values, **options), note)]
             else:
                 row += [DASH, DASH]
             if thesis:
-                row.append(thesis_text(thesis.get(env, {}).get(label)))
+                cell = thesis.get(env, {}).get(label)
+                where = against_thesis(mean, cell)
+                row += [thesis_text(cell), where or DASH]
+                if where:
+                    standing.setdefault(where, []).append(f"{env} {label}")
             rows.append(row)
     section.table(["Environment", "Agent", "Runs", "Mean [95 % CI]", "IQM [95 % CI]"]
-                  + ([f"Thesis mean {PM} 3\u03c3"] if thesis else []), rows,
+                  + ([f"Thesis mean {PM} 3\u03c3", "Against the thesis's mean"] if thesis else []), rows,
                   caption=section.title + " \u2014 mean and IQM over runs")
+    if standing:
+        counted = sum(len(cells) for cells in standing.values())
+        section.text(f"Against the thesis's mean, of the {counted} cells with an interval: "
+                     + "; ".join(f"{len(standing.get(where, []))} {where}"
+                                 + (f" ({', '.join(standing[where])})" if standing.get(where) else "")
+                                 for where in ("above", "below", "within the CI")) + ".")
 
 
 def improvement_comparisons(report, exp):

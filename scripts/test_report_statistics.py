@@ -40,7 +40,8 @@ SCORES = {
     ("swimmer", "M = 10"): [30.0, 40.0, 50.0, 60.0],  # the same as DDPG: P = 1/2
     ("swimmer", "TD3"): [10.0, 20.0, 30.0, 40.0],
 }
-THESIS = {"hopper": {"DDPG": [603, 76], "M = 10": [824, 94]}}
+# The thesis's mean is inside hopper DDPG's interval, below hopper M = 10's and above swimmer TD3's.
+THESIS = {"hopper": {"DDPG": [603, 76], "M = 10": [824, 94], "TD3": [700, 50]}, "swimmer": {"TD3": [45, 5]}}
 NORMALIZATION = {"hopper": [0, 1000], "swimmer": [0, 100]}
 
 
@@ -145,7 +146,8 @@ class ReportStatistics(unittest.TestCase):
 
     def test_mean_and_iqm(self):
         header, rows = table(section(self.report, "Scores"), "Environment", "Agent", "Runs")
-        self.assertEqual(header[2:], ["Runs", "Mean [95 % CI]", "IQM [95 % CI]", "Thesis mean \u00b1 3\u03c3"])
+        self.assertEqual(header[2:], ["Runs", "Mean [95 % CI]", "IQM [95 % CI]", "Thesis mean \u00b1 3\u03c3",
+                                      "Against the thesis's mean"])
         hopper = rows[("hopper", "DDPG")]
         self.assertEqual(hopper["Runs"], "4")
         self.assertEqual(hopper["Mean [95 % CI]"], ci(rl_stats.mean_ci(self.scores("hopper", "DDPG")), 0))
@@ -161,6 +163,23 @@ class ReportStatistics(unittest.TestCase):
         self.assertEqual(td3["Runs"], "1 of 4")
         self.assertEqual(td3["Mean [95 % CI]"], "500 (1 run)")
         self.assertEqual(td3["IQM [95 % CI]"], "500 (1 run)")
+
+    def test_against_thesis(self):
+        _, rows = table(section(self.report, "Scores"), "Environment", "Agent", "Runs")
+        column = "Against the thesis's mean"
+        hopper = rl_stats.mean_ci(self.scores("hopper", "DDPG"))
+        self.assertLess(hopper.low, 603)
+        self.assertGreater(hopper.high, 603)
+        self.assertEqual(rows[("hopper", "DDPG")][column], "within the CI")
+        self.assertGreater(rl_stats.mean_ci(self.scores("hopper", "M = 10")).low, 824)
+        self.assertEqual(rows[("hopper", "M = 10")][column], "above")
+        self.assertLess(rl_stats.mean_ci(self.scores("swimmer", "TD3")).high, 45)
+        self.assertEqual(rows[("swimmer", "TD3")][column], "below")
+        # One run has no interval, and a cell the thesis does not give has nothing to stand against.
+        self.assertEqual(rows[("hopper", "TD3")][column], experiment_report.DASH)
+        self.assertEqual(rows[("swimmer", "DDPG")][column], experiment_report.DASH)
+        self.assertIn("Against the thesis's mean, of the 3 cells with an interval: 1 above (hopper M = 10); "
+                      "1 below (swimmer TD3); 1 within the CI (hopper DDPG).", self.report)
 
     def test_thesis_beside(self):
         _, rows = table(section(self.report, "Scores"), "Environment", "Agent", "Runs")
