@@ -819,7 +819,8 @@ def against_thesis(interval, cell):
 
 
 def run_statistics(report, data, section, stats, scores, what):
-    """The mean and IQM over runs, each with its bootstrap interval, beside the thesis's mean ± 3σ."""
+    """The mean and IQM over runs, each with its bootstrap interval, beside the thesis's mean ± 3σ and where the
+    mean stands against it."""
     exp = data.exp
     labels = [a["label"] for a in exp["agents"]]
     thesis = report.get("thesis", {})

@@ -40,7 +40,8 @@ SCORES = {
     ("swimmer", "M = 10"): [30.0, 40.0, 50.0, 60.0],  # the same as DDPG: P = 1/2
     ("swimmer", "TD3"): [10.0, 20.0, 30.0, 40.0],
 }
-# The thesis's mean is inside hopper DDPG's interval, below hopper M = 10's and above swimmer TD3's.
+# The thesis's mean is inside hopper DDPG's interval, below hopper M = 10's and above swimmer TD3's; hopper TD3 has
+# one run, so no interval to hold it.
 THESIS = {"hopper": {"DDPG": [603, 76], "M = 10": [824, 94], "TD3": [700, 50]}, "swimmer": {"TD3": [45, 5]}}
 NORMALIZATION = {"hopper": [0, 1000], "swimmer": [0, 100]}
 
