@@ -833,7 +833,7 @@ def run_statistics(report, data, section, stats, scores, what):
                     "and where the mean over runs stands against the thesis's mean: above or below it when its whole "
                     "interval is, within the CI when the interval holds it" if thesis else "") + ".")
     rows = []
-    standing = {}  # "above", "below", "within the CI" -> the cells
+    standing = {where: [] for where in ("above", "below", "within the CI")}  # -> the cells that stand there
     for env in exp["envs"]:
         for label in labels:
             values, expected = scores[(env, label)]
@@ -850,17 +850,16 @@ def run_statistics(report, data, section, stats, scores, what):
                 where = against_thesis(mean, cell)
                 row += [thesis_text(cell), where or DASH]
                 if where:
-                    standing.setdefault(where, []).append(f"{env} {label}")
+                    standing[where].append(f"{env} {label}")
             rows.append(row)
     section.table(["Environment", "Agent", "Runs", "Mean [95 % CI]", "IQM [95 % CI]"]
                   + ([f"Thesis mean {PM} 3\u03c3", "Against the thesis's mean"] if thesis else []), rows,
                   caption=section.title + " \u2014 mean and IQM over runs")
-    if standing:
-        counted = sum(len(cells) for cells in standing.values())
+    counted = sum(len(cells) for cells in standing.values())
+    if counted:
         section.text(f"Against the thesis's mean, of the {counted} cells with an interval: "
-                     + "; ".join(f"{len(standing.get(where, []))} {where}"
-                                 + (f" ({', '.join(standing[where])})" if standing.get(where) else "")
-                                 for where in ("above", "below", "within the CI")) + ".")
+                     + "; ".join(f"{len(cells)} {where}" + (f" ({', '.join(cells)})" if cells else "")
+                                 for where, cells in standing.items()) + ".")
 
 
 def improvement_comparisons(report, exp):
