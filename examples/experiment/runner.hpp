@@ -18,6 +18,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -300,7 +301,12 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
 
   std::vector<std::chrono::steady_clock::time_point> started(runs.size());
   std::vector<std::size_t> failed;
-  std::size_t next = 0;  // the next position in `order`
+  // The runs not started yet, in the start order. A run that needs more of the jobs than are free (an A3C run)
+  // waits, and the runs after it that fit start meanwhile: no job idles while a waiting run could use it, and the
+  // wide run starts once enough jobs are free, at the latest when the narrower runs have ended.
+  std::vector<std::size_t> waiting;
+  std::copy_if(order.begin(), order.end(), std::back_inserter(waiting),
+               [&](std::size_t i) { return states[i] != RunState::complete; });
   auto finished = static_cast<std::size_t>(count(RunState::complete));
   bool stopping = false;
   const auto progress = [&] { return "[" + std::to_string(finished) + "/" + std::to_string(runs.size()) + "]"; };
@@ -316,14 +322,13 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
     if (detail::stop_requests > 1) {  // a second Ctrl-C: stop at once, the periodic checkpoints stay
       pool.signal_all(SIGKILL);
     }
-    while (!stopping && next < order.size()) {
-      const std::size_t i = order[next];
-      if (states[i] == RunState::complete) {
-        ++next;
+    for (auto it = waiting.begin(); !stopping && it != waiting.end();) {
+      const std::size_t i = *it;
+      const int slots = slots_of(i);
+      if (!pool.can_start(slots)) {
+        ++it;
         continue;
       }
-      const int slots = slots_of(i);
-      if (!pool.can_start(slots)) break;
       const RunFiles& f = files[i];
       fs::create_directories(f.dir);
       write_json_file(f.record, run_record(runs[i], experiment));
@@ -333,7 +338,7 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
       std::printf("%s %s %s%s\n", progress().c_str(), states[i] == RunState::resumable ? "resuming" : "started ",
                   runs[i].id.c_str(), where.c_str());
       std::fflush(stdout);
-      ++next;
+      it = waiting.erase(it);
     }
     if (pool.idle()) break;
 

@@ -11,7 +11,8 @@
 #   4. with --reuse, a grid with one more agent copies the complete runs of the first grid and trains only the new
 #      agent's; a --reuse directory that is not an output directory is refused before anything runs;
 #   5. the records that scripts/collect_results.py copies out of a complete experiment are a --reuse directory: a
-#      new output directory takes every run from them and trains none.
+#      new output directory takes every run from them and trains none;
+#   6. an A3C run of 2 threads, second in the order, waits for both jobs while the run after it starts.
 # Usage: experiment_runner.sh MAPG_EXPERIMENT_PROGRAM TRAIN_PROGRAM EXPERIMENT_FILE SCRATCH_DIR COLLECT_SCRIPT
 set -euo pipefail
 runner=$1
@@ -141,6 +142,17 @@ for run in "${runs[@]}"; do
     cmp -s "$dir/whole/runs/$run/$f" "$dir/again/runs/$run/$f" || fail "the $run/$f taken from the records differs"
   done
 done
+# 6. A run wider than the free jobs waits, and the narrower run after it starts meanwhile.
+edit "$file" "$dir/wide.json" 'del d["settings"]["agent"]
+for agent in d["agents"]: agent["settings"]["agent"]["batch_size"] = 32
+d["agents"].insert(1, {"label": "A3C", "settings": {"agent": {"name": "a3c", "threads": 2}}})
+d["seeds"] = [1]'
+"$runner" "$dir/wide.json" --jobs 2 --train "$train" --out "$dir/wide" --no-report > "$dir/wide.log" 2>&1 ||
+  { cat "$dir/wide.log"; fail "the grid with an A3C run failed"; }
+started=$(grep -o "started  pendulum-[A-Za-z0-9-]*" "$dir/wide.log" | cut -c10- | tr '\n' ' ')
+[ "$started" = "pendulum-ddpg-s1 pendulum-mapg-M3-s1 pendulum-a3c-s1 " ] ||
+  { cat "$dir/wide.log"; fail "started in the order '$started', not DDPG, M = 3 beside it, then A3C"; }
+
 echo "the runner refused bad settings up front, ran, resumed after SIGKILL to the same records, kept its lock," \
   "skipped complete runs, refused a directory of other settings, reused the complete runs of another and" \
-  "continued from the collected records"
+  "continued from the collected records, and started a narrower run while a wide one waited for jobs"
