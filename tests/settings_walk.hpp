@@ -20,11 +20,27 @@
 
 namespace mapg::test {
 
+namespace detail {
+
+// The walks of texts_of and changed pass named function objects, whose types do not depend on the config's, so
+// that a test of many configs compiles the parts they share once (see for_each_setting).
+
+struct CollectTexts {
+  std::map<std::string, std::string>& texts;
+
+  template <class T>
+  void operator()(const std::string& path, const Setting<T>& setting) const {
+    texts[path] = to_text(setting.value());
+  }
+};
+
+}  // namespace detail
+
 /// Every setting of `config` as text, by path.
 template <class Config>
 std::map<std::string, std::string> texts_of(const Config& config) {
   std::map<std::string, std::string> texts;
-  for_each_setting(config, [&](const std::string& path, const auto& setting) { texts[path] = to_text(setting.value()); });
+  for_each_setting(config, detail::CollectTexts{texts});
   return texts;
 }
 
@@ -89,15 +105,20 @@ void change(const S& setting) {
   setting.value() = value;
 }
 
+struct ChangeEach {
+  template <class T>
+  void operator()(const std::string& path, const Setting<T>& setting) const {
+    INFO(path);
+    change(setting);
+  }
+};
+
 }  // namespace detail
 
 /// `config` with every setting changed to another value within its bounds (relations between settings may break).
 template <class Config>
 Config changed(Config config) {
-  for_each_setting(config, [](const std::string& path, const auto& setting) {
-    INFO(path);
-    detail::change(setting);
-  });
+  for_each_setting(config, detail::ChangeEach{});
   return config;
 }
 

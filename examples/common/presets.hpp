@@ -175,9 +175,8 @@ std::vector<std::string> apply_preset(const Preset& preset, Settings& settings, 
     }
   }
   std::vector<std::string> applied;
-  for_each_setting(result, [&](const std::string& path, const auto& setting) {
-    if (read_setting(chosen, path, setting, where, "")) applied.push_back(path);
-  });
+  const std::string no_prefix;
+  for_each_setting(result, detail::ReadSettings{chosen, where, no_prefix, applied});
   settings = std::move(result);
   std::vector<std::string> left_out;
   for (const auto& leaf : leaves) {

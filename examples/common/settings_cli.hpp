@@ -52,11 +52,6 @@ std::string type_name_of() {
 /// The `--help` section of a flag, given its setting's full path.
 using GroupOf = std::function<std::string(const std::string& path)>;
 
-/// Registers `--PREFIX.PATH` on `app` for every setting of `config`, in the `--help` section `group_of(full path)`.
-/// Each value is read with `from_text`, checked against the setting's bounds and then stored into `config`; a bad
-/// one stops the parse with a message naming the flag and the value (`--agent.tau: must be in (0, 1] (got 1.5)`).
-/// `aliases` maps a full path to further names of its flag (`{"agent.tau", "--tau"}`). `given`, when not null,
-/// collects the full paths the command line set.
 /// Registers the flag `--FULL` of one setting (see add_setting_flags). A function of the setting's type alone, so
 /// that every config shares its instantiations.
 template <class T>
@@ -83,12 +78,54 @@ void add_setting_flag(CLI::App& app, const std::string& full, const Setting<T>& 
       ->default_str(to_text(setting.value()));
 }
 
+namespace detail {
+
+// The walks of this file pass named function objects, not lambdas: their types do not depend on the config's, so
+// that all configs share the instantiations of the parts they nest (see for_each_setting).
+
+struct AddFlags {
+  CLI::App& app;
+  const std::string& prefix;
+  const GroupOf& group_of;
+  const std::map<std::string, std::string>& aliases;
+  GivenSettings* given;
+
+  template <class T>
+  void operator()(const std::string& path, const Setting<T>& setting) const {
+    add_setting_flag(app, prefix + path, setting, group_of(prefix + path), aliases, given);
+  }
+};
+
+// Sets the one setting at `path` from `text` (see set_setting).
+struct SetSetting {
+  const std::string& path;
+  const std::string& text;
+  const std::string& where;
+  bool& found;
+
+  template <class T>
+  void operator()(const std::string& p, const Setting<T>& setting) const {
+    if (p != path) return;
+    found = true;
+    using Value = typename Setting<T>::Value;
+    Value parsed{};
+    if (!from_text(text, parsed)) fail(where, unreadable<Value>(text));
+    if (const auto problem = setting.problem(parsed)) fail(where, *problem, " (got ", text, ")");
+    setting.value() = std::move(parsed);
+  }
+};
+
+}  // namespace detail
+
+/// Registers `--PREFIX.PATH` on `app` for every setting of `config`, in the `--help` section `group_of(full path)`.
+/// Each value is read with `from_text`, checked against the setting's bounds and then stored into `config`; a bad
+/// one stops the parse with a message naming the flag and the value (`--agent.tau: must be in (0, 1] (got 1.5)`).
+/// `aliases` maps a full path to further names of its flag (`{"agent.tau", "--tau"}`). `given`, when not null,
+/// collects the full paths the command line set.
 template <Described C>
 void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, const GroupOf& group_of,
                        const std::map<std::string, std::string>& aliases = {}, GivenSettings* given = nullptr) {
-  for_each_setting(config, [&](const std::string& path, const auto& setting) {
-    add_setting_flag(app, prefix + path, setting, group_of(prefix + path), aliases, given);
-  });
+  for_each_setting(config, detail::AddFlags{app, prefix, group_of, aliases, given});
 }
 
 template <Described C>
@@ -102,15 +139,7 @@ void add_setting_flags(CLI::App& app, C& config, const std::string& prefix, cons
 template <Described C>
 void set_setting(C& config, const std::string& path, const std::string& text, const std::string& where) {
   bool found = false;
-  for_each_setting(config, [&](const std::string& p, const auto& setting) {
-    if (p != path) return;
-    found = true;
-    using Value = typename std::remove_cvref_t<decltype(setting)>::Value;
-    Value parsed{};
-    if (!from_text(text, parsed)) fail(where, unreadable<Value>(text));
-    if (const auto problem = setting.problem(parsed)) fail(where, *problem, " (got ", text, ")");
-    setting.value() = std::move(parsed);
-  });
+  for_each_setting(config, detail::SetSetting{path, text, where, found});
   if (!found) fail(where, "names no setting '", path, "'");
 }
 

@@ -242,13 +242,36 @@ inline void put_path(Json& object, const std::string& path, Json value) {
   (*at)[parts.back()] = std::move(value);
 }
 
+namespace detail {
+
+// The walks below pass named function objects, not lambdas: their types do not depend on the config's, so that
+// all configs share the instantiations of the parts they nest (see for_each_setting).
+
+struct PutJson {
+  Json& object;
+
+  template <class T>
+  void operator()(const std::string& path, const Setting<T>& setting) const {
+    put_path(object, path, to_json_value(setting.value()));
+  }
+};
+
+struct CollectPaths {
+  std::vector<std::string>& paths;
+
+  template <class T>
+  void operator()(const std::string& path, const Setting<T>&) const {
+    paths.push_back(path);
+  }
+};
+
+}  // namespace detail
+
 /// `config` as a JSON object: every setting, nested by its dotted path.
 template <Described C>
 Json settings_to_json(const C& config) {
   Json object = Json::object();
-  for_each_setting(config, [&](const std::string& path, const auto& setting) {
-    put_path(object, path, to_json_value(setting.value()));
-  });
+  for_each_setting(config, detail::PutJson{object});
   return object;
 }
 
@@ -256,7 +279,7 @@ Json settings_to_json(const C& config) {
 template <Described C>
 std::vector<std::string> setting_paths(const C& config) {
   std::vector<std::string> paths;
-  for_each_setting(config, [&](const std::string& path, const auto&) { paths.push_back(path); });
+  for_each_setting(config, detail::CollectPaths{paths});
   return paths;
 }
 
@@ -274,6 +297,23 @@ bool read_setting(const Json& object, const std::string& path, const Setting<T>&
   setting.value() = std::move(parsed);
   return true;
 }
+
+namespace detail {
+
+// Reads every setting `object` holds (read_setting), and collects the full paths it read.
+struct ReadSettings {
+  const Json& object;
+  const std::string& where;
+  const std::string& prefix;
+  std::vector<std::string>& read;
+
+  template <class T>
+  void operator()(const std::string& path, const Setting<T>& setting) const {
+    if (read_setting(object, path, setting, where, prefix)) read.push_back(prefix + path);
+  }
+};
+
+}  // namespace detail
 
 /// Throws mapg::Error naming `where` and the key path for a member of `object` that is no setting in `known`.
 inline void refuse_unknown(const Json& object, const std::vector<std::string>& known, const std::string& where,
@@ -299,9 +339,7 @@ void settings_from_json(const Json& object, C& config, const std::string& where,
   refuse_unknown(object, setting_paths(config), where, prefix);
   C result = config;
   std::vector<std::string> read;
-  for_each_setting(result, [&](const std::string& path, const auto& setting) {
-    if (read_setting(object, path, setting, where, prefix)) read.push_back(prefix + path);
-  });
+  for_each_setting(result, detail::ReadSettings{object, where, prefix, read});
   config = std::move(result);
   if (given != nullptr) given->insert(read.begin(), read.end());
 }

@@ -164,12 +164,12 @@ inline const std::map<std::string, std::string>& setting_aliases() {
   return aliases;
 }
 
-/// The command line of train for `settings`' type: every setting as a flag (its group named after the env and
-/// agent), the aliases, and the options of TrainOptions. `given` collects the settings the flags set.
-template <class Settings>
-void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, GivenSettings& given,
-                     const std::string& env_list, const std::string& agent_list) {
-  // Read before the parse (choose()); declared here for --help and so that the parse accepts them.
+namespace detail {
+
+// The parts of train's command line that are the same for every env and agent, compiled once rather than once per
+// (env, agent) pair: the flags read before the parse (choose()), declared for --help and so that the parse accepts
+// them ...
+inline void add_choice_flags(CLI::App& app, const std::string& env_list, const std::string& agent_list) {
   const auto chosen = [](const std::string&) {};
   app.add_option_function<std::string>("--config", chosen, "run again from a run's config.json; flags after it "
                                        "override single settings")->type_name("FILE");
@@ -180,10 +180,11 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
       ->type_name("TYPE");
   app.add_option_function<std::string>("--preset", chosen, "start from a named set of settings, then apply the "
                                        "flags: " + preset_names() + " (train --list-presets)")->type_name("NAME");
+}
 
-  // One --help section per part of the settings: "Settings: agent mapg", "Settings: env hopper", ...
-  const std::string env_name = settings.env.name, agent_name = settings.agent.name;
-  const auto section = [env_name, agent_name](const std::string& path) -> std::string {
+// ... the --help sections of the settings' flags, one per part: "Settings: agent mapg", "Settings: env hopper", ...
+inline GroupOf help_sections(const std::string& env_name, const std::string& agent_name) {
+  return [env_name, agent_name](const std::string& path) -> std::string {
     const std::string part = path.substr(0, path.find('.'));
     if (part == "env") return "Settings: env " + env_name;
     if (part == "agent") return "Settings: agent " + agent_name;
@@ -191,18 +192,21 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
     if (part == "noise" || part == "evaluation") return "Settings: " + part;
     return "Settings: run";
   };
-  add_setting_flags(app, settings, "", section, setting_aliases(), &given);
+}
 
-  app.add_flag_callback("--no-head-spread", [&settings, &given] {
-    settings.evaluation.head_spread = false;
-    settings.train.measure_head_spread = false;
+// ... and, after the settings, the flags of TrainOptions and the aliases that set several settings at once.
+inline void add_option_flags(CLI::App& app, TrainConfig& train, EvaluationSettings& evaluation, TrainOptions& options,
+                             GivenSettings& given) {
+  app.add_flag_callback("--no-head-spread", [&train, &evaluation, &given] {
+    evaluation.head_spread = false;
+    train.measure_head_spread = false;
     given.insert({"evaluation.head_spread", "train.measure_head_spread"});
   }, "alias of --evaluation.head_spread false --train.measure_head_spread false");
-  app.add_option_function<std::string>("--warmup-actions", [&settings, &given](const std::string& kind) {
+  app.add_option_function<std::string>("--warmup-actions", [&train, &given](const std::string& kind) {
     if (kind != "policy" && kind != "uniform") {
       throw CLI::ValidationError("--warmup-actions", "must be policy or uniform (got " + kind + ")");
     }
-    settings.train.uniform_warmup = kind == "uniform";
+    train.uniform_warmup = kind == "uniform";
     given.insert("train.uniform_warmup");
   }, "alias of --train.uniform_warmup: policy (false) or uniform (true)")->type_name("KIND");
 
@@ -255,6 +259,19 @@ void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, G
   app.add_option("--rollout-video", options.rollout.video,
                  "also draw every step of the rollout to an H.264 video through ffmpeg, at 1/dt frames per second")
       ->type_name("FILE.mp4")->group("Rollout")->check(non_empty("file path"));
+}
+
+}  // namespace detail
+
+/// The command line of train for `settings`' type: every setting as a flag (its group named after the env and
+/// agent), the aliases, and the options of TrainOptions. `given` collects the settings the flags set.
+template <class Settings>
+void add_train_flags(CLI::App& app, Settings& settings, TrainOptions& options, GivenSettings& given,
+                     const std::string& env_list, const std::string& agent_list) {
+  detail::add_choice_flags(app, env_list, agent_list);
+  add_setting_flags(app, settings, "", detail::help_sections(settings.env.name, settings.agent.name),
+                    setting_aliases(), &given);
+  detail::add_option_flags(app, settings.train, settings.evaluation, options, given);
 }
 
 /// Refuses, before a run starts, checkpoint paths it could not use (UsageError naming the flag and the path):

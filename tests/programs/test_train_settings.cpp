@@ -56,10 +56,10 @@ void check_pair(const Settings& defaults) {
     TrainOptions options;
     GivenSettings given;
     add_train_flags(app, probe, options, given, "", "");
-    mapg::for_each_setting(defaults, [&](const std::string& path, const auto&) {
+    for (const auto& path : setting_paths(defaults)) {
       INFO(path);
       CHECK(app.get_option_no_throw("--" + path) != nullptr);
-    });
+    }
   }
   const Settings other = changed_settings(defaults);
   std::vector<std::string> args;

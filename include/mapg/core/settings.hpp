@@ -409,18 +409,36 @@ struct FlatVisit {
 
 /// Calls `leaf(path, setting)` for every setting of `config`, groups included, in declaration order; `path`
 /// is the dotted name below `config` ("adam.beta1"), after `prefix`.
+///
+/// Every nested config's `describe` is instantiated once per leaf type. A leaf whose type does not depend on
+/// `config`'s type (a named function object, as `check_settings` passes) shares those instantiations among all the
+/// configs that nest the same parts; a lambda inside a function template is a new type for every config.
 template <Described C, class Leaf>
 void for_each_setting(C& config, Leaf&& leaf, std::string prefix = {}) {
   detail::FlatVisit<std::remove_reference_t<Leaf>> visit{leaf, std::move(prefix)};
   std::remove_const_t<C>::describe(config, visit);
 }
 
+namespace detail {
+
+// check_settings' leaf, a named type (see for_each_setting).
+struct CheckLeaf {
+  const std::string& prefix;
+
+  template <class T>
+  void operator()(const std::string& path, const Setting<T>& setting) const {
+    setting.check(prefix + path);
+  }
+};
+
+}  // namespace detail
+
 /// Throws mapg::Error naming the first setting of `config` outside its bounds as `name.path` (`path` when `name` is
 /// empty), with its value: `MapgConfig.tau: must be in (0, 1] (got 1.5)`.
 template <Described C>
 void check_settings(const C& config, std::string_view name) {
   const std::string prefix = name.empty() ? std::string() : std::string(name) + ".";
-  for_each_setting(config, [&prefix](const std::string& path, const auto& setting) { setting.check(prefix + path); });
+  for_each_setting(config, detail::CheckLeaf{prefix});
 }
 
 }  // namespace mapg
