@@ -40,6 +40,12 @@ while [[ $# -gt 0 ]]; do
     *) experiments+=("$1"); shift ;;
   esac
 done
+# The runner works from the checkout, so that the records name the experiment file by its path in the project
+# (examples/experiments/NAME.json); the folders given relative to the caller's directory are resolved first.
+runs=$(realpath -m -- "$runs")
+bin=$(realpath -m -- "$bin")
+results=$(realpath -m -- "$results")
+cd "$root"
 if [[ ${#experiments[@]} -eq 0 ]]; then
   experiments=(hopper-ablation torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2 table-5.3
                td3-modern:curves td3-modern)
@@ -60,8 +66,8 @@ for entry in "${experiments[@]}"; do
     size=${entry#*:}
     record="$name-$size"
   fi
-  file="$root/examples/experiments/$name.json"
-  [[ -f "$file" ]] || { echo "reproduce.sh: no experiment file $file" >&2; exit 2; }
+  file="examples/experiments/$name.json"
+  [[ -f "$file" ]] || { echo "reproduce.sh: no experiment file $root/$file" >&2; exit 2; }
   out="$runs/$record"
   echo "reproduce.sh: $name (size $size) -> $out ($(date -u +%FT%TZ))"
   # A run that the records or another experiment under --runs have complete with the same train arguments is

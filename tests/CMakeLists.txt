@@ -71,6 +71,10 @@ add_test(NAME docs.guarantees_tests_exist
   COMMAND /usr/bin/python3 -B ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_test_names.py
     ${PROJECT_SOURCE_DIR}/docs/guarantees.md ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(docs.guarantees_tests_exist PROPERTIES LABELS "checks")
+# The committed records under results/ name no path of the machine that made them.
+add_test(NAME docs.records_name_no_machine_path
+  COMMAND /usr/bin/python3 -B ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_records.py ${PROJECT_SOURCE_DIR}/results)
+set_tests_properties(docs.records_name_no_machine_path PROPERTIES LABELS "checks")
 # The report script (tables and figures of an experiment directory) on a synthetic experiment.
 add_test(NAME example.experiment_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_experiment_report.py

@@ -5,7 +5,7 @@
 # REPRODUCE_SCRIPT SCRATCH_DIR
 set -euo pipefail
 reproduce=$1
-dir=$2
+dir=$(realpath -m -- "$2")
 rm -rf "$dir" && mkdir -p "$dir/empty" "$dir/bin"
 fail() { echo "FAIL: $*"; exit 1; }
 # expect STATUS FILE TEXT: the last command exited with STATUS and FILE holds TEXT.
@@ -34,6 +34,15 @@ expect 3 "$dir/refused.err" "reproduce.sh: torcs stopped with status 3"
 [ "$(wc -l < "$dir/calls")" -eq 1 ] || fail "the runner was called $(wc -l < "$dir/calls") times, not once"
 [ ! -e "$dir/runs/torcs-quick/runs" ] && [ ! -e "$dir/results" ] || fail "a refused experiment left records"
 
+# The runner is given the experiment file by its path in the project, which the records keep, and folders given
+# relative to the caller's directory are resolved there.
+head -n 1 "$dir/calls" > "$dir/file.call"
+expect 3 "$dir/file.call" "^examples/experiments/torcs.json --size quick --out $dir/runs/torcs-quick "
+status=0; (cd "$dir" && "$reproduce" --bin bin --runs relative-runs --results relative-results torcs:quick) \
+  > /dev/null 2> "$dir/relative.err" || status=$?
+tail -n 1 "$dir/calls" > "$dir/relative.call"
+expect 3 "$dir/relative.call" "--out $dir/relative-runs/torcs-quick --jobs 1"
+
 # The records under --results are offered to the runner for reuse (a fresh clone continues from them): the
 # experiment's own first, then the other experiments', then the other output directories under --runs; a records
 # directory without runs/ is not offered.
@@ -48,4 +57,4 @@ status=0; "$reproduce" --bin "$dir/bin" --runs "$dir/runs" --results "$dir/resul
 tail -n 1 "$dir/calls" > "$dir/no-records.call"
 expect 3 "$dir/no-records.call" "--jobs 1 --reuse $dir/results/torcs-quick --reuse $dir/runs/other\$"
 echo "reproduce.sh refused a missing runner, an unknown option and experiment, passed on the runner's status," \
-  "and offered the runner the records for reuse"
+  "named the experiment file by its path in the project and offered the runner the records for reuse"
