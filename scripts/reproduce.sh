@@ -12,8 +12,8 @@
 #   --results DIR  where the records go (default results/)
 #   EXPERIMENT     names under examples/experiments/, each at full size or at one of its sizes (td3-modern:seed1),
 #                  into DIR/NAME and results/NAME (DIR/NAME-SIZE and results/NAME-SIZE for a size). Default:
-#                  hopper-ablation torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2
-#                  table-5.3 td3-modern:curves td3-modern, in that order
+#                  hopper-ablation hopper-seeds torcs torcs-study td3-modern:seed1 pendulum-analysis exploration
+#                  table-5.2 table-5.3 td3-modern:curves td3-modern, in that order
 #
 # A run that the records under results/ or another experiment's directory under --runs hold complete, with the
 # same train arguments, is copied from there (mapg-experiment --reuse) instead of trained again: a fresh clone,
@@ -47,8 +47,8 @@ bin=$(realpath -m -- "$bin")
 results=$(realpath -m -- "$results")
 cd "$root"
 if [[ ${#experiments[@]} -eq 0 ]]; then
-  experiments=(hopper-ablation torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2 table-5.3
-               td3-modern:curves td3-modern)
+  experiments=(hopper-ablation hopper-seeds torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2
+               table-5.3 td3-modern:curves td3-modern)
 fi
 
 runner="$bin/mapg-experiment"

@@ -357,9 +357,9 @@ TEST_CASE("the shipped experiment files load in every size they offer, with thei
     if (entry.path().extension() == ".json") files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
-  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study; the Hopper ablation, the TORCS
-  // study, TD3 modern.
-  REQUIRE(files.size() == 8);
+  // Tables 5.2 and 5.3, TORCS, the pendulum analyses, the exploration study; the Hopper ablation and its seeds,
+  // the TORCS study, TD3 modern.
+  REQUIRE(files.size() == 9);
   for (const auto& file : files) {
     const auto full = mapg::experiment::load_experiment(file);
     if (full.preset == "baselines2018") {  // the thesis's own experiments, at its budget (§5.2.1)
@@ -403,13 +403,14 @@ TEST_CASE("the shipped experiments' full sizes are the protocols they reproduce"
     std::size_t seeds;
   };
   // The thesis's experiments at its budget (§5.2.1: 2M steps) with baselines2018, 3 seeds; the Hopper ablation's
-  // 5 seeds at 300k steps, each agent with its own preset; TD3 at the TD3 paper's 1M steps and its 300k curves.
+  // 5 seeds at 300k steps, each agent with its own preset, and its baselines2018 rows over 20 seeds; TD3 at the TD3
+  // paper's 1M steps and its 300k curves.
   const std::vector<Protocol> protocols{
       {"table-5.2", "full", "baselines2018", 2'000'000, 3},   {"table-5.3", "full", "baselines2018", 2'000'000, 3},
       {"torcs", "full", "baselines2018", 2'000'000, 3},       {"torcs-study", "full", "baselines2018", 2'000'000, 3},
       {"exploration", "full", "baselines2018", 2'000'000, 3}, {"pendulum-analysis", "full", "baselines2018", 2'000'000, 3},
-      {"hopper-ablation", "full", "", 300'000, 5},            {"td3-modern", "full", "td3_modern", 1'000'000, 3},
-      {"td3-modern", "curves", "td3_modern", 300'000, 3}};
+      {"hopper-ablation", "full", "", 300'000, 5},            {"hopper-seeds", "full", "", 300'000, 20},
+      {"td3-modern", "full", "td3_modern", 1'000'000, 3},     {"td3-modern", "curves", "td3_modern", 300'000, 3}};
   for (const auto& protocol : protocols) {
     INFO(protocol.file << " size " << protocol.size);
     const auto path = std::filesystem::path(MAPG_EXPERIMENTS_DIR) / (protocol.file + ".json");
@@ -418,7 +419,9 @@ TEST_CASE("the shipped experiments' full sizes are the protocols they reproduce"
     CHECK(experiment.settings["train"]["steps"] == protocol.steps);
     CHECK(experiment.seeds.size() >= protocol.seeds);
     if (protocol.file != "td3-modern") CHECK(experiment.settings["evaluation"]["episodes"] == 100);
-    if (protocol.preset.empty()) {  // the ablation: from ddpg_paper one part at a time, then the whole baselines2018
+    // The ablation (from ddpg_paper one part at a time, then the whole baselines2018) and its seeds: each agent
+    // names its preset.
+    if (protocol.preset.empty()) {
       for (const auto& agent : experiment.agents) {
         INFO(agent.label);
         CHECK((agent.preset == "ddpg_paper" || agent.preset == "baselines2018"));

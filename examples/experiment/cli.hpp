@@ -30,7 +30,7 @@ inline constexpr const char* runner_description =
     "a time, on a file system they share (docs/distributed.md).\n"
     "\n"
     "Shipped experiments (examples/experiments/): table-5.2, table-5.3, torcs, pendulum-analysis, exploration,\n"
-    "hopper-ablation, torcs-study, td3-modern;\n"
+    "hopper-ablation, hopper-seeds, torcs-study, td3-modern;\n"
     "each has a quick size that finishes in minutes on 2 cores.";
 
 /// The train program beside this one (both are built into the same directory).
