@@ -229,7 +229,7 @@ inline void add_option_flags(CLI::App& app, TrainConfig& train, EvaluationSettin
                  "also save it at the first episode end after every N steps")->type_name("N")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--resume", options.resume, "continue a run from its checkpoint (same settings; train.steps is "
-                 "the total)")->type_name("FILE")
+                 "the total; a checkpoint at or past it is only evaluated and recorded)")->type_name("FILE")
       ->check(non_empty("file path"));
   app.add_flag("--quiet", options.quiet, "no progress display");
   app.add_flag_callback("--no-plot", [&options] { options.plot = false; }, "do not draw learning_curve.png");

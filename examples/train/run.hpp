@@ -171,10 +171,15 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
       std::printf("resuming from %s at step %lld (%lld episodes, %lld updates)\n", o.resume.c_str(),
                   static_cast<long long>(position.steps), static_cast<long long>(position.episodes),
                   static_cast<long long>(position.updates));
-      if (position.steps >= schedule.steps) {
-        fail("train", "the checkpoint is at step ", position.steps, ", not before train.steps ", schedule.steps);
-      }
     }
+  }
+  // A checkpoint at or past train.steps holds a run whose training is over but whose records are not: it was saved
+  // at the last episode's end (periodically, or as the final checkpoint) and the process ended before the run was
+  // evaluated. Such a run is evaluated and recorded as it stands, without training a step more.
+  const bool trained = !o.resume.empty() && position.steps >= schedule.steps;
+  if (trained) {
+    std::printf("the checkpoint is at or past train.steps %lld: nothing is left to train; evaluating\n",
+                static_cast<long long>(schedule.steps));
   }
 
   // Only now, when the run is sure to start: a refused one leaves no directory behind.
@@ -263,9 +268,11 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     }
   };
 
-  std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", identity.algo.c_str(), identity.heads,
-              identity.env.c_str(), static_cast<long long>(schedule.steps),
-              static_cast<unsigned long long>(identity.seed));
+  if (!trained) {
+    std::printf("training %s with M = %d on %s for %lld steps (seed %llu)\n", identity.algo.c_str(), identity.heads,
+                identity.env.c_str(), static_cast<long long>(schedule.steps),
+                static_cast<unsigned long long>(identity.seed));
+  }
   std::fflush(stdout);
   // Ctrl-C stops a run between steps; over several ranks it would stop them at different steps, while each
   // update waits for all of them, so there it ends the run (mpirun passes it on to every rank).
@@ -274,19 +281,21 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     std::signal(SIGINT, detail::on_interrupt);
     std::signal(SIGTERM, detail::on_interrupt);
   }
+  const TrainHooks hooks{.on_episode =
+                             [&](const EpisodeRecord& r) {
+                               episodes.write(r);
+                               times.write_row(r.episode, r.end_step, r.seconds, r.elapsed_seconds);
+                             },
+                         .on_boundary = save_periodically,
+                         .stop = stoppable ? &detail::interrupted : nullptr,
+                         .stop_at_episode_end = !o.checkpoint.empty(),
+                         .resume = position,
+                         // A checkpoint resumes exactly only between episodes: the last one runs to its end.
+                         .finish_last_episode = !o.checkpoint.empty() && o.final_checkpoint};
   const TrainSummary summary =
-      training(make_env, env, agent, schedule, train_rng,
-               {.on_episode =
-                    [&](const EpisodeRecord& r) {
-                      episodes.write(r);
-                      times.write_row(r.episode, r.end_step, r.seconds, r.elapsed_seconds);
-                    },
-                .on_boundary = save_periodically,
-                .stop = stoppable ? &detail::interrupted : nullptr,
-                .stop_at_episode_end = !o.checkpoint.empty(),
-                .resume = position,
-                // A checkpoint resumes exactly only between episodes: the last one runs to its end.
-                .finish_last_episode = !o.checkpoint.empty() && o.final_checkpoint});
+      trained ? TrainSummary{.steps = position.steps, .episodes = position.episodes, .updates = position.updates,
+                             .at_episode_boundary = true}
+              : training(make_env, env, agent, schedule, train_rng, hooks);
   if (stoppable) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);

@@ -5,7 +5,8 @@
 # saves at 1400, then resumed to 3000. Both evaluate every 1000 steps while training (evaluation.every), and the
 # resumed run's eval_curve.csv is the uninterrupted run's. A3C on two threads, whose workers rarely end together,
 # saves at its end too.
-# Last, a run with evaluation.every has the episodes.csv and eval.csv of the same run without.
+# A run saved at its last step and stopped before its records were written is resumed to those records. Last, a
+# run with evaluation.every has the episodes.csv and eval.csv of the same run without.
 # Usage: train_resume.sh TRAIN_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
@@ -53,6 +54,25 @@ resumed inside 1300 1400 3000
 [ -f "$dir/a3c.ckpt" ] || { echo "A3C on two threads saved no checkpoint:"; cat "$dir/a3c.log"; exit 1; }
 grep -q "checkpoint: .*a3c.ckpt (step [0-9]*)" "$dir/a3c.log"
 echo "A3C on two threads: $(grep '^checkpoint:' "$dir/a3c.log")"
+
+# A run saved at the step its training ends (here every 1000 steps, at an episode's end) and stopped before its
+# records were written, as by a kill during the evaluation: resumed, it trains nothing more and records what the
+# uninterrupted run recorded.
+ended=(--env pendulum --algo ddpg --steps 4000 --seed 3 --eval-episodes 3 --quiet --no-plot --evaluation.every 1000
+  --evaluation.periodic_episodes 2)
+"$train" "${ended[@]}" --out "$dir/ended-whole" > "$dir/ended-whole.log"
+"$train" "${ended[@]}" --out "$dir/ended" --checkpoint "$dir/ended.ckpt" --no-final-checkpoint --checkpoint-every 1000 \
+  > /dev/null
+rm "$dir/ended/summary.json" "$dir/ended/eval.csv"
+"$train" "${ended[@]}" --out "$dir/ended" --checkpoint "$dir/ended.ckpt" --no-final-checkpoint --checkpoint-every 1000 \
+  --resume "$dir/ended.ckpt" > "$dir/ended.log" || { cat "$dir/ended.log"; echo "the ended run was not resumed"; exit 1; }
+grep -q "resuming from .* at step 4000" "$dir/ended.log" && grep -q "nothing is left to train" "$dir/ended.log" ||
+  { cat "$dir/ended.log"; echo "the ended run did not resume at step 4000 without training"; exit 1; }
+for f in episodes.csv eval.csv eval_curve.csv; do
+  cmp -s "$dir/ended-whole/$f" "$dir/ended/$f" || { echo "the ended run's resumed $f differs"; exit 1; }
+done
+[ -f "$dir/ended/summary.json" ] || { echo "the ended run's resume wrote no summary.json"; exit 1; }
+echo "a run saved at its last step and stopped before its records: resumed, $(grep '^evaluation:' "$dir/ended.log")"
 
 # The evaluations while training leave the run as it is: the same episodes and final evaluation as without them.
 plain=(--env pendulum --algo ddpg --steps 2000 --seed 3 --eval-episodes 3 --quiet --no-plot)
