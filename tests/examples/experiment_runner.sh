@@ -64,8 +64,9 @@ grep -q "^| pendulum | .* ± .* | .* ± .* |$" "$report" || fail "no score row i
 grep -q "Runs complete: 4 of 4" "$report" || fail "the report does not count 4 complete runs"
 grep -q "%" "$report" || fail "no Eq. 5.1 column in the report"
 
-# 2. Killed once a run has checkpointed, then resumed.
-"$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" > "$dir/first.log" 2>&1 &
+# 2. Killed once a run has checkpointed, then resumed. One run at a time, so that the lock is checked and the runner
+# killed while most of the grid is still to run, also on a slow machine.
+"$runner" "$file" --size resume --jobs 1 --train "$train" --out "$dir/parts" > "$dir/first.log" 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
   compgen -G "$dir/parts/runs/*/checkpoint.bin" > /dev/null && break
