@@ -13,7 +13,7 @@
 #   EXPERIMENT     names under examples/experiments/, each at full size or at one of its sizes (td3-modern:seed1),
 #                  into DIR/NAME and results/NAME (DIR/NAME-SIZE and results/NAME-SIZE for a size). Default:
 #                  hopper-ablation hopper-seeds torcs torcs-study td3-modern:seed1 pendulum-analysis exploration
-#                  table-5.2 table-5.3 td3-modern:curves td3-modern, in that order
+#                  table-5.2 hopper-seeds:2m table-5.3 td3-modern:curves td3-modern, in that order
 #
 # A run that the records under results/ or another experiment's directory under --runs hold complete, with the
 # same train arguments, is copied from there (mapg-experiment --reuse) instead of trained again: a fresh clone,
@@ -48,7 +48,7 @@ results=$(realpath -m -- "$results")
 cd "$root"
 if [[ ${#experiments[@]} -eq 0 ]]; then
   experiments=(hopper-ablation hopper-seeds torcs torcs-study td3-modern:seed1 pendulum-analysis exploration table-5.2
-               table-5.3 td3-modern:curves td3-modern)
+               hopper-seeds:2m table-5.3 td3-modern:curves td3-modern)
 fi
 
 runner="$bin/mapg-experiment"

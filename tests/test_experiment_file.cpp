@@ -403,14 +403,15 @@ TEST_CASE("the shipped experiments' full sizes are the protocols they reproduce"
     std::size_t seeds;
   };
   // The thesis's experiments at its budget (§5.2.1: 2M steps) with baselines2018, 3 seeds; the Hopper ablation's
-  // 5 seeds at 300k steps, each agent with its own preset, and its baselines2018 rows over 20 seeds; TD3 at the TD3
-  // paper's 1M steps and its 300k curves.
+  // 5 seeds at 300k steps, each agent with its own preset, and its baselines2018 rows over 20 seeds (and DDPG and
+  // M = 10 over 10 seeds at 2M steps); TD3 at the TD3 paper's 1M steps and its 300k curves.
   const std::vector<Protocol> protocols{
       {"table-5.2", "full", "baselines2018", 2'000'000, 3},   {"table-5.3", "full", "baselines2018", 2'000'000, 3},
       {"torcs", "full", "baselines2018", 2'000'000, 3},       {"torcs-study", "full", "baselines2018", 2'000'000, 3},
       {"exploration", "full", "baselines2018", 2'000'000, 3}, {"pendulum-analysis", "full", "baselines2018", 2'000'000, 3},
       {"hopper-ablation", "full", "", 300'000, 5},            {"hopper-seeds", "full", "", 300'000, 20},
-      {"td3-modern", "full", "td3_modern", 1'000'000, 3},     {"td3-modern", "curves", "td3_modern", 300'000, 3}};
+      {"hopper-seeds", "2m", "", 2'000'000, 10},              {"td3-modern", "full", "td3_modern", 1'000'000, 3},
+      {"td3-modern", "curves", "td3_modern", 300'000, 3}};
   for (const auto& protocol : protocols) {
     INFO(protocol.file << " size " << protocol.size);
     const auto path = std::filesystem::path(MAPG_EXPERIMENTS_DIR) / (protocol.file + ".json");
