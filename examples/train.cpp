@@ -113,7 +113,11 @@ std::string settings_doc() {
   doc += "\n## The schedule\n\n";
   doc += settings_table(run.train, "train.");
   doc += "\n" + schedule_differences() +
-         " A3C reads `train.steps` only: it updates after every rollout, with no warm-up or update schedule.\n";
+         " A3C reads `train.steps` only: it updates after every rollout, with no warm-up or update schedule.\n"
+         "\nThe off-policy agents update after env step t when t > `train.warmup_steps`, t is a multiple of "
+         "`train.train_every` and the replay holds `agent.batch_size` transitions (one is stored a step). A schedule "
+         "under which no update would come by `train.steps` is refused, naming `train.train_every` or "
+         "`agent.batch_size`.\n";
   doc += "\n## The evaluation\n\n";
   doc += settings_table(run.evaluation, "evaluation.");
   doc += "\n## Presets (`--preset`)\n\n"

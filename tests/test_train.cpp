@@ -269,7 +269,7 @@ TEST_CASE("updates follow warmup, train_every, updates_per_step and the batch si
     long steps, warmup, every, per_step, batch;
   };
   const auto c = GENERATE(Case{100, 10, 3, 2, 4}, Case{100, 0, 1, 1, 1}, Case{97, 5, 7, 1, 20}, Case{50, 49, 1, 4, 8},
-                          Case{64, 3, 5, 3, 64});
+                          Case{65, 3, 5, 3, 64});  // the last: one update step, 65
   CAPTURE(c.steps, c.warmup, c.every, c.per_step, c.batch);
   ScriptedEnv<double> env;
   FakeAgent<double> agent(3, c.batch);
@@ -528,6 +528,46 @@ TEST_CASE("TrainConfig validation names the field and the value", "[train]") {
                   mapg::Error);
   CHECK(env.episode == -1);
   CHECK(agent.begin_episodes == 0);
+}
+
+TEST_CASE("a run under which no update would ever run is refused before it starts", "[train]") {
+  ScriptedEnv<double> env;
+  mapg::Rng rng(1);
+  // Updates come on multiples of train_every after warm-up, once the replay holds a batch (one transition a step).
+  SECTION("no batch stored by the end") {
+    FakeAgent<double> agent(1, 31);
+    CHECK_THROWS_WITH(mapg::train(env, agent, {.steps = 30, .warmup_steps = 2}, rng),
+                      "mapg: TrainConfig: no update would ever run: updates run on multiples of train_every = 1 "
+                      "after warmup_steps = 2, once the replay holds a batch of 31 (it holds 0 at step 0), and none "
+                      "of them comes by steps = 30");
+    CHECK(env.episode == -1);
+    CHECK(agent.begin_episodes == 0);
+    FakeAgent<double> fits(1, 30);
+    CHECK(mapg::train(env, fits, {.steps = 30, .warmup_steps = 2}, rng).updates == 1);
+  }
+  SECTION("no step of the cadence past warm-up") {
+    FakeAgent<double> agent(1, 1);
+    CHECK_THROWS_WITH(mapg::train(env, agent, {.steps = 30, .warmup_steps = 20, .train_every = 16}, rng),
+                      Catch::Contains("no update would ever run"));
+    CHECK(agent.begin_episodes == 0);
+  }
+  SECTION("a resumed run counts the steps left and what its replay holds") {
+    FakeAgent<double> agent(1, 20);
+    const mapg::TrainConfig config{.steps = 30, .warmup_steps = 0};
+    // Resumed at step 15 with an empty replay (one saved without it): 15 steps left store too few for a batch.
+    CHECK_THROWS_WITH(mapg::train(env, agent, config, rng, {.resume = {.steps = 15}}),
+                      Catch::Contains("(it holds 0 at step 15)"));
+    // With the first 15 steps' transitions restored, a batch is there at step 20.
+    agent.transitions.resize(15);
+    CHECK(mapg::train(env, agent, config, rng, {.resume = {.steps = 15}}).updates == 11);  // steps 20 to 30
+  }
+  SECTION("a resumed run that has updated may end without another") {
+    FakeAgent<double> agent(1, 1);
+    const auto summary = mapg::train(env, agent, {.steps = 30, .warmup_steps = 0, .train_every = 100}, rng,
+                                     {.resume = {.steps = 20, .updates = 5}});
+    CHECK(summary.updates == 5);
+    CHECK(summary.steps == 30);
+  }
 }
 
 TEST_CASE("the loop runs the real pendulum: 200-step truncated episodes, never terminated", "[train]") {

@@ -1,12 +1,13 @@
 #pragma once
-// The few pieces of command-line handling the example programs share: a usage error, checked numbers, and the
-// report of an error that ends a program.
+// The few pieces of command-line handling the example programs share: a usage error, checked numbers, the
+// directory a flag names, and the report of an error that ends a program.
 
 #include <mapg/core/error.hpp>
 
 #include <charconv>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -37,6 +38,14 @@ inline double parse_real(std::string_view flag, std::string_view text) {
     throw UsageError{std::string(flag) + " expects a number, got '" + std::string(text) + "'"};
   }
   return value;
+}
+
+/// Creates `dir`, the directory that `flag` names, with its parents (nothing if it exists): mapg::Error naming the
+/// flag, the directory and the reason if it cannot, e.g. a path under a file or a directory without write access.
+inline void create_directory_of(std::string_view flag, const std::filesystem::path& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) fail(std::string(flag), dir.string(), ": cannot create the directory (", error.message(), ")");
 }
 
 /// A program's main: runs `body()` and returns its exit status. A UsageError it throws prints "PROGRAM: message"

@@ -158,8 +158,23 @@ struct RunSettings {
       list += (list.empty() ? "" : ", ") + std::string(type);
     }
     if (!allowed) fail("noise.type", "agent ", agent.name, " explores with ", list, " (got ", noise.type, ")");
-    if constexpr (warms_up<AgentKind>) mapg::validate(train, "train");
-    else check_settings(train, "train");
+    if constexpr (warms_up<AgentKind>) {
+      mapg::validate(train, "train");
+      const auto batch = static_cast<std::int64_t>(AgentKind::batch_size(agent.config));
+      if (!updates_at_all(train, batch)) {
+        // warmup_steps < steps holds: either no step on the cadence is past warm-up, or none has a batch stored.
+        const std::int64_t last = train.steps / train.train_every * train.train_every;
+        if (last <= train.warmup_steps) {
+          fail("train.train_every", "no update would ever run: the last multiple of it up to steps = ", train.steps,
+               " is ", last, ", not past warmup_steps = ", train.warmup_steps, " (got ", train.train_every, ")");
+        }
+        fail("agent.batch_size", "no update would ever run: the replay holds a batch only from step ", batch,
+             " on, and no multiple of train_every = ", train.train_every, " from there comes by train.steps = ",
+             train.steps, " (got ", batch, ")");
+      }
+    } else {
+      check_settings(train, "train");
+    }
     std::vector<std::string> labels;
     for (const auto& name : evaluation.samplers) {
       const auto choice = SamplerChoice::parse(name);

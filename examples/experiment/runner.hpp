@@ -222,7 +222,7 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
   if (o.report) check_reports(o.python, o.report_script, experiment, runs, configs, o.child);
   if (!o.dry_run) {
     // The runs' states are read under the lock: with --wait, another runner may have moved them on meanwhile.
-    fs::create_directories(dir / "runs");
+    examples::create_directory_of("--out", dir / "runs");
     detail::install_stop_handlers();
     lock_directory(dir, o.wait, [] { return detail::stop_requests > 0; });
   }

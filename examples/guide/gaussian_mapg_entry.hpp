@@ -24,6 +24,7 @@ struct GaussianMapgEntry {
   static Config defaults() { return {.heads = 10}; }
   static mapg::TrainConfig train_defaults() { return {.measure_head_spread = true}; }
   static int heads(const Config& config) { return config.heads; }
+  static mapg::Index batch_size(const Config& config) { return config.batch_size; }  // checked against the schedule
   static void validate(const Config& config, std::string_view name) { config.validate(name); }
 
   /// Builds the agent and hands it, with how it trains, to the program.

@@ -13,6 +13,7 @@
 //   drive --track ridge --video ridge.mp4                     # the scripted driver's lap, filmed
 //   drive --env.random_start true --env.stuck_speed 2 --scripted.max_speed 60
 
+#include "common/command_line.hpp"
 #include "common/frame_sink.hpp"
 #include "common/parse_flags.hpp"
 #include "common/settings_cli.hpp"
@@ -223,7 +224,7 @@ mapg::Vector<float> action_of(const CarControl& c) {
 }
 
 int run_scripted(const Options& o) {
-  std::filesystem::create_directories(o.out);
+  mapg::examples::create_directory_of("--out", o.out);
   const bool random_start = o.gave("env.random_start") && o.env.config.random_start;
   TorcsEnv<float> env(load_track(o.env.track, shipped_track_dir()), env_config(o, random_start));
   const ScriptedDriver driver = scripted_driver(o, env.config().simulation.track_angles, env.config().car);
@@ -284,7 +285,7 @@ std::string write_distances(const std::filesystem::path& path, const std::vector
 template <class Agent>
 int run_learning(const Options& o) {
   const std::filesystem::path dir = o.out;
-  std::filesystem::create_directories(dir);
+  mapg::examples::create_directory_of("--out", dir);
   mapg::Rng seed_rng(o.seed);
   mapg::Rng init_rng = seed_rng.split();
   mapg::Rng train_rng = seed_rng.split();

@@ -83,8 +83,8 @@ inline std::optional<std::string> flag_value(int argc, char** argv, int& i, std:
 
 }  // namespace detail
 
-/// Reads the env, agent, noise and record choices from argv (the last of each wins), the record first, so that
-/// the command line's choices override the record's. A record's env and agent cannot change.
+/// Reads the env, agent, noise and record choices from argv (each at most once, under either of its names), the
+/// record first, so that the command line's choices override the record's. A record's env and agent cannot change.
 inline RunChoice choose(int argc, char** argv) {
   RunChoice choice;
   std::optional<std::string> config, env, agent, preset;
@@ -92,9 +92,16 @@ inline RunChoice choose(int argc, char** argv) {
       {"--preset", &preset},
       {"--env", &env}, {"--env.name", &env}, {"--algo", &agent}, {"--agent.name", &agent},
       {"--noise", &choice.noise}, {"--noise.type", &choice.noise}}};
+  std::map<const std::optional<std::string>*, std::string> given_as;  // each choice's flag and value, as given
   for (int i = 1; i < argc; ++i) {
     for (const auto& [name, target] : names) {
       if (auto value = detail::flag_value(argc, argv, i, name)) {
+        // Refused here, before a preset or a record is read, so that nothing is applied or reported first.
+        const std::string flag = std::string(name) + " " + *value;
+        if (const auto [first, fresh] = given_as.try_emplace(target, flag); !fresh) {
+          throw UsageError{std::string(name) + ": chosen twice (" + first->second + ", then " + flag +
+                           "); give it once"};
+        }
         *target = std::move(value);
         break;
       }

@@ -183,7 +183,7 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   }
 
   // Only now, when the run is sure to start: a refused one leaves no directory behind.
-  std::filesystem::create_directories(dir);
+  create_directory_of("--out", dir);
   std::filesystem::remove(dir / "summary.json");  // it marks a complete run: not this one, not yet
   save_json(dir / "config.json", config, "config.json");
   // episodes.csv holds what the settings determine, so that `train --config` reproduces it byte for byte; the

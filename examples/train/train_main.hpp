@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <new>
 #include <string>
 
 namespace mapg::examples {
@@ -141,16 +142,32 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   auto env = EnvKind::make(settings.env.config);
   const RunIdentity identity{.env = choice.env_text, .algo = settings.agent.name, .heads = settings.heads(),
                              .seed = settings.seed, .noise = noise_label(settings.agent.name, settings.noise)};
+  bool built = false;
   const auto use = [&](auto& agent, const auto& training) {
+    built = true;
     const RunPlan<typename EnvKind::Config> plan{settings.env.config, settings.train, settings.evaluation,
                                                  settings.samplers()};
     if (rollout) return run_rollout<EnvKind>(options.rollout, plan, agent, eval_rng, env.name());
     return run_training<EnvKind>(plan, options, identity, config, env, agent, training, train_rng, eval_rng, ranks);
   };
-  if constexpr (replicable<AgentKind>) {
-    return AgentKind::build(env, settings.agent.config, settings.noise, init_rng, ranks.replica(), use);
-  } else {
-    return AgentKind::build(env, settings.agent.config, settings.noise, init_rng, use);
+  try {
+    if constexpr (replicable<AgentKind>) {
+      return AgentKind::build(env, settings.agent.config, settings.noise, init_rng, ranks.replica(), use);
+    } else {
+      return AgentKind::build(env, settings.agent.config, settings.noise, init_rng, use);
+    }
+  } catch (const std::bad_alloc&) {
+    // An agent allocates its networks and its whole replay when it is built, so memory that runs out then is the
+    // fault of the settings that size them: named, rather than a bare std::bad_alloc (one later is not caught).
+    if (built) throw;
+    std::string sizes;
+    for (const auto& [key, value] : config.at("agent").items()) {
+      if (key == "heads" || key == "replay_capacity" || key == "threads" || key.ends_with("hidden")) {
+        sizes += (sizes.empty() ? "" : ", ") + key + " = " + value.dump();
+      }
+    }
+    fail("agent", "not enough memory to build agent ", settings.agent.name, " with its networks and replay (",
+         sizes, ")");
   }
 }
 

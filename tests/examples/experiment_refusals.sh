@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The experiment runner refuses a file's mistakes before anything runs (status 1, the file and what is wrong, nothing
-# written): two envs whose run ids come out alike, a setting train refuses (tau 2), a track that does not exist and
-# a report kind the report script does not know. A run that fails later is summed up by train's error line, not by
-# the usage text after it. Usage: experiment_refusals.sh MAPG_EXPERIMENT_PROGRAM TRAIN_PROGRAM SCRATCH_DIR
+# written): two envs whose run ids come out alike, a setting train refuses (tau 2), a track that does not exist,
+# a report kind the report script does not know and an output directory it cannot make. A run that fails later is
+# summed up by train's error line, not by the usage text after it.
+# Usage: experiment_refusals.sh MAPG_EXPERIMENT_PROGRAM TRAIN_PROGRAM SCRATCH_DIR
 set -uo pipefail
 runner=$1
 train=$2
@@ -45,6 +46,18 @@ refused track "no shipped track named 'nowhere'"
 write kind '["pendulum"]' '{"name": "ddpg"}' '[{"kind": "score_tabel"}]'
 refused kind "kind.json: field \"reports[0].kind\" is 'score_tabel'; known kinds: score_table"
 refused kind "kind.json: field \"reports[0].kind\" is 'score_tabel'" --dry-run
+
+# An output directory that cannot be made (here under a file): refused before any run starts, naming --out.
+write good '["pendulum"]' '{"name": "ddpg"}' '[]'
+touch "$dir/file"
+"$runner" "$dir/good.json" --train "$train" --jobs 1 --no-report --out "$dir/file/out" > "$dir/out.log" 2>&1
+status=$?
+if [ "$status" -ne 1 ] || ! grep -Fq "mapg-experiment: mapg: --out: $dir/file/out/runs: cannot create the directory (" \
+    "$dir/out.log" || grep -q "started" "$dir/out.log"; then
+  echo "FAILED out: status $status, expected 1 and the --out directory named before any run; it printed:"
+  cat "$dir/out.log"
+  failures=$((failures + 1))
+fi
 
 # A run that fails: train's error line in the summary, though a usage text follows it in the log.
 cat > "$dir/failing-train" <<'SH'

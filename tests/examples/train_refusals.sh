@@ -2,7 +2,8 @@
 # train refuses, before it trains and with status 2 and a message naming the flag and the path, the checkpoint paths
 # it could not use: an empty --resume or --checkpoint (an unset variable), a directory, a directory that does not
 # exist, one it cannot write; a refused start leaves no --out directory behind and the records of an earlier run as
-# they were; --dry-run refuses what a run refuses. Usage: train_refusals.sh TRAIN_PROGRAM SCRATCH_DIR
+# they were; --dry-run refuses what a run refuses; a choice (--preset, --env, ...) given twice is refused.
+# Usage: train_refusals.sh TRAIN_PROGRAM SCRATCH_DIR
 set -uo pipefail
 train=$1
 dir=$2
@@ -10,18 +11,20 @@ rm -rf "$dir" && mkdir -p "$dir"
 common=(--env pendulum --algo ddpg --steps 400 --warmup 100 --eval-episodes 1 --quiet --no-plot)
 failures=0
 
-# refused NAME PATTERN ARGS...: train ARGS exits 2 and prints PATTERN (an extended regular expression).
-refused() {
-  local name=$1 pattern=$2
-  shift 2
+# fails STATUS NAME PATTERN ARGS...: train ARGS exits with STATUS and prints PATTERN (an extended regular
+# expression); refused NAME PATTERN ARGS...: the same for a bad command line, status 2.
+fails() {
+  local expected=$1 name=$2 pattern=$3
+  shift 3
   "$train" "$@" > "$dir/$name.log" 2>&1
   local status=$?
-  if [ "$status" -ne 2 ] || ! grep -Eq -- "$pattern" "$dir/$name.log"; then
-    echo "FAILED $name: status $status, expected 2 and '$pattern'; it printed:"
+  if [ "$status" -ne "$expected" ] || ! grep -Eq -- "$pattern" "$dir/$name.log"; then
+    echo "FAILED $name: status $status, expected $expected and '$pattern'; it printed:"
     cat "$dir/$name.log"
     failures=$((failures + 1))
   fi
 }
+refused() { fails 2 "$@"; }
 
 "$train" "${common[@]}" --out "$dir/earlier" > "$dir/earlier.log"
 cp "$dir/earlier/episodes.csv" "$dir/earlier.csv"
@@ -51,7 +54,23 @@ refused a3c_evaluation_every_dry_run "evaluation.every is for the off-policy age
   --env pendulum --algo a3c --dry-run --evaluation.every 500
 refused video_every "--video-every: films the MuJoCo tasks and the racing simulator; pendulum is neither" \
   "${common[@]}" --out "$dir/h" --video-every 100
-for out in a b c d e f g h i; do
+# A choice given twice, under one name or both, is refused before a preset is applied or reported.
+refused preset_twice \
+  "^train: --preset: chosen twice \(--preset baselines2018, then --preset td3_modern\); give it once$" \
+  "${common[@]}" --out "$dir/k" --preset baselines2018 --preset td3_modern
+if grep -q "preset td3_modern:" "$dir/preset_twice.log"; then
+  echo "FAILED preset_twice: the second preset was applied before the refusal"; failures=$((failures + 1))
+fi
+refused env_twice "^train: --env.name: chosen twice \(--env pendulum, then --env.name hopper\); give it once$" \
+  --algo ddpg --env pendulum --env.name=hopper --out "$dir/l"
+# An --out directory that cannot be made (here under a file) ends the run before training, naming the flag.
+touch "$dir/file"
+fails 1 out_under_file "^train: mapg: --out: $dir/file/m: cannot create the directory \(" \
+  "${common[@]}" --out "$dir/file/m"
+# Networks that no machine's address space holds (4 · 10^14 bytes a layer): the sizes named, no directory made.
+fails 1 huge "^train: mapg: agent: not enough memory to build agent ddpg .*critic_hidden = \[10000000,10000000\]" \
+  "${common[@]}" --out "$dir/n" --agent.critic_hidden 10000000,10000000
+for out in a b c d e f g h i k l n; do
   if [ -e "$dir/$out" ]; then echo "FAILED: a refused start left $dir/$out behind"; failures=$((failures + 1)); fi
 done
 [ ! -e "$dir/g.ckpt.tmp" ] || { echo "FAILED: the writability check left $dir/g.ckpt.tmp"; failures=$((failures + 1)); }

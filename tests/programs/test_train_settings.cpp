@@ -211,3 +211,27 @@ TEST_CASE("the relations between settings are refused naming the setting", "[pro
   td3.agent.config.actor_critic.heads = 1001;
   CHECK_THROWS_WITH(td3.validate(), Catch::Contains("agent.heads: must be in [1, 1000] (got 1001)"));
 }
+
+TEST_CASE("a schedule under which no update would run is refused naming the setting that prevents it",
+          "[programs]") {
+  RunSettings<PendulumEnv, MapgAgent> settings;
+  settings.train = {.steps = 300, .warmup_steps = 100};
+  settings.agent.config.batch_size = 300;  // a batch is stored at step 300, the last one: one update runs
+  CHECK_NOTHROW(settings.validate());
+  settings.agent.config.batch_size = 301;
+  CHECK_THROWS_WITH(settings.validate(), "mapg: agent.batch_size: no update would ever run: the replay holds a "
+                                         "batch only from step 301 on, and no multiple of train_every = 1 from "
+                                         "there comes by train.steps = 300 (got 301)");
+  settings.agent.config.batch_size = 64;
+  settings.train.train_every = 250;  // 250 is past warm-up: it updates
+  CHECK_NOTHROW(settings.validate());
+  settings.train.train_every = 301;
+  CHECK_THROWS_WITH(settings.validate(), "mapg: train.train_every: no update would ever run: the last multiple of it "
+                                         "up to steps = 300 is 0, not past warmup_steps = 100 (got 301)");
+  settings.train.warmup_steps = 0;  // step 0 is no step: still none
+  CHECK_THROWS_WITH(settings.validate(), Catch::Contains("train.train_every: no update would ever run"));
+  RunSettings<PendulumEnv, Td3Agent> td3;  // the agents whose config extends MAPG's
+  td3.train = {.steps = 300, .warmup_steps = 100};
+  td3.agent.config.actor_critic.batch_size = 400;
+  CHECK_THROWS_WITH(td3.validate(), Catch::Contains("agent.batch_size: no update would ever run"));
+}

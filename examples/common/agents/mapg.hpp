@@ -31,6 +31,7 @@ struct MapgAgent {
   }
   static TrainConfig train_defaults() { return {.measure_head_spread = true}; }
   static int heads(const MapgConfig& config) { return config.heads; }
+  static Index batch_size(const MapgConfig& config) { return config.batch_size; }
   /// `config` is this entry's Config (DDPG's, for DdpgAgent): its own bounds on `heads`, then MapgConfig's checks.
   template <class C>
   static void validate(const C& config, std::string_view name) {

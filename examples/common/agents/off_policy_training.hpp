@@ -79,6 +79,7 @@ struct ExtendedActorCritic {
     return config;
   }
   static int heads(const Config& config) { return config.actor_critic.heads; }
+  static Index batch_size(const Config& config) { return config.actor_critic.batch_size; }
   static void validate(const Config& config, std::string_view name) {
     check_settings(config, name);
     config.validate(name);

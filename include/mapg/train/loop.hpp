@@ -171,6 +171,16 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
   summary.steps = hooks.resume.steps;
   summary.episodes = hooks.resume.episodes;
   summary.updates = hooks.resume.updates;
+  // A run that would end without a single update trains nothing: refused, as a warm-up past the end is. A resumed
+  // run that has updated already, or has no step left, may end without another.
+  const auto stored = static_cast<std::int64_t>(agent.replay_size());
+  if (hooks.resume.updates == 0 && hooks.resume.steps < config.steps &&
+      !updates_at_all(config, batch_size, hooks.resume.steps, stored)) {
+    fail("TrainConfig", "no update would ever run: updates run on multiples of train_every = ", config.train_every,
+         " after warmup_steps = ", config.warmup_steps, ", once the replay holds a batch of ", batch_size,
+         " (it holds ", stored, " at step ", hooks.resume.steps, "), and none of them comes by steps = ",
+         config.steps);
+  }
 
   // The env is reset at the top of the step after an episode ends, so that a stop in between leaves the
   // engine exactly where a resumed run starts.

@@ -14,7 +14,8 @@ namespace mapg {
 /// Use designated initialisers, e.g. `train(env, agent, {.steps = 30000, .warmup_steps = 1000}, rng);`.
 ///
 /// After env step t (counted from 1), `updates_per_step` updates run when t > warmup_steps,
-/// t % train_every == 0 and the agent's replay holds at least one batch.
+/// t % train_every == 0 and the agent's replay holds at least one batch. `train` refuses a run under which no
+/// update would come (updates_at_all).
 struct TrainConfig {
   std::int64_t steps = 30000;         ///< total environment steps (> 0)
   std::int64_t warmup_steps = 1000;   ///< steps before the first update (>= 0, < steps)
@@ -55,6 +56,16 @@ inline void validate(const TrainConfig& config, std::string_view name = "TrainCo
          "), or no update would ever run (got ", config.warmup_steps, ")");
   }
   validate(config.progress, std::string(name) + ".progress");
+}
+
+/// Whether a run of `config` updates at all, with batches of `batch_size`, when it starts after step `done` with
+/// `stored` transitions in its replay (0 and 0: a fresh run). Updates run on the steps that are multiples of
+/// train_every, after warm-up, once the replay holds a batch; each step stores one transition. So the last such
+/// step up to `config.steps` must be past warmup_steps and `done`, with a batch stored by then.
+inline bool updates_at_all(const TrainConfig& config, std::int64_t batch_size, std::int64_t done = 0,
+                           std::int64_t stored = 0) {
+  const std::int64_t last = config.steps / config.train_every * config.train_every;
+  return last > config.warmup_steps && last > done && last - done >= batch_size - stored;
 }
 
 }  // namespace mapg
