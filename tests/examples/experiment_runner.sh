@@ -4,9 +4,9 @@
 #   0. before anything runs: a bad command line exits 2 naming the flag; a setting train refuses stops the
 #      experiment with the file, the agent's index and label, the env and train's message, and writes nothing;
 #   1. a whole run: every run directory holds its records and the report holds the tables and figures;
-#   2. killed (SIGKILL) once some run has checkpointed, then started again: it resumes and ends with exactly the
-#      records of the whole run (the runs' children checkpoint when the runner dies); while the first runner lives,
-#      a second one is refused the directory;
+#   2. killed (SIGKILL) while a run is part-way, then started again: it resumes and ends with exactly the records
+#      of the whole run (the runs' children checkpoint when the runner dies); while the first runner lives, a
+#      second one is refused the directory;
 #   3. a second start of a complete experiment runs nothing, and one with other settings is refused the directory;
 #   4. with --reuse, a grid with one more agent copies the complete runs of the first grid and trains only the new
 #      agent's; a --reuse directory that is not an output directory is refused before anything runs;
@@ -64,14 +64,17 @@ grep -q "^| pendulum | .* ± .* | .* ± .* |$" "$report" || fail "no score row i
 grep -q "Runs complete: 4 of 4" "$report" || fail "the report does not count 4 complete runs"
 grep -q "%" "$report" || fail "no Eq. 5.1 column in the report"
 
-# 2. Killed once a run has checkpointed, then resumed. One run at a time, so that the lock is checked and the runner
-# killed while most of the grid is still to run, also on a slow machine.
+# 2. Killed while a run is part-way, then resumed. A run of this size takes well under a second, so the run is
+# frozen (SIGSTOP) as soon as its first checkpoint appears: the lock check and the kill then find it part-way,
+# however fast or loaded the machine. One run at a time: the runner starts no other while that one lives.
 "$runner" "$file" --size resume --jobs 1 --train "$train" --out "$dir/parts" > "$dir/first.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
+for _ in $(seq 1 6000); do
   compgen -G "$dir/parts/runs/*/checkpoint.bin" > /dev/null && break
-  sleep 0.1
+  sleep 0.01
 done
+part_way=$(pgrep -P "$pid" || true)  # the run's train
+[ -n "$part_way" ] && kill -STOP $part_way
 compgen -G "$dir/parts/runs/*/checkpoint.bin" > /dev/null || fail "no run checkpointed within 60 s"
 status=0
 "$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" > "$dir/locked.log" 2>&1 || status=$?
@@ -79,6 +82,8 @@ status=0
   { cat "$dir/locked.log"; fail "a second runner was not refused the directory (status $status)"; }
 kill -KILL "$pid"
 wait "$pid" 2> /dev/null || true
+# Thawed, the run gets the SIGTERM its runner's death sent it: it saves a checkpoint at its episode's end and stops.
+[ -n "$part_way" ] && kill -CONT $part_way
 "$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" --wait > "$dir/second.log" 2>&1 ||
   { cat "$dir/second.log"; fail "the resumed runner failed"; }
 grep -q "all 4 runs complete" "$dir/second.log" || fail "the resumed runner did not complete"
