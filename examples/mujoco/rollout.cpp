@@ -285,8 +285,13 @@ int roll_out_run(int argc, char** argv) {
       ->type_name("FILE.mp4");
   if (const auto status = mapg::examples::parse_flags(app, argc, argv, "rollout")) return *status;
 
+  const std::filesystem::path config_file = std::filesystem::path(run) / "config.json";
+  if (std::error_code error; !std::filesystem::is_regular_file(config_file, error)) {
+    std::fprintf(stderr, "rollout: --run %s: not a directory of a train run (it has no config.json)\n", run.c_str());
+    return 2;
+  }
   if (!frames.empty() || !video.empty()) {
-    const auto config = mapg::examples::load_json(std::filesystem::path(run) / "config.json");
+    const auto config = mapg::examples::load_json(config_file);
     const auto task = config.at("env").at("name").get<std::string>();
     const bool mujoco = std::find(task_names.begin(), task_names.end(), task) != task_names.end();
     if (!mujoco && !task.starts_with("torcs")) {
@@ -304,7 +309,7 @@ int roll_out_run(int argc, char** argv) {
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
   if (error) mapg::fail("rollout", "cannot find its own location, and so the train program beside it");
   std::vector<std::string> args{(self.parent_path() / "train").string(),
-                                "--config", (std::filesystem::path(run) / "config.json").string(),
+                                "--config", config_file.string(),
                                 "--rollout", run, "--rollout-sampler", sampler,
                                 "--rollout-episodes", std::to_string(episodes), "--rollout-out", out,
                                 "--quiet"};

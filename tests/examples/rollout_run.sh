@@ -5,8 +5,9 @@
 #   2. every sampler: fixed:k executes head k at every step, and a multi-head agent records the heads' action σ;
 #   3. other algorithms and envs: A3C on the pendulum, TD3 on the racing simulator, whose steps --video and --frames
 #      draw from above; on Hopper the CSV has the joint positions, and --frames draws one picture per step;
-#   4. refused with a message, writing no CSV: a run saved with --no-save-agent, a config.json that does not fit the
-#      checkpoint, a fixed head the agent does not have, frames of a run on the pendulum.
+#   4. refused with a message, writing no CSV: a run saved with --no-save-agent, a directory without a run, a
+#      config.json that does not fit the checkpoint, a fixed head the agent does not have, frames of a run on the
+#      pendulum.
 # Usage: rollout_run.sh TRAIN_PROGRAM ROLLOUT_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
@@ -86,6 +87,7 @@ refuse() {
   --out "$dir/unsaved" > /dev/null 2>&1 || fail "train --no-save-agent failed"
 [ ! -e "$dir/unsaved/agent.ckpt" ] || fail "--no-save-agent saved agent.ckpt"
 refuse unsaved "agent.ckpt: no such file" --run "$dir/unsaved"
+refuse no_run "^rollout: --run $dir/none: not a directory of a train run (it has no config.json)$" --run "$dir/none"
 cp -r "$dir/mapg" "$dir/edited"
 sed -i 's/"heads": 3/"heads": 4/' "$dir/edited/config.json"
 refuse edited "does not fit the agent of .*config.json: .*heads = 3.*heads = 4" --run "$dir/edited"
