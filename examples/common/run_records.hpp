@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,34 @@ inline Json config_settings(const Json& record, const std::string& where) {
   Json settings = record;
   for (const auto key : config_metadata) settings.erase(std::string(key));
   return settings;
+}
+
+/// Where two settings documents first differ: the key path and the value in each (null where one has no such key;
+/// a setting is never null).
+struct SettingsDifference {
+  std::string path;
+  Json first;
+  Json second;
+};
+
+/// The first key path, in the first document's order and then the second's, at which `first` and `second` differ,
+/// or nothing if they are equal.
+inline std::optional<SettingsDifference> first_difference(const Json& first, const Json& second,
+                                                          const std::string& path = "") {
+  if (!first.is_object() || !second.is_object()) {
+    if (first == second) return std::nullopt;
+    return SettingsDifference{path, first, second};
+  }
+  const auto child = [&](const std::string& key) { return path.empty() ? key : path + "." + key; };
+  for (const auto& [key, value] : first.items()) {
+    const auto other = second.find(key);
+    if (other == second.end()) return SettingsDifference{child(key), value, nullptr};
+    if (auto difference = first_difference(value, *other, child(key))) return difference;
+  }
+  for (const auto& [key, value] : second.items()) {
+    if (!first.contains(key)) return SettingsDifference{child(key), nullptr, value};
+  }
+  return std::nullopt;
 }
 
 /// What `train --config` takes from a run's config.json: its settings, and the env and agent they are of.

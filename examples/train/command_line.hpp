@@ -312,4 +312,27 @@ inline void check_checkpoint_paths(const TrainOptions& options) {
   fs::remove(probe, error);
 }
 
+/// Refuses (UsageError) to resume a run into `out` unless it holds that run's records, config.json and
+/// episodes.csv, with the settings of `config`, the resumed run's config.json, train.steps (the total) aside: the
+/// resumed run appends to the records, and its config.json is to describe the whole run.
+inline void check_resumed_records(const std::filesystem::path& out, const Json& config) {
+  const std::filesystem::path recorded_file = out / "config.json";
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(recorded_file, error) ||
+      !std::filesystem::is_regular_file(out / "episodes.csv", error)) {
+    throw UsageError{"--resume: --out " + out.string() + " holds no records of a run (config.json and "
+                     "episodes.csv); give the --out of the run that saved the checkpoint"};
+  }
+  Json recorded = config_settings(load_json(recorded_file), recorded_file.string());
+  Json given = config_settings(config, "config.json");
+  for (Json* settings : {&recorded, &given}) {
+    if (settings->contains("train") && (*settings)["train"].is_object()) (*settings)["train"].erase("steps");
+  }
+  if (const auto difference = first_difference(recorded, given)) {
+    throw UsageError{"--resume: the run in " + out.string() + " has " + difference->path + " = " +
+                     difference->first.dump() + ", and these settings give " + difference->second.dump() +
+                     "; a resumed run keeps its settings but for train.steps, the total"};
+  }
+}
+
 }  // namespace mapg::examples

@@ -167,6 +167,7 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   TrainPosition position{};
   if constexpr (detail::Checkpointable<Agent>) {
     if (!o.resume.empty()) {
+      check_resumed_records(dir, config);
       load_checkpoint(o.resume, agent, train_rng, env.name(), &position);
       std::printf("resuming from %s at step %lld (%lld episodes, %lld updates)\n", o.resume.c_str(),
                   static_cast<long long>(position.steps), static_cast<long long>(position.episodes),

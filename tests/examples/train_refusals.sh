@@ -2,7 +2,8 @@
 # train refuses, before it trains and with status 2 and a message naming the flag and the path, the checkpoint paths
 # it could not use: an empty --resume or --checkpoint (an unset variable), a directory, a directory that does not
 # exist, one it cannot write; a refused start leaves no --out directory behind and the records of an earlier run as
-# they were; --dry-run refuses what a run refuses; a choice (--preset, --env, ...) given twice is refused.
+# they were; --dry-run refuses what a run refuses; a choice (--preset, --env, ...) given twice is refused; so is a
+# resume into an --out without the run's records or with other settings than they hold.
 # Usage: train_refusals.sh TRAIN_PROGRAM SCRATCH_DIR
 set -uo pipefail
 train=$1
@@ -42,6 +43,17 @@ if [ "$(id -u)" -ne 0 ]; then  # root writes anywhere
     "${common[@]}" --out "$dir/f" --checkpoint "$dir/locked/run.ckpt"
   chmod u+w "$dir/locked"
 fi
+# A resumed run appends to its records: refused into an --out without them, or with other settings than they hold.
+"$train" "${common[@]}" --out "$dir/saved" --checkpoint "$dir/saved.ckpt" > "$dir/saved.log"
+cp "$dir/saved/config.json" "$dir/saved-config.json" && cp "$dir/saved/episodes.csv" "$dir/saved-episodes.csv"
+refused resume_elsewhere "^train: --resume: --out $dir/p holds no records of a run \(config.json and episodes.csv\)" \
+  "${common[@]}" --out "$dir/p" --resume "$dir/saved.ckpt"
+refused resume_other "^train: --resume: the run in $dir/saved has agent.tau = 0.001, and these settings give 0.5; a \
+resumed run keeps its settings but for train.steps, the total$" \
+  "${common[@]}" --out "$dir/saved" --resume "$dir/saved.ckpt" --agent.tau 0.5
+for f in config.json episodes.csv; do
+  cmp -s "$dir/saved/$f" "$dir/saved-$f" || { echo "FAILED: a refused resume changed $f"; failures=$((failures + 1)); }
+done
 # Refused once the agent is known: still no directory.
 refused a3c_every "--checkpoint-every is for the off-policy agents" --env pendulum --algo a3c --steps 2000 --quiet \
   --out "$dir/g" --checkpoint "$dir/g.ckpt" --checkpoint-every 100
@@ -70,7 +82,7 @@ fails 1 out_under_file "^train: mapg: --out: $dir/file/m: cannot create the dire
 # Networks that no machine's address space holds (4 · 10^14 bytes a layer): the sizes named, no directory made.
 fails 1 huge "^train: mapg: agent: not enough memory to build agent ddpg .*critic_hidden = \[10000000,10000000\]" \
   "${common[@]}" --out "$dir/n" --agent.critic_hidden 10000000,10000000
-for out in a b c d e f g h i k l n; do
+for out in a b c d e f g h i k l n p; do
   if [ -e "$dir/$out" ]; then echo "FAILED: a refused start left $dir/$out behind"; failures=$((failures + 1)); fi
 done
 [ ! -e "$dir/g.ckpt.tmp" ] || { echo "FAILED: the writability check left $dir/g.ckpt.tmp"; failures=$((failures + 1)); }
