@@ -122,7 +122,16 @@ if(MAPG_BUILD_EXAMPLES)
     "--agent\\.target_noise.*--noise\\.sigma.*--train\\.uniform_warmup")
   mapg_command_line_test(example.train_bad_bound train "--agent.tau=1.5" 2 "train: --agent\\.tau: must be in \\(0, 1\\] \\(got 1\\.5\\)")
   mapg_command_line_test(example.train_bad_type train "--agent.actor_hidden 64,x" 2 "--agent\\.actor_hidden: expects")
-  mapg_command_line_test(example.train_unknown_flag train "--agent.taux 1" 2 "--agent\\.taux")
+  mapg_command_line_test(example.train_unknown_flag train "--agent.taux 1" 2
+    "train: --agent\\.taux: no such flag; did you mean --agent\\.tau\\?")
+  # An unknown flag is named with the nearest flag: one a few edits away, or the setting it names without its part.
+  mapg_command_line_test(example.train_flag_without_part train "--algo ddpg --critic_l2=0.1" 2
+    "train: --critic_l2: no such flag; did you mean --agent\\.critic_l2\\?")
+  mapg_command_line_test(example.train_flag_far train "--agent.obs_norm_clip 5" 2
+    "train: --agent\\.obs_norm_clip: no such flag\nRun with --help")
+  mapg_command_line_test(example.experiment_near_flag mapg-experiment
+    "${CMAKE_CURRENT_SOURCE_DIR}/examples/tiny-experiment.json --job 2" 2
+    "mapg-experiment: --job: no such flag; did you mean --jobs\\?")
   mapg_command_line_test(example.train_bad_relation train "--batch 64 --agent.replay_capacity 10" 2
     "--agent\\.replay_capacity: must hold at least one batch")
   # A3C has no warm-up: train.warmup_steps (1000 by default) need not be below its train.steps.

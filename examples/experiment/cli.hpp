@@ -3,6 +3,7 @@
 // `--flag value` or `--flag=value`, `--help`, and errors that name the flag and the value.
 
 #include "common/command_line.hpp"  // UsageError
+#include "common/parse_flags.hpp"  // unexpected_words_message
 #include "experiment/runner.hpp"
 
 #include <mapg/core/error.hpp>
@@ -78,6 +79,8 @@ inline std::optional<RunnerOptions> parse_command_line(int argc, char** argv) {
   } catch (const CLI::CallForHelp&) {
     std::printf("%s", app.help().c_str());
     return std::nullopt;
+  } catch (const CLI::ExtrasError& error) {
+    throw examples::UsageError{examples::unexpected_words_message(app, error)};
   } catch (const CLI::ParseError& error) {
     throw examples::UsageError{error.what()};
   }
