@@ -69,6 +69,9 @@ grep -q "%" "$report" || fail "no Eq. 5.1 column in the report"
 # however fast or loaded the machine. One run at a time: the runner starts no other while that one lives.
 "$runner" "$file" --size resume --jobs 1 --train "$train" --out "$dir/parts" > "$dir/first.log" 2>&1 &
 pid=$!
+part_way=""
+# A check that fails below leaves neither the runner nor a frozen run behind.
+trap 'kill -KILL "$pid" 2> /dev/null; [ -z "$part_way" ] || kill -CONT $part_way 2> /dev/null' EXIT
 for _ in $(seq 1 6000); do
   compgen -G "$dir/parts/runs/*/checkpoint.bin" > /dev/null && break
   sleep 0.01
@@ -84,6 +87,7 @@ kill -KILL "$pid"
 wait "$pid" 2> /dev/null || true
 # Thawed, the run gets the SIGTERM its runner's death sent it: it saves a checkpoint at its episode's end and stops.
 [ -n "$part_way" ] && kill -CONT $part_way
+trap - EXIT
 "$runner" "$file" --size resume --jobs 2 --train "$train" --out "$dir/parts" --wait > "$dir/second.log" 2>&1 ||
   { cat "$dir/second.log"; fail "the resumed runner failed"; }
 grep -q "all 4 runs complete" "$dir/second.log" || fail "the resumed runner did not complete"
