@@ -4,6 +4,8 @@
 // and the value, and ends with status 2; an unknown flag comes with the nearest flag the program has. Plus the
 // check of a count flag in the settings' words, and such a flag.
 
+#include "common/nearest_name.hpp"
+
 #include <mapg/core/settings.hpp>
 
 #include <CLI/CLI.hpp>
@@ -17,46 +19,15 @@
 
 namespace mapg::examples {
 
-namespace detail {
-
-// The edits (insertions, deletions, substitutions, swaps of neighbours) that turn `a` into `b`.
-inline std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
-  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-      }
-    }
-  }
-  return d[a.size()][b.size()];
-}
-
-}  // namespace detail
-
-/// What a user meant by the unknown flag `given` (`--agent.tua`, `--critic_l2`), among the long flags of `app`: the
-/// flag whose setting it names without its part (`--agent.critic_l2`), else the nearest one within a few edits
-/// (`--agent.tau`). Empty when none is near.
+/// What a user meant by the unknown flag `given` (`--agent.tua`, `--critic_l2`): the nearest long flag of `app`
+/// (nearest_name), or an empty text.
 inline std::string nearest_flag(const CLI::App& app, std::string_view given) {
-  const std::string_view name = given.substr(std::min(given.find_first_not_of('-'), given.size()));
-  std::string nearest;
-  std::size_t best = std::max<std::size_t>(2, name.size() / 6) + 1;
+  std::vector<std::string> flags;
   for (const CLI::Option* option : app.get_options()) {
-    for (const std::string& flag : option->get_lnames()) {
-      if (!name.empty() && flag.size() > name.size() && flag.ends_with(name) &&
-          flag[flag.size() - name.size() - 1] == '.') {
-        return "--" + flag;
-      }
-      if (const std::size_t distance = detail::edit_distance(name, flag); distance < best) {
-        best = distance;
-        nearest = "--" + flag;
-      }
-    }
+    for (const std::string& flag : option->get_lnames()) flags.push_back(flag);
   }
-  return nearest;
+  const std::string nearest = nearest_name(given.substr(std::min(given.find_first_not_of('-'), given.size())), flags);
+  return nearest.empty() ? nearest : "--" + nearest;
 }
 
 /// The message for words of the command line that `app` did not take (`error`): an unknown flag named with the

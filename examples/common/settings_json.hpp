@@ -2,6 +2,8 @@
 // Settings in JSON (nlohmann-json): a described config as a nested object whose key paths are the settings'
 // dotted paths (`{"adam": {"beta1": 0.9}}` for `adam.beta1`), and read back all or nothing.
 
+#include "common/nearest_name.hpp"
+
 #include <mapg/core/error.hpp>
 #include <mapg/core/settings.hpp>
 
@@ -324,7 +326,9 @@ inline void refuse_unknown(const Json& object, const std::vector<std::string>& k
     if (std::find(known.begin(), known.end(), path) != known.end()) continue;
     std::string list;
     for (const auto& name : known) list += (list.empty() ? "" : ", ") + prefix + name;
-    fail(where, prefix + path, ": no such setting; the settings here are: ", list);
+    const std::string nearest = nearest_name(path, known);
+    fail(where, prefix + path, ": no such setting", nearest.empty() ? "" : " (did you mean " + prefix + nearest + "?)",
+         "; the settings here are: ", list);
   }
 }
 

@@ -108,7 +108,10 @@ TEST_CASE("a config.json refuses what is not a setting, a wrong type and a value
     CHECK_THROWS_WITH(settings_from_json(Json::parse(text), settings, "run/config.json"), Catch::Contains(message));
     CHECK(Json(texts_of(settings)).dump() == before);
   };
-  refuses(R"({"agent": {"tau": 0.01, "taux": 1}})", "run/config.json: agent.taux: no such setting");
+  refuses(R"({"agent": {"tau": 0.01, "taux": 1}})",
+          "run/config.json: agent.taux: no such setting (did you mean agent.tau?); the settings here are: seed, ");
+  refuses(R"({"critic_l2": 0.1})", "critic_l2: no such setting (did you mean agent.critic_l2?)");
+  refuses(R"({"agent": {"obs_norm_clip": 5}})", "agent.obs_norm_clip: no such setting; the settings here are: ");
   refuses(R"({"agent": {"tau": 0.01, "batch_size": "64"}})", "agent.batch_size: expects an integer, got \"64\"");
   refuses(R"({"agent": {"tau": 2}})", "agent.tau: must be in (0, 1] (got 2)");
   refuses(R"({"agent": {"actor_hidden": [64, -1]}})", "agent.actor_hidden: must not be empty; each entry must be > 0");
