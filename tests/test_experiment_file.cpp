@@ -233,8 +233,9 @@ TEST_CASE("a malformed experiment file is refused with the file and the key path
   };
   // Unknown keys, with the ones that belong there.
   refuse("typo.json", experiment_text(R"([{"label": "X", "setings": {}}])"), "agents[0].setings",
-         "unknown key 'setings' (the keys here are: label, id, preset, settings)");
-  refuse("top-typo.json", experiment_text(two_agents, R"(, "steps": 100)"), "steps", "unknown key 'steps'");
+         "unknown key 'setings'; did you mean 'settings'? (the keys here are: label, id, preset, settings)");
+  refuse("top-typo.json", experiment_text(two_agents, R"(, "steps": 100)"), "steps",
+         "unknown key 'steps' (the keys here are: ");  // nothing near it
   refuse("size-key.json", experiment_text(two_agents, R"(, "sizes": {"quick": {"step": 10}})"), "sizes.quick.step",
          "unknown key 'step'");
   // Types and values of the file's own structure.

@@ -32,7 +32,7 @@ inline std::size_t edit_distance(std::string_view a, std::string_view b) {
 
 /// The name of `names` that `given` most likely means: the first whose last dotted parts are `given` (a setting's
 /// key without its part: `critic_l2` for `agent.critic_l2`), else the nearest within a few edits (`agent.tua` for
-/// `agent.tau`: at most 2, or a sixth of the length for long names). Empty when none is near.
+/// `agent.tau`: one edit, or a fifth of the length for long names). Empty when none is near.
 inline std::string nearest_name(std::string_view given, const std::vector<std::string>& names) {
   for (const std::string& name : names) {
     if (!given.empty() && name.size() > given.size() && name.ends_with(given) &&
@@ -41,7 +41,7 @@ inline std::string nearest_name(std::string_view given, const std::vector<std::s
     }
   }
   std::string nearest;
-  std::size_t best = std::max<std::size_t>(2, given.size() / 6) + 1;
+  std::size_t best = std::max<std::size_t>(1, given.size() / 5) + 1;
   for (const std::string& name : names) {
     if (const std::size_t distance = detail::edit_distance(given, name); distance < best) {
       best = distance;

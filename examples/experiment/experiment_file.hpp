@@ -9,6 +9,7 @@
 // `table-5.2.json: agents[1].settings: must be an object, got 5`; whether a setting exists and its value is
 // valid is train's to say (the runner asks it with `train --dry-run`). The format is in docs/experiments.md.
 
+#include "common/nearest_name.hpp"
 #include "common/presets.hpp"
 #include "common/settings_json.hpp"
 
@@ -171,7 +172,9 @@ public:
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
       std::string list;
       for (const auto name : allowed) list += (list.empty() ? "" : ", ") + std::string(name);
-      fail_at(path / key, "unknown key '", key, "' (the keys here are: ", list, ")");
+      const std::string nearest = examples::nearest_name(key, std::vector<std::string>(allowed.begin(), allowed.end()));
+      fail_at(path / key, "unknown key '", key, "'", nearest.empty() ? "" : "; did you mean '" + nearest + "'?",
+              " (the keys here are: ", list, ")");
     }
   }
 
