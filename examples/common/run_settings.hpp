@@ -163,7 +163,7 @@ struct RunSettings {
       const auto batch = static_cast<std::int64_t>(AgentKind::batch_size(agent.config));
       if (!updates_at_all(train, batch)) {
         // warmup_steps < steps holds: either no step on the cadence is past warm-up, or none has a batch stored.
-        const std::int64_t last = train.steps / train.train_every * train.train_every;
+        const std::int64_t last = last_cadence_step(train);
         if (last <= train.warmup_steps) {
           fail("train.train_every", "no update would ever run: the last multiple of it up to steps = ", train.steps,
                " is ", last, ", not past warmup_steps = ", train.warmup_steps, " (got ", train.train_every, ")");

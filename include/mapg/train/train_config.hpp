@@ -58,13 +58,18 @@ inline void validate(const TrainConfig& config, std::string_view name = "TrainCo
   validate(config.progress, std::string(name) + ".progress");
 }
 
+/// The last env step up to `config.steps` on the train_every cadence (0 when train_every > steps).
+inline std::int64_t last_cadence_step(const TrainConfig& config) {
+  return config.steps / config.train_every * config.train_every;
+}
+
 /// Whether a run of `config` updates at all, with batches of `batch_size`, when it starts after step `done` with
 /// `stored` transitions in its replay (0 and 0: a fresh run). Updates run on the steps that are multiples of
 /// train_every, after warm-up, once the replay holds a batch; each step stores one transition. So the last such
 /// step up to `config.steps` must be past warmup_steps and `done`, with a batch stored by then.
 inline bool updates_at_all(const TrainConfig& config, std::int64_t batch_size, std::int64_t done = 0,
                            std::int64_t stored = 0) {
-  const std::int64_t last = config.steps / config.train_every * config.train_every;
+  const std::int64_t last = last_cadence_step(config);
   return last > config.warmup_steps && last > done && last - done >= batch_size - stored;
 }
 
