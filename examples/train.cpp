@@ -26,6 +26,7 @@
 #include "common/agent_registry.hpp"
 #include "common/command_line.hpp"
 #include "common/env_registry.hpp"
+#include "common/parse_flags.hpp"
 #include "common/presets.hpp"
 #include "common/run_records.hpp"
 #include "common/run_settings.hpp"
@@ -163,6 +164,7 @@ int main(int argc, char** argv) {
       }
     }
     ranks = join_ranks(&argc, &argv);
+    if (const std::string message = empty_assignment_message(argc, argv); !message.empty()) throw UsageError{message};
     RunChoice choice = choose(argc, argv);
     choice.env_list = EnvRegistry::name_list();
     try {

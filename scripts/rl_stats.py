@@ -127,7 +127,7 @@ def probability_of_improvement(x, y):
 
 def mean_probability_of_improvement(xs, ys):
     """P(X > Y) averaged over tasks: xs[k] and ys[k] are the two agents' run scores on task k."""
-    if len(xs) != len(ys) or not xs:
+    if len(xs) != len(ys) or len(xs) == 0:
         raise ValueError("mean_probability_of_improvement: xs and ys must list the same tasks, at least one")
     return np.mean([probability_of_improvement(x, y) for x, y in zip(xs, ys)], axis=0)
 

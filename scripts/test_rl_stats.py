@@ -179,6 +179,10 @@ class ProbabilityOfImprovement(unittest.TestCase):
         xs = [[10, 11, 12], [1, 2, 3]]
         ys = [[1, 2, 3], [1, 2, 3]]
         self.assertEqual(float(rl_stats.mean_probability_of_improvement(xs, ys)), 0.75)
+        # The tasks as the rows of arrays give the same, and no task at all is refused.
+        self.assertEqual(float(rl_stats.mean_probability_of_improvement(np.array(xs), np.array(ys))), 0.75)
+        with self.assertRaises(ValueError):
+            rl_stats.mean_probability_of_improvement(np.empty((0, 3)), np.empty((0, 3)))
         interval = rl_stats.probability_of_improvement_ci(xs, ys)
         self.assertEqual(interval.estimate, 0.75)
         # The first task is 1 in every resample, the second varies around 1/2.

@@ -295,9 +295,8 @@ TEST_CASE("A3C with finish_last_episode lets every worker finish its episode pas
   Agent agent(env, config, rng);
   std::int64_t episode_steps = 0;
   const auto summary =
-      mapg::train_a3c(plain, agent, schedule(1500), rng,
-                      {.on_episode = [&](const mapg::EpisodeRecord& r) { episode_steps += r.length; },
-                       .finish_last_episode = true});
+      mapg::train_a3c(plain, agent, {.steps = 1500, .finish_last_episode = true}, rng,
+                      {.on_episode = [&](const mapg::EpisodeRecord& r) { episode_steps += r.length; }});
   CHECK(summary.at_episode_boundary);
   CHECK_FALSE(summary.stopped);
   CHECK(summary.steps >= 1500);

@@ -20,6 +20,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace {
 
@@ -383,6 +384,34 @@ TEST_CASE("bad configurations and inputs are rejected with the field and value",
   }
 }
 
+TEST_CASE("ActionBox maps the bounds and the agent's own actions back into [-1, 1], also for a narrow box far from 0",
+          "[agent]") {
+  using VecF = mapg::Vector<float>;
+  // Bounds whose round trip (a − centre) / half_range is inexact in float: a narrow box far from 0, and one that
+  // is not centred on a power of two.
+  for (const auto& [low, high] : {std::pair{2.1f, 2.2f}, std::pair{-2.8f, -2.5f}, std::pair{-0.3f, 0.7f}}) {
+    INFO("bounds [" << low << ", " << high << "]");
+    const mapg::ActionBox<float> box(VecF::Constant(1, low), VecF::Constant(1, high), 1, "box");
+    VecF out;
+    box.to_normalized(VecF::Constant(1, low), out, "test");
+    CHECK((out[0] >= -1.0f && out[0] <= -1.0f + 1e-5f));
+    box.to_normalized(VecF::Constant(1, high), out, "test");
+    CHECK((out[0] <= 1.0f && out[0] >= 1.0f - 1e-5f));
+    mapg::Rng rng(3);
+    for (int i = 0; i < 1000; ++i) {
+      // What the agent hands out: to_env of a normalised action, saturated at the bounds half of the time.
+      const float n = i % 2 == 0 ? (i % 4 == 0 ? 1.0f : -1.0f) : static_cast<float>(mapg::uniform(rng, -1.0, 1.0));
+      const VecF action = box.to_env(VecF::Constant(1, n));
+      box.to_normalized(action, out, "test");
+      REQUIRE(std::abs(out[0]) <= 1.0f);  // what the replay and a checkpoint of it require
+      CHECK(std::abs(out[0] - n) <= 1e-4f);
+    }
+    // An action clearly outside is still refused.
+    CHECK_THROWS_WITH(box.to_normalized(VecF::Constant(1, high + 1e-3f * (high - low)), out, "test"),
+                      Catch::Contains("outside the env's bounds"));
+  }
+}
+
 // An env whose observation size is chosen at run time, to hand an agent observations of another env's size.
 struct SizedEnv {
   using Scalar = double;
@@ -493,6 +522,57 @@ TEMPLATE_TEST_CASE("an update refused for a value that is not finite changes no 
     auto agent = updated_agent<TestType>(rng);
     agent.actor().parameters().setConstant(nan);
     check_refused(agent, rng, [&] { agent.update(rng); }, Catch::Contains("policy value is not finite"));
+  }
+}
+
+// A float env of one observation and one action in [-1, 1], for updates set up by hand.
+struct OneFloatEnv {
+  using Scalar = float;
+  using VecF = mapg::Vector<float>;
+  VecF low = VecF::Constant(1, -1.0f), high = VecF::Constant(1, 1.0f);
+  std::string_view name() const { return "one"; }
+  mapg::Index observation_size() const { return 1; }
+  mapg::Index action_size() const { return 1; }
+  const VecF& action_low() const { return low; }
+  const VecF& action_high() const { return high; }
+  VecF reset(mapg::Rng&) { return VecF::Zero(1); }
+  mapg::Step<float> step(const VecF&) { return {VecF::Zero(1), 0.0f, false, false}; }
+};
+static_assert(mapg::Env<OneFloatEnv>);
+
+TEST_CASE("an update whose gradient overflows while its loss and policy value are finite is refused",
+          "[agent][errors]") {
+  using VecF = mapg::Vector<float>;
+  OneFloatEnv env;
+  const VecF s = VecF::Ones(1), a = VecF::Zero(1);
+  mapg::Rng rng(3);
+  SECTION("the actor's gradient: Q = 1e37, dQ/da = 1e40") {
+    const mapg::MapgConfig config{.critic_hidden = {1, 1}, .gamma = 1.0, .batch_size = 1, .replay_capacity = 4};
+    mapg::Ddpg<OneFloatEnv> agent(env, config, rng);
+    agent.actor().parameters().setZero();
+    agent.target_actor().parameters().setZero();
+    agent.remember(s, a, 0, 0.0f, s, false);
+    for (auto* critic : {&agent.critic(), &agent.target_critic()}) {
+      critic->parameters() << 0.0f, 0.0f, 0.0f, 1e20f, 1e17f, 1e20f, 0.0f;  // W1, b1, W2 (state, action), b2, w3, b3
+    }
+    const VecF actor = agent.actor().parameters(), critic = agent.critic().parameters();
+    CHECK_THROWS_WITH(agent.update(rng), Catch::Contains("actor gradient is not finite"));
+    CHECK(VecF(agent.actor().parameters()) == actor);
+    CHECK(VecF(agent.critic().parameters()) == critic);
+    CHECK(agent.updates() == 0);
+  }
+  SECTION("the second critic of TD3, whose loss is finite and whose values the actor does not use") {
+    const mapg::Td3Config config{.actor_critic = {.critic_hidden = {1, 1}, .batch_size = 1, .replay_capacity = 4},
+                                 .policy_delay = 1};
+    mapg::Td3<OneFloatEnv> agent(env, config, rng);
+    agent.remember(s, a, 0, 0.0f, s, false);
+    for (auto* critic : {&agent.critic(1), &agent.target_critic(1)}) {
+      critic->parameters() << 0.0f, 1e-20f, 1e18f, 0.0f, 0.0f, 1e18f, 0.0f;  // Q = 1e16: dL/dW1 ~ 1e50
+    }
+    const VecF twin = agent.critic(1).parameters(), actor = agent.actor().parameters();
+    CHECK_THROWS_WITH(agent.update(rng), Catch::Contains("critic gradient is not finite"));
+    CHECK(VecF(agent.critic(1).parameters()) == twin);
+    CHECK(VecF(agent.actor().parameters()) == actor);
   }
 }
 

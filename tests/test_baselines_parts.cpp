@@ -1,5 +1,6 @@
 // The parts of baselines' 2018 DDPG in the off-policy agents: the running observation normaliser (its statistics,
-// where the networks see it, its checkpoint), critic L2 in the update, and a time-limit end stored as terminal.
+// where the networks see it, its checkpoint), critic L2 in the update, both gradients of an update from the same
+// parameters, and a time-limit end stored as terminal.
 
 #include <mapg/agents/mapg.hpp>
 #include <mapg/agents/observation_normalizer.hpp>
@@ -87,6 +88,8 @@ TEST_CASE("the observation normaliser keeps baselines' running statistics", "[ba
   CHECK(x(1, 1) == Approx((10 - mean1) / std::sqrt(var1)).epsilon(1e-12));
 
   CHECK_THROWS_WITH(mapg::ObservationNormalizer<double>(2, 0.0), Catch::Contains("clip must be positive"));
+  // Checked before anything is allocated: a negative size would otherwise stop at Eigen's assertion.
+  CHECK_THROWS_WITH(mapg::ObservationNormalizer<double>(-3, 5.0), Catch::Contains("size must be positive (got -3)"));
 }
 
 TEST_CASE("with normalize_observations the networks see normalised observations, the replay keeps raw ones",
@@ -193,6 +196,28 @@ TEST_CASE("critic_l2 adds critic_l2 times the decayed weight matrices to the cri
   // The output layer's weights are the 8 entries before the buffer's last (its bias).
   const mapg::Index count = before.parameter_count();
   CHECK((Vec(before.gradients()).segment(count - 9, 8).norm() > 0) == output);
+}
+
+TEST_CASE("simultaneous_gradients takes the actor's gradient under the critic before its step", "[baselines]") {
+  // Then the actor's step does not depend on how far the critic steps in the same update: two agents that differ
+  // in critic_lr only take the same actor step, bit for bit. Under the stepped critic (the default) they do not.
+  const bool simultaneous = GENERATE(false, true);
+  const auto actor_after_one_update = [&](double critic_lr) {
+    Env env;
+    auto config = baselines_config();
+    config.simultaneous_gradients = simultaneous;
+    config.critic_lr = critic_lr;
+    mapg::Rng rng(5);
+    mapg::Ddpg<Env> agent(env, config, rng);
+    Vec observation = env.reset(rng);
+    run(agent, env, observation, rng, 16);  // the replay holds a batch at the 16th step: one update
+    REQUIRE(agent.updates() == 1);
+    return Vec(agent.actor().parameters());
+  };
+  const Vec slow = actor_after_one_update(1e-3);
+  const Vec fast = actor_after_one_update(0.5);
+  CHECK((slow == fast) == simultaneous);
+  CHECK(actor_after_one_update(1e-3) == slow);  // and the same settings repeat the same step
 }
 
 TEST_CASE("time_limit_terminal stores a time-limit end as terminal, by default it bootstraps", "[baselines][train]") {

@@ -507,18 +507,36 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   const auto dir = scratch() / "runs" / runs[3].id;
   std::filesystem::remove_all(dir);
   const mapg::experiment::RunFiles files(dir);
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::fresh);
+  // train's config.json for the run's cell, as --dry-run prints it for the cell's first seed.
+  const Json expected = Json::parse(R"({"format": "mapg.train.config", "version": 2, "git_commit": "abc", "seed": 1,
+      "agent": {"name": "mapg", "heads": 4, "tau": 0.001}, "train": {"steps": 5000, "finish_last_episode": false}})");
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::fresh);
   std::filesystem::create_directories(dir);
   mapg::experiment::write_json_file(files.record, mapg::experiment::run_record(runs[3], experiment));
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::fresh);
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::fresh);
   std::ofstream(files.checkpoint) << "x";
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::resumable);
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::resumable);
   std::ofstream(files.summary) << R"({"status": "complete"})";
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files) == mapg::experiment::RunState::complete);
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::complete);
+
+  // The run's config.json: its own seed, another commit and a final checkpoint's finish_last_episode are the same
+  // run; another value of a setting, as a changed preset gives with the same arguments, is another run.
+  Json recorded = expected;
+  recorded["seed"] = runs[3].seed;
+  recorded["git_commit"] = "def";
+  recorded["train"]["finish_last_episode"] = true;
+  mapg::experiment::write_json_file(files.config, recorded);
+  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::complete);
+  recorded["agent"]["tau"] = 0.01;
+  mapg::experiment::write_json_file(files.config, recorded);
+  CHECK_THAT(error_of([&] { mapg::experiment::inspect(runs[3], experiment, files, expected); }),
+             Contains(dir.string() + ": holds a run with other settings") &&
+                 Contains("config.json has agent.tau = 0.01 where train now gives 0.001"));
+  std::filesystem::remove(files.config);
 
   auto other = runs[3];
   other.args.back() = "--agent.heads=5";
-  CHECK_THAT(error_of([&] { mapg::experiment::inspect(other, experiment, files); }),
+  CHECK_THAT(error_of([&] { mapg::experiment::inspect(other, experiment, files, expected); }),
              Contains(dir.string() + ": holds a run with other settings") &&
                  Contains(R"(it was started with "--agent.heads=4" where the experiment now has "--agent.heads=5")"));
 }

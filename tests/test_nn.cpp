@@ -376,6 +376,7 @@ TEST_CASE("bad Adam settings are rejected with the field name", "[nn]") {
   CHECK_THROWS_WITH((mapg::Adam<float>(3, -1.0)), Catch::Contains("Adam.learning_rate"));
   CHECK_THROWS_WITH((mapg::Adam<float>(3, 0.1, {.beta2 = 1.0})),
                     Catch::Contains("AdamConfig.beta2: must be in [0, 1) (got 1)"));
+  CHECK_THROWS_WITH((mapg::Adam<float>(-3, 0.1)), Catch::Contains("Adam.size: must be >= 0 (got -3)"));
 }
 
 TEST_CASE("soft target update is Eq. 2.10", "[nn]") {

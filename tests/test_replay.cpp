@@ -217,6 +217,9 @@ TEST_CASE("ReplayBuffer rejects bad sizes, values, indices and use when empty", 
   REQUIRE_THROWS_WITH(ReplayBuffer<float>(0, 3, 1), Contains("ReplayBuffer.capacity") && Contains("got 0"));
   REQUIRE_THROWS_WITH(ReplayBuffer<float>(10, 0, 1), Contains("ReplayBuffer.observation_size"));
   REQUIRE_THROWS_WITH(ReplayBuffer<float>(10, 3, -1), Contains("ReplayBuffer.action_size") && Contains("-1"));
+  // 2^50 transitions, about 42 PB: more than any address space; refused at construction, naming the capacity.
+  REQUIRE_THROWS_WITH(ReplayBuffer<float>(Index{1} << 50, 3, 1),
+                      Contains("ReplayBuffer.capacity") && Contains("not enough memory for 1125899906842624"));
 
   ReplayBuffer<float> buffer(10, 3, 2);
   const Vector<float> obs = Vector<float>::Zero(3), act = Vector<float>::Zero(2);

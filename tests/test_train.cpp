@@ -458,9 +458,8 @@ mapg::TrainSummary pendulum_run(FakeAgent<float>& agent, std::vector<mapg::Episo
                                 bool finish_last_episode) {
   mapg::Pendulum<float> env;
   mapg::Rng rng(42);
-  return mapg::train(env, agent, {.steps = 450, .warmup_steps = 100}, rng,
-                     {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); },
-                      .finish_last_episode = finish_last_episode});
+  return mapg::train(env, agent, {.steps = 450, .warmup_steps = 100, .finish_last_episode = finish_last_episode}, rng,
+                     {.on_episode = [&](const mapg::EpisodeRecord& r) { records.push_back(r); }});
 }
 
 }  // namespace
@@ -478,8 +477,8 @@ TEST_CASE("finish_last_episode runs the episode the step budget ends in to its e
   // Ending at a boundary already, it takes no step more.
   mapg::Pendulum<float> env;
   mapg::Rng rng(43);
-  const auto exact = mapg::train(env, agent, {.steps = 800, .warmup_steps = 100}, rng,
-                                 {.resume = summary.position(), .finish_last_episode = true});
+  const auto exact = mapg::train(env, agent, {.steps = 800, .warmup_steps = 100, .finish_last_episode = true}, rng,
+                                 {.resume = summary.position()});
   CHECK(exact.steps == 800);
   CHECK(exact.at_episode_boundary);
 }
@@ -932,12 +931,17 @@ TEST_CASE("truncate_csv_rows keeps the header and the first rows, quoted line br
     writer.write_row(1, "two\nlines");
     writer.write_row(2, "last");
   }
+  CHECK(mapg::count_csv_rows(path) == 3);
   mapg::truncate_csv_rows(path, 2);
   CHECK(read_text(path) == "n,text\r\n0,plain\r\n1,\"two\nlines\"\r\n");
+  CHECK(mapg::count_csv_rows(path) == 2);
   mapg::truncate_csv_rows(path, 2);  // nothing to cut
   CHECK(read_text(path) == "n,text\r\n0,plain\r\n1,\"two\nlines\"\r\n");
   CHECK_THROWS_WITH(mapg::truncate_csv_rows(path, 3), Contains("rows.csv") && Contains("2 complete rows"));
   mapg::truncate_csv_rows(path, 0);
   CHECK(read_text(path) == "n,text\r\n");
   CHECK_THROWS_WITH(mapg::truncate_csv_rows(dir / "missing.csv", 0), Contains("missing.csv"));
+  CHECK_THROWS_WITH(mapg::count_csv_rows(dir / "missing.csv"), Contains("missing.csv"));
+  std::ofstream(dir / "killed.csv", std::ios::binary) << "n,text\r\n0,plain\r\n1,\"half a ro";
+  CHECK(mapg::count_csv_rows(dir / "killed.csv") == 1);  // a row without its line break does not count
 }

@@ -1,7 +1,8 @@
 #pragma once
 // The end of a CLI11 parse as the example programs report it: `--help` prints the help and ends with status 0;
 // a bad command line (an unknown flag, a bad value, a value out of bounds) prints "PROGRAM: message" naming the flag
-// and the value, and ends with status 2; an unknown flag comes with the nearest flag the program has. Plus the
+// and the value, and ends with status 2; an unknown flag comes with the nearest flag the program has, and a flag
+// given an empty value with '=' is refused before CLI11 would take the next word for it. Plus the
 // check of a count flag in the settings' words, and such a flag.
 
 #include "common/nearest_name.hpp"
@@ -43,8 +44,27 @@ inline std::string unexpected_words_message(const CLI::App& app, const CLI::Extr
   return message;
 }
 
+/// The message for the first word of `argv` that gives a flag an empty value with '=' (`--out=`, what
+/// `--out="$UNSET"` becomes), or an empty text if there is none. CLI11 would take the next word as the value
+/// instead (`--out= --quiet` writes the records into ./--quiet), so the programs refuse such a word. Words after
+/// `--` are not flags.
+inline std::string empty_assignment_message(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view word = argv[i];
+    if (word == "--") break;
+    if (word.starts_with("--") && word.size() > 3 && word.find('=') == word.size() - 1) {
+      return std::string(word) + ": no value after '='; give one (an empty value is refused)";
+    }
+  }
+  return {};
+}
+
 /// Parses `argv` into `app`. Returns nothing when the program goes on, else the status it ends with.
 inline std::optional<int> parse_flags(CLI::App& app, int argc, char** argv, const char* program) {
+  if (const std::string message = empty_assignment_message(argc, argv); !message.empty()) {
+    std::fprintf(stderr, "%s: %s\nRun with --help for the flags.\n", program, message.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
     return std::nullopt;

@@ -30,7 +30,8 @@ inline const std::vector<Preset>& presets() {
   static const std::vector<Preset> all{
       {"baselines2018",
        "what the thesis ran: OpenAI baselines' DDPG of mid-2018 (LayerNorm, observation normalisation, critic L2, "
-       "tau 0.01, OU dt 0.01, 50 updates after every 100 steps, Glorot initialisation)",
+       "tau 0.01, OU dt 0.01, 50 updates after every 100 steps, Glorot initialisation, both gradients of an update "
+       "from the same parameters)",
        {"mapg", "ddpg", "td3", "svg0"},
        Json{{"agent",
              {{"actor_hidden", {64, 64}},
@@ -48,7 +49,8 @@ inline const std::vector<Preset>& presets() {
               {"critic_l2", 1e-2},
               {"critic_l2_output", true},  // its filter 'output' not in name matched no layer: all kernels decayed
               {"normalize_observations", true},
-              {"observation_clip", 5.0}}},
+              {"observation_clip", 5.0},
+              {"simultaneous_gradients", true}}},  // ddpg.py's train(): both gradients from one session run
             {"noise", {{"type", "ornstein_uhlenbeck"}, {"mu", 0.0}, {"sigma", 0.2}, {"theta", 0.15}, {"dt", 0.01}}},
             {"train",
              {{"warmup_steps", 0},
@@ -75,7 +77,8 @@ inline const std::vector<Preset>& presets() {
               {"layer_norm", false},
               {"critic_l2", 0.0},
               {"critic_l2_output", false},
-              {"normalize_observations", false}}},
+              {"normalize_observations", false},
+              {"simultaneous_gradients", false}}},
             {"noise", {{"type", "ornstein_uhlenbeck"}, {"mu", 0.0}, {"sigma", 0.2}, {"theta", 0.15}, {"dt", 1.0}}},
             {"train",
              {{"warmup_steps", 1000}, {"train_every", 1}, {"updates_per_step", 1}, {"uniform_warmup", false}}}}},
@@ -99,6 +102,7 @@ inline const std::vector<Preset>& presets() {
               {"critic_l2", 0.0},
               {"critic_l2_output", false},
               {"normalize_observations", false},
+              {"simultaneous_gradients", false},
               {"target_noise", 0.2},
               {"target_noise_clip", 0.5},
               {"policy_delay", 2}}},

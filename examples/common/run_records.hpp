@@ -3,6 +3,7 @@
 // again with `train --config`), summary.json (what the run reached, written last) and trace.csv (the first
 // evaluation episodes step by step, thesis Fig. 5.3).
 
+#include "common/config_record.hpp"
 #include "common/run_settings.hpp"
 #include "common/settings_json.hpp"
 
@@ -30,13 +31,6 @@
 #endif
 
 namespace mapg::examples {
-
-inline constexpr std::string_view config_format = "mapg.train.config";
-inline constexpr int config_version = 2;
-
-/// The members of config.json that describe the record rather than the run's settings.
-inline constexpr std::array<std::string_view, 8> config_metadata{
-    "format", "version", "program", "mapg_version", "git_commit", "scalar", "preset", "env_info"};
 
 /// Writes `json` to `path` through a temporary file and a rename (a crash never leaves half a record).
 inline void save_json(const std::filesystem::path& path, const Json& json, const std::string& where) {
@@ -68,52 +62,6 @@ Json config_json(const Settings& settings, const Json& env_info, std::string_vie
   return json;
 }
 
-/// The settings part of a config.json document (its metadata left out), after checking its format and version.
-inline Json config_settings(const Json& record, const std::string& where) {
-  if (!record.is_object()) fail(where, "must be a JSON object (a run's config.json)");
-  const auto format = record.find("format");
-  if (format == record.end() || *format != config_format) {
-    fail(where, "is not a train config.json (its \"format\" must be \"", config_format, "\")");
-  }
-  const auto version = record.find("version");
-  if (version == record.end() || *version != config_version) {
-    fail(where, "is a config.json of version ", version == record.end() ? Json(nullptr).dump() : version->dump(),
-         "; this train reads version ", config_version,
-         " (version 1 records did not hold every setting and cannot be run again)");
-  }
-  Json settings = record;
-  for (const auto key : config_metadata) settings.erase(std::string(key));
-  return settings;
-}
-
-/// Where two settings documents first differ: the key path and the value in each (null where one has no such key;
-/// a setting is never null).
-struct SettingsDifference {
-  std::string path;
-  Json first;
-  Json second;
-};
-
-/// The first key path, in the first document's order and then the second's, at which `first` and `second` differ,
-/// or nothing if they are equal.
-inline std::optional<SettingsDifference> first_difference(const Json& first, const Json& second,
-                                                          const std::string& path = "") {
-  if (!first.is_object() || !second.is_object()) {
-    if (first == second) return std::nullopt;
-    return SettingsDifference{path, first, second};
-  }
-  const auto child = [&](const std::string& key) { return path.empty() ? key : path + "." + key; };
-  for (const auto& [key, value] : first.items()) {
-    const auto other = second.find(key);
-    if (other == second.end()) return SettingsDifference{child(key), value, nullptr};
-    if (auto difference = first_difference(value, *other, child(key))) return difference;
-  }
-  for (const auto& [key, value] : second.items()) {
-    if (!first.contains(key)) return SettingsDifference{child(key), nullptr, value};
-  }
-  return std::nullopt;
-}
-
 /// What `train --config` takes from a run's config.json: its settings, and the env and agent they are of.
 struct ConfigRecord {
   Json settings = Json::object();  ///< config_settings of the document
@@ -134,11 +82,12 @@ inline ConfigRecord parse_config_record(const std::string& text, const std::stri
   }
   const auto name = [&](const char* part) -> std::string {
     const auto group = record.settings.find(part);
-    if (group == record.settings.end() || !group->is_object() || !group->contains("name") ||
-        !(*group)["name"].is_string()) {
+    if (group == record.settings.end() || !group->is_object() || !group->contains("name")) {
       fail(where, part, ".name: missing (a config.json names its env and agent)");
     }
-    return (*group)["name"].get<std::string>();
+    const Json& given = (*group)["name"];
+    if (!given.is_string()) fail(where, part, ".name: must be a name, a text (got ", given.dump(), ")");
+    return given.get<std::string>();
   };
   record.env = name("env");
   record.agent = name("agent");

@@ -74,6 +74,9 @@ inline std::optional<RunnerOptions> parse_command_line(int argc, char** argv) {
       ->type_name("DIR");
   bool no_report = false;
   app.add_flag("--no-report", no_report, "do not write the report at the end");
+  if (const std::string message = examples::empty_assignment_message(argc, argv); !message.empty()) {
+    throw examples::UsageError{message};
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

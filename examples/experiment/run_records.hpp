@@ -3,6 +3,7 @@
 // summary.json and checkpoint; log.txt) and the output directory's experiment.json, the experiment as run, which
 // scripts/experiment_report.py reads.
 
+#include "common/config_record.hpp"
 #include "experiment/experiment_file.hpp"
 
 #include <mapg/core/error.hpp>
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <string>
@@ -54,15 +56,33 @@ enum class RunState { fresh, resumable, complete };
 
 /// The files of one run's directory.
 struct RunFiles {
-  fs::path dir, summary, checkpoint, record, log;
+  fs::path dir, summary, checkpoint, record, log, config;
 
   explicit RunFiles(const fs::path& run_dir)
       : dir(run_dir),
         summary(run_dir / "summary.json"),
         checkpoint(run_dir / "checkpoint.bin"),
         record(run_dir / "run.json"),
-        log(run_dir / "log.txt") {}
+        log(run_dir / "log.txt"),
+        config(run_dir / "config.json") {}
 };
+
+/// Where the settings train recorded for a run (its config.json, `recorded`) differ from those it would run `run`
+/// with now (`expected`: train's config.json for the run's cell, from --dry-run, which differs from the run's only
+/// in the seed), or nothing. Arguments can stay the same while the settings they give change, as when a preset
+/// does. train.finish_last_episode is left out: it says only whether a final checkpoint finished the last episode.
+inline std::optional<examples::SettingsDifference> settings_difference(const Json& recorded, const Json& expected,
+                                                                       const Run& run, const std::string& where) {
+  Json had = examples::config_settings(recorded, where);
+  Json wanted = examples::config_settings(expected, "train's config.json");
+  wanted["seed"] = run.seed;
+  for (Json* settings : {&had, &wanted}) {
+    if (settings->contains("train") && (*settings)["train"].is_object()) {
+      (*settings)["train"].erase("finish_last_episode");
+    }
+  }
+  return examples::first_difference(had, wanted);
+}
 
 /// run.json: what a run directory was started with, so that a later start can tell it holds the same run.
 inline Json run_record(const Run& run, const Experiment& experiment) {
@@ -71,15 +91,16 @@ inline Json run_record(const Run& run, const Experiment& experiment) {
           {"seed", run.seed},                {"args", run.args}};
 }
 
-/// Where `run` stands, after checking that its directory belongs to it (the same train arguments): mapg::Error
-/// naming the directory and the first argument that differs when it holds another run.
-inline RunState inspect(const Run& run, const Experiment& experiment, const RunFiles& files) {
+/// Where `run` stands, after checking that its directory belongs to it (the same train arguments, and, once train
+/// has written its config.json, the same settings as `expected`, train's config.json for it): mapg::Error naming
+/// the directory and the first argument or setting that differs when it holds another run.
+inline RunState inspect(const Run& run, const Experiment& experiment, const RunFiles& files, const Json& expected) {
   if (!fs::exists(files.dir)) return RunState::fresh;
   if (fs::exists(files.record)) {
     const Json recorded = read_json_file(files.record);
-    const Json expected = run_record(run, experiment);
+    const Json expected_record = run_record(run, experiment);
     const Json args = recorded.value("args", Json::array());
-    if (recorded.value("version", 0) != expected["version"] || args != expected["args"]) {
+    if (recorded.value("version", 0) != expected_record["version"] || args != expected_record["args"]) {
       std::string difference;
       for (std::size_t i = 0; difference.empty() && i < std::max(args.size(), run.args.size()); ++i) {
         const std::string was = i < args.size() ? args[i].dump() : "nothing";
@@ -90,6 +111,14 @@ inline RunState inspect(const Run& run, const Experiment& experiment, const RunF
            difference, "); use another --out, or delete that directory to run it anew");
     }
   }
+  if (fs::exists(files.config)) {
+    const Json recorded = read_json_file(files.config);
+    if (const auto difference = settings_difference(recorded, expected, run, files.config.string())) {
+      fail(files.dir.string(), "holds a run with other settings than the experiment's (", files.config.string(),
+           " has ", difference->path, " = ", difference->first.dump(), " where train now gives ",
+           difference->second.dump(), "); use another --out, or delete that directory to run it anew");
+    }
+  }
   if (fs::exists(files.summary) && read_json_file(files.summary).value("status", "") == "complete") {
     return RunState::complete;
   }
@@ -97,12 +126,16 @@ inline RunState inspect(const Run& run, const Experiment& experiment, const RunF
 }
 
 /// Whether `source`, a run directory of another output directory, holds `run` complete: its run.json has the same
-/// train arguments as `run` here, and its summary.json says complete.
-inline bool holds_complete(const Run& run, const Experiment& experiment, const RunFiles& source) {
-  if (!fs::exists(source.record) || !fs::exists(source.summary)) return false;
+/// train arguments as `run` here, its config.json the settings of `expected` (train's config.json for it), and its
+/// summary.json says complete.
+inline bool holds_complete(const Run& run, const Experiment& experiment, const RunFiles& source,
+                           const Json& expected) {
+  if (!fs::exists(source.record) || !fs::exists(source.summary) || !fs::exists(source.config)) return false;
   const Json recorded = read_json_file(source.record);
-  const Json expected = run_record(run, experiment);
-  return recorded.value("version", 0) == expected["version"] && recorded.value("args", Json()) == expected["args"] &&
+  const Json expected_record = run_record(run, experiment);
+  return recorded.value("version", 0) == expected_record["version"] &&
+         recorded.value("args", Json()) == expected_record["args"] &&
+         !settings_difference(read_json_file(source.config), expected, run, source.config.string()) &&
          read_json_file(source.summary).value("status", "") == "complete";
 }
 

@@ -229,18 +229,18 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
 
   std::vector<RunFiles> files;
   std::vector<RunState> states;
-  for (const auto& run : runs) {
-    files.emplace_back(dir / "runs" / run.id);
-    states.push_back(inspect(run, experiment, files.back()));
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    files.emplace_back(dir / "runs" / runs[i].id);
+    states.push_back(inspect(runs[i], experiment, files.back(), configs[i]));
   }
-  // Runs that have not started here but are complete in a --reuse directory with the same arguments: all found
-  // first (a record there that cannot be read stops the runner before anything is copied), then copied, and
-  // complete here too (listed as "reuse" by --dry-run, which copies nothing).
+  // Runs that have not started here but are complete in a --reuse directory with the same arguments and settings:
+  // all found first (a record there that cannot be read stops the runner before anything is copied), then copied,
+  // and complete here too (listed as "reuse" by --dry-run, which copies nothing).
   std::vector<fs::path> complete_elsewhere(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) {
     for (const auto& other : o.reuse) {
       const RunFiles source(fs::path(other) / "runs" / runs[i].id);
-      if (states[i] == RunState::fresh && holds_complete(runs[i], experiment, source)) {
+      if (states[i] == RunState::fresh && holds_complete(runs[i], experiment, source, configs[i])) {
         complete_elsewhere[i] = source.dir;
         break;
       }

@@ -291,8 +291,9 @@ int roll_out_run(int argc, char** argv) {
     return 2;
   }
   if (!frames.empty() || !video.empty()) {
-    const auto config = mapg::examples::load_json(config_file);
-    const auto task = config.at("env").at("name").get<std::string>();
+    // Read as train reads it: a config.json that does not fit is refused naming the file and the key.
+    const std::string task =
+        mapg::examples::parse_config_record(mapg::read_file(config_file, "rollout"), config_file.string()).env;
     const bool mujoco = std::find(task_names.begin(), task_names.end(), task) != task_names.end();
     if (!mujoco && !task.starts_with("torcs")) {
       std::fprintf(stderr, "rollout: --frames and --video draw the MuJoCo tasks and the racing simulator; %s is a run "

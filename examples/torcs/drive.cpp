@@ -282,6 +282,9 @@ std::string write_distances(const std::filesystem::path& path, const std::vector
   return text;
 }
 
+// A trained driver's schedule: --steps, the first --warmup of them before any update.
+mapg::TrainConfig schedule_of(const Options& o) { return {.steps = o.steps, .warmup_steps = o.warmup}; }
+
 template <class Agent>
 int run_learning(const Options& o) {
   const std::filesystem::path dir = o.out;
@@ -299,7 +302,7 @@ int run_learning(const Options& o) {
               env.simulation().track().length(), static_cast<long long>(o.steps),
               static_cast<unsigned long long>(o.seed));
   std::fflush(stdout);
-  const auto summary = mapg::train(env, agent, {.steps = o.steps, .warmup_steps = o.warmup}, train_rng,
+  const auto summary = mapg::train(env, agent, schedule_of(o), train_rng,
                                    {.on_episode = [&](const mapg::EpisodeRecord& r) {
                                      const auto& e = env.episode_log().back();
                                      char row[200];
@@ -357,7 +360,17 @@ int main(int argc, char** argv) {
                  "server's");
     }
     if (!o.scr) (void)load_track(o.env.track, shipped_track_dir());
-    if (!o.scr && o.driver != "scripted") (void)load_track(o.validation, shipped_track_dir());
+    if (!o.scr && o.driver != "scripted") {
+      (void)load_track(o.validation, shipped_track_dir());
+      const mapg::TrainConfig schedule = schedule_of(o);
+      if (o.warmup >= o.steps) {
+        mapg::fail("--warmup", "must be < --steps (", o.steps, "), or no update would ever run (got ", o.warmup, ")");
+      }
+      if (!mapg::updates_at_all(schedule, mapg::MapgConfig{}.batch_size)) {
+        mapg::fail("--steps", "no update would ever run: the replay holds a batch of ", mapg::MapgConfig{}.batch_size,
+                   " transitions after that many steps (got ", o.steps, ")");
+      }
+    }
   } catch (const mapg::Error& e) {
     std::fprintf(stderr, "drive: %s\nRun with --help for the flags.\n", e.what());
     return 2;

@@ -10,6 +10,9 @@
 #include "common/settings_cli.hpp"
 #include "common/settings_json.hpp"
 
+#include <mapg/train/checkpoint.hpp>
+#include <mapg/train/csv.hpp>
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -226,8 +229,8 @@ inline void add_option_flags(CLI::App& app, TrainConfig& train, EvaluationSettin
       ->check(non_empty("directory"));
   app.add_option("--checkpoint", options.checkpoint,
                  "save the agent (with its replay) and the run's position to FILE at the end of the run; the last "
-                 "episode then runs to its end, past train.steps, so that --resume continues exactly. Ctrl-C or "
-                 "SIGTERM also finishes the episode, saves and exits")->type_name("FILE")
+                 "episode then runs to its end, past train.steps (train.finish_last_episode), so that --resume "
+                 "continues exactly. Ctrl-C or SIGTERM also finishes the episode, saves and exits")->type_name("FILE")
       ->check(non_empty("file path"));
   app.add_flag_callback("--no-final-checkpoint", [&options] { options.final_checkpoint = false; },
                         "with --checkpoint: save only when stopped and every --checkpoint-every steps, not at the end, "
@@ -312,26 +315,133 @@ inline void check_checkpoint_paths(const TrainOptions& options) {
   fs::remove(probe, error);
 }
 
-/// Refuses (UsageError) to resume a run into `out` unless it holds that run's records, config.json and
-/// episodes.csv, with the settings of `config`, the resumed run's config.json, train.steps (the total) aside: the
-/// resumed run appends to the records, and its config.json is to describe the whole run.
-inline void check_resumed_records(const std::filesystem::path& out, const Json& config) {
-  const std::filesystem::path recorded_file = out / "config.json";
+/// Whether `name` is a file train writes into a run's --out directory: config.json, episodes.csv,
+/// episode_times.csv, eval.csv and eval-<sampler>.csv, eval_curve.csv, trace.csv, agent.ckpt, summary.json and
+/// learning_curve.png, and the rollout-<sampler>.csv of `train --rollout` (its films go to videos/step-N.mp4).
+inline bool is_run_record(std::string_view name) {
+  static constexpr std::array<std::string_view, 8> files{"config.json",  "episodes.csv", "episode_times.csv",
+                                                         "eval_curve.csv", "trace.csv",  "agent.ckpt",
+                                                         "summary.json", "learning_curve.png"};
+  if (std::find(files.begin(), files.end(), name) != files.end()) return true;
+  const bool csv = name.ends_with(".csv");
+  return name == "eval.csv" || (csv && name.starts_with("eval-")) || (csv && name.starts_with("rollout-"));
+}
+
+/// Removes the records an earlier run left in `out` (is_run_record, and videos/step-N.mp4), so that a new run in
+/// the same directory is not mixed with them: the plot would draw the old eval_curve.csv, and `rollout --run`
+/// would roll out the old agent.ckpt. Other files are left alone.
+inline void remove_earlier_records(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  const auto remove_matching = [](const fs::path& dir, const auto& matches) {
+    std::error_code error;
+    if (!fs::is_directory(dir, error)) return;
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_regular_file() && matches(name)) fs::remove(entry.path());
+    }
+  };
+  remove_matching(out, [](std::string_view name) { return is_run_record(name); });
+  remove_matching(out / "videos",
+                  [](std::string_view name) { return name.starts_with("step-") && name.ends_with(".mp4"); });
+}
+
+/// Refuses (UsageError naming the flag) a --checkpoint or --resume file that is one of the records train writes
+/// into `options.out`: the final agent.ckpt would replace the checkpoint, and the records would overwrite it.
+inline void check_checkpoint_not_a_record(const TrainOptions& options) {
+  namespace fs = std::filesystem;
   std::error_code error;
-  if (!std::filesystem::is_regular_file(recorded_file, error) ||
-      !std::filesystem::is_regular_file(out / "episodes.csv", error)) {
+  const fs::path out = fs::weakly_canonical(options.out, error);
+  using Flag = std::pair<const char*, const std::string*>;
+  for (const auto& [flag, file] : {Flag{"--checkpoint", &options.checkpoint}, Flag{"--resume", &options.resume}}) {
+    if (file->empty()) continue;
+    const fs::path path = fs::weakly_canonical(*file, error);
+    if (path.parent_path() == out && is_run_record(path.filename().string())) {
+      throw UsageError{std::string(flag) + " " + *file + ": is " + path.filename().string() + ", a record train " +
+                       "writes into --out " + options.out + "; give the checkpoint another name (e.g. " +
+                       (fs::path(options.out) / "checkpoint.ckpt").string() + ")"};
+    }
+  }
+}
+
+/// The settings a checkpoint of a run records and a resume must keep: config.json's settings (config_settings)
+/// but for where the run ends, train.steps (the total, which a resume may raise) and train.finish_last_episode
+/// (a run saved between episodes goes on alike with either).
+inline Json resumable_settings(const Json& config, const std::string& where) {
+  Json settings = config_settings(config, where);
+  if (settings.contains("train") && settings["train"].is_object()) {
+    for (const char* key : {"steps", "finish_last_episode"}) settings["train"].erase(key);
+  }
+  return settings;
+}
+
+/// What train writes to its checkpoints' `label` header (CheckpointOptions::label): the run's resumable_settings
+/// as one line of JSON, so that --resume continues only a checkpoint of the same run.
+inline std::string checkpoint_label(const Json& config) { return resumable_settings(config, "config.json").dump(); }
+
+/// Refuses (UsageError), before anything is written, to resume `options.resume` into `options.out` with the
+/// settings of `config` (the resumed run's config.json) unless
+/// - `out` holds that run's records, config.json, episodes.csv and episode_times.csv, with the same settings
+///   (resumable_settings): the resumed run appends to the records, and its config.json describes the whole run;
+/// - the checkpoint was saved by a run with those settings (its label, checkpoint_label), and holds a position;
+/// - train.steps does not end the run before what the records already hold (the checkpoint's step, or the
+///   recorded train.steps when the last episode ran past it);
+/// - the episode records hold the checkpoint's episodes (a resume cuts them back to those).
+inline void check_resume(const TrainOptions& options, const Json& config) {
+  namespace fs = std::filesystem;
+  const fs::path out = options.out;
+  const fs::path recorded_file = out / "config.json";
+  std::error_code error;
+  if (!fs::is_regular_file(recorded_file, error) || !fs::is_regular_file(out / "episodes.csv", error)) {
     throw UsageError{"--resume: --out " + out.string() + " holds no records of a run (config.json and "
                      "episodes.csv); give the --out of the run that saved the checkpoint"};
   }
-  Json recorded = config_settings(load_json(recorded_file), recorded_file.string());
-  Json given = config_settings(config, "config.json");
-  for (Json* settings : {&recorded, &given}) {
-    if (settings->contains("train") && (*settings)["train"].is_object()) (*settings)["train"].erase("steps");
+  const Json recorded_config = load_json(recorded_file);
+  const Json given = resumable_settings(config, "config.json");
+  const auto refuse_difference = [](const std::string& whose, const Json& had, const Json& giving) {
+    if (const auto difference = first_difference(had, giving)) {
+      throw UsageError{"--resume: " + whose + " has " + difference->path + " = " + difference->first.dump() +
+                       ", and these settings give " + difference->second.dump() +
+                       "; a resumed run keeps its settings but for train.steps, the total, and "
+                       "train.finish_last_episode"};
+    }
+  };
+  refuse_difference("the run in " + out.string(), resumable_settings(recorded_config, recorded_file.string()), given);
+
+  CheckpointReader checkpoint(options.resume);
+  if (!checkpoint.has_header("label") || !checkpoint.has_field("train.steps")) {
+    throw UsageError{"--resume " + options.resume + ": is not a checkpoint train saved with --checkpoint (it has no " +
+                     (checkpoint.has_header("label") ? "train position" : "run settings") +
+                     "); a run's agent.ckpt is its final agent, for rollout, and cannot be resumed"};
   }
-  if (const auto difference = first_difference(recorded, given)) {
-    throw UsageError{"--resume: the run in " + out.string() + " has " + difference->path + " = " +
-                     difference->first.dump() + ", and these settings give " + difference->second.dump() +
-                     "; a resumed run keeps its settings but for train.steps, the total"};
+  Json saved;
+  try {
+    saved = Json::parse(checkpoint.header("label"));
+  } catch (const Json::exception&) {
+    throw UsageError{"--resume " + options.resume + ": its label is not the run settings train writes there"};
+  }
+  refuse_difference("the checkpoint " + options.resume, saved, given);
+
+  std::int64_t at_step = 0;
+  std::int64_t episodes = 0;
+  checkpoint.field("train.steps", at_step);
+  checkpoint.field("train.episodes", episodes);
+  const std::int64_t steps = config.at("train").at("steps").get<std::int64_t>();
+  const Json recorded_steps = recorded_config.value("/train/steps"_json_pointer, Json(at_step));
+  const std::int64_t least =
+      recorded_steps.is_number_integer() ? std::min(at_step, recorded_steps.get<std::int64_t>()) : at_step;
+  if (steps < least) {
+    throw UsageError{"--resume: train.steps " + std::to_string(steps) + " would end the run before its records "
+                     "do: the checkpoint is at step " + std::to_string(at_step) + " of a run of train.steps " +
+                     recorded_steps.dump() + "; give train.steps " + std::to_string(least) + " or more"};
+  }
+  for (const char* file : {"episodes.csv", "episode_times.csv"}) {
+    const fs::path path = out / file;
+    const std::size_t rows = fs::is_regular_file(path, error) ? count_csv_rows(path) : 0;
+    if (rows < static_cast<std::size_t>(std::max<std::int64_t>(episodes, 0))) {
+      throw UsageError{"--resume: " + path.string() + " holds " + std::to_string(rows) + " episodes, and the "
+                       "checkpoint " + options.resume + " was saved after " + std::to_string(episodes) +
+                       "; give the --out of the run that saved it"};
+    }
   }
 }
 

@@ -164,10 +164,11 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     return 0;
   }
 
+  // Every checkpoint of the run names its settings, so that --resume continues only this run (check_resume).
+  const std::string label = checkpoint_label(config);
   TrainPosition position{};
   if constexpr (detail::Checkpointable<Agent>) {
     if (!o.resume.empty()) {
-      check_resumed_records(dir, config);
       load_checkpoint(o.resume, agent, train_rng, env.name(), &position);
       std::printf("resuming from %s at step %lld (%lld episodes, %lld updates)\n", o.resume.c_str(),
                   static_cast<long long>(position.steps), static_cast<long long>(position.episodes),
@@ -184,13 +185,15 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   }
 
   // Only now, when the run is sure to start: a refused one leaves no directory behind.
+  // (A resume was checked against the records before, by check_resume.)
+  const bool resumed = !o.resume.empty();
   create_directory_of("--out", dir);
+  if (!resumed) remove_earlier_records(dir);
   std::filesystem::remove(dir / "summary.json");  // it marks a complete run: not this one, not yet
   save_json(dir / "config.json", config, "config.json");
   // episodes.csv holds what the settings determine, so that `train --config` reproduces it byte for byte; the
   // wall-clock times go to episode_times.csv. A resumed run keeps the episodes up to its checkpoint (a process
   // killed after it may have written more).
-  const bool resumed = !o.resume.empty();
   if (resumed) {
     for (const char* file : {"episodes.csv", "episode_times.csv"}) {
       truncate_csv_rows(dir / file, static_cast<std::size_t>(position.episodes));
@@ -259,7 +262,8 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
     if (every > 0 && reached.steps >= next_evaluation) evaluate_periodically(reached.steps);
     if constexpr (detail::Checkpointable<Agent>) {
       if (o.checkpoint_every > 0 && reached.steps - saved_at >= o.checkpoint_every) {
-        save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = has_replay, .position = &reached});
+        save_checkpoint(o.checkpoint, agent, train_rng, env.name(),
+                        {.include_replay = has_replay, .position = &reached, .label = label});
         saved_at = reached.steps;
       }
     }
@@ -290,9 +294,7 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
                          .on_boundary = save_periodically,
                          .stop = stoppable ? &detail::interrupted : nullptr,
                          .stop_at_episode_end = !o.checkpoint.empty(),
-                         .resume = position,
-                         // A checkpoint resumes exactly only between episodes: the last one runs to its end.
-                         .finish_last_episode = !o.checkpoint.empty() && o.final_checkpoint};
+                         .resume = position};
   const TrainSummary summary =
       trained ? TrainSummary{.steps = position.steps, .episodes = position.episodes, .updates = position.updates,
                              .at_episode_boundary = true}
@@ -306,10 +308,12 @@ int run_training(const RunPlan<typename EnvKind::Config>& plan, const TrainOptio
   times.close();
   if constexpr (detail::Checkpointable<Agent>) {
     if (!o.checkpoint.empty() && (o.final_checkpoint || summary.stopped)) {
-      // finish_last_episode and stop_at_episode_end end a checkpointed run between episodes, always.
+      // train.finish_last_episode (set by --checkpoint) and stop_at_episode_end end a checkpointed run between
+      // episodes, always.
       if (!summary.at_episode_boundary) fail("train", "the run ended inside an episode; no checkpoint was saved");
       const TrainPosition reached = summary.position();
-      save_checkpoint(o.checkpoint, agent, train_rng, env.name(), {.include_replay = has_replay, .position = &reached});
+      save_checkpoint(o.checkpoint, agent, train_rng, env.name(),
+                      {.include_replay = has_replay, .position = &reached, .label = label});
       if (reached.steps > schedule.steps) {
         std::printf("the last episode ran to its end, %lld steps past train.steps, so that the checkpoint resumes "
                     "exactly\n", static_cast<long long>(reached.steps - schedule.steps));

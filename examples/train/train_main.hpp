@@ -88,6 +88,16 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   if (!options.final_checkpoint && options.checkpoint.empty()) {
     throw UsageError{"--no-final-checkpoint needs --checkpoint FILE"};
   }
+  // A final checkpoint resumes exactly only between episodes, so with one the episode the step budget ends in runs
+  // to its end. It is a setting, so that config.json records it and `train --config` repeats the run without
+  // --checkpoint too.
+  if (!options.checkpoint.empty() && options.final_checkpoint) {
+    if (app.get_option("--train.finish_last_episode")->count() > 0 && !settings.train.finish_last_episode) {
+      throw UsageError{"--train.finish_last_episode false: --checkpoint saves the run at its end, which resumes "
+                       "exactly only between episodes; add --no-final-checkpoint to save only when stopped"};
+    }
+    settings.train.finish_last_episode = true;
+  }
   if (ranks.size() > 1) {
     // Every rank checks the same command line, so every rank refuses it alike.
     const std::string launch = " (in a launch of " + std::to_string(ranks.size()) + " MPI ranks)";
@@ -98,6 +108,10 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
     if (!options.checkpoint.empty() || !options.resume.empty()) {
       throw UsageError{std::string(options.resume.empty() ? "--checkpoint" : "--resume") +
                        ": not over MPI ranks yet" + launch + "; a checkpoint holds one rank's replay and noise"};
+    }
+    if (settings.train.finish_last_episode) {
+      throw UsageError{"--train.finish_last_episode: not over MPI ranks yet" + launch +
+                       "; the ranks' episodes end at different steps, and every update waits for all of them"};
     }
   }
   const bool rollout = !options.rollout.run.empty();
@@ -114,6 +128,7 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
     options.out = "runs/" + env_part + "-" + settings.agent.name + "-M" + std::to_string(settings.heads()) + "-s" +
                   std::to_string(settings.seed);
   }
+  check_checkpoint_not_a_record(options);
 
   if constexpr (!AgentKind::Training::has_replay) {  // refused before --dry-run answers, as a run refuses them
     if (options.checkpoint_every > 0) {
@@ -127,6 +142,7 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   }
 
   const Json config = config_json(settings, EnvKind::info(settings.env.config), source_commit(), preset_used);
+  if (!options.resume.empty() && !rollout) check_resume(options, config);
   if (options.dry_run) {
     std::printf("%s\n", config.dump(2).c_str());
     return 0;

@@ -59,6 +59,16 @@ if [ "$status" -ne 1 ] || ! grep -Fq "mapg-experiment: mapg: --out: $dir/file/ou
   failures=$((failures + 1))
 fi
 
+# A flag given an empty value with '=' (what --out="$UNSET" becomes) is refused: CLI11 would take the next word.
+(cd "$dir" && "$runner" "$dir/good.json" --train "$train" --jobs 1 --out= --dry-run > "$dir/empty.log" 2>&1)
+status=$?
+if [ "$status" -ne 2 ] || ! grep -Fq "mapg-experiment: --out=: no value after '='" "$dir/empty.log" ||
+    [ -e "$dir/--dry-run" ]; then
+  echo "FAILED empty: status $status, expected 2, the flag named and nothing written; it printed:"
+  cat "$dir/empty.log"
+  failures=$((failures + 1))
+fi
+
 # A run that fails: train's error line in the summary, though a usage text follows it in the log.
 cat > "$dir/failing-train" <<'SH'
 #!/bin/sh

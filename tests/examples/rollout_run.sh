@@ -6,8 +6,8 @@
 #   3. other algorithms and envs: A3C on the pendulum, TD3 on the racing simulator, whose steps --video and --frames
 #      draw from above; on Hopper the CSV has the joint positions, and --frames draws one picture per step;
 #   4. refused with a message, writing no CSV: a run saved with --no-save-agent, a directory without a run, a
-#      config.json that does not fit the checkpoint, a fixed head the agent does not have, frames of a run on the
-#      pendulum.
+#      config.json that does not fit the checkpoint or does not name its env, a fixed head the agent does not have,
+#      frames of a run on the pendulum.
 # Usage: rollout_run.sh TRAIN_PROGRAM ROLLOUT_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
@@ -93,4 +93,9 @@ sed -i 's/"heads": 3/"heads": 4/' "$dir/edited/config.json"
 refuse edited "does not fit the agent of .*config.json: .*heads = 3.*heads = 4" --run "$dir/edited"
 refuse head "sampler fixed:7: the agent has 3 heads" --run "$dir/mapg" --sampler fixed:7
 refuse frames "rollout: --frames and --video draw the MuJoCo tasks and the racing simulator; .* is a run on pendulum" --run "$dir/mapg" --frames "$dir/x"
+# A config.json whose env name is not a text, read before the frames are drawn: named, as train names it.
+cp -r "$dir/mapg" "$dir/badname"
+sed -i 's/"name": "pendulum"/"name": 5/' "$dir/badname/config.json"
+refuse badname "^rollout: mapg: $dir/badname/config.json: env.name: must be a name, a text (got 5)$" \
+  --run "$dir/badname" --frames "$dir/y"
 echo "rollout --run: OK"

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # A run of `train` is fully described by its config.json: `train --config DIR/config.json` runs it again and writes
 # the same episodes.csv and eval.csv, byte for byte. Settings given as flags are recorded, and a flag after
-# --config overrides one setting. Usage: train_config_rerun.sh TRAIN_PROGRAM SCRATCH_DIR
+# --config overrides one setting. A run whose --checkpoint finished its last episode past train.steps records
+# that, and is repeated without --checkpoint; a new run in an earlier run's --out leaves none of its records.
+# Usage: train_config_rerun.sh TRAIN_PROGRAM SCRATCH_DIR
 set -euo pipefail
 train=$1
 dir=$2
@@ -56,4 +58,26 @@ status=0; "$train" --config "$dir/bad-preset.json" --out "$dir/refused" 2> "$dir
 [ "$status" -ne 0 ] && grep -q "preset: must be a preset's name or null (got 5)" "$dir/bad-preset.err" &&
   [ ! -e "$dir/refused" ] ||
   { cat "$dir/bad-preset.err"; echo "FAIL: a record's preset 5 was not refused (status $status)"; exit 1; }
+# With --checkpoint a budget that ends inside an episode runs that episode to its end, and config.json says so
+# (train.finish_last_episode): run again from it without --checkpoint, the run ends where the first did.
+"$train" --env pendulum --algo ddpg --seed 4 --steps 1300 --warmup 500 --eval-episodes 2 --quiet --no-plot \
+  --out "$dir/finished" --checkpoint "$dir/finished.ckpt" > "$dir/finished.log"
+python3 -c 'import json,sys; t=json.load(open(sys.argv[1]))["train"]; assert t["steps"] == 1300 and t["finish_last_episode"] is True, t' \
+  "$dir/finished/config.json"
+"$train" --config "$dir/finished/config.json" --quiet --no-plot --out "$dir/finished-again" > "$dir/finished-again.log"
+for file in episodes.csv eval.csv; do
+  cmp "$dir/finished/$file" "$dir/finished-again/$file" || { echo "$file differs in the finished run again"; exit 1; }
+done
+[ "$(tail -n 1 "$dir/finished-again/episodes.csv" | cut -d, -f2)" = 1400 ] ||
+  { echo "the finished run again did not end at step 1400"; tail -n 1 "$dir/finished-again/episodes.csv"; exit 1; }
+
+# A new run in the --out of an earlier one leaves none of the earlier run's records behind (the plot would draw
+# them, rollout would roll out its agent.ckpt); files train does not write stay.
+cp -r "$dir/first" "$dir/reused" && touch "$dir/reused/notes.txt"
+"$train" --config "$dir/first/config.json" --seed 8 --sampler uniform --trace-episodes 0 --no-save-agent --quiet \
+  --no-plot --out "$dir/reused" > "$dir/reused.log"
+for file in eval-greedy.csv trace.csv agent.ckpt; do
+  [ ! -e "$dir/reused/$file" ] || { echo "the new run left the earlier run's $file"; exit 1; }
+done
+[ -e "$dir/reused/notes.txt" ] || { echo "the new run removed a file train does not write"; exit 1; }
 echo "train --config reproduced episodes.csv and eval.csv byte for byte, and kept the record's preset"

@@ -3,7 +3,9 @@
 # it could not use: an empty --resume or --checkpoint (an unset variable), a directory, a directory that does not
 # exist, one it cannot write; a refused start leaves no --out directory behind and the records of an earlier run as
 # they were; --dry-run refuses what a run refuses; a choice (--preset, --env, ...) given twice is refused; so is a
-# resume into an --out without the run's records or with other settings than they hold.
+# resume into an --out without the run's records or with other settings than they hold, from another run's
+# checkpoint, to a total before the records end, or into records shorter than the checkpoint; a checkpoint that
+# is one of the run's records; a flag given an empty value with '='.
 # Usage: train_refusals.sh TRAIN_PROGRAM SCRATCH_DIR
 set -uo pipefail
 train=$1
@@ -49,11 +51,42 @@ cp "$dir/saved/config.json" "$dir/saved-config.json" && cp "$dir/saved/episodes.
 refused resume_elsewhere "^train: --resume: --out $dir/p holds no records of a run \(config.json and episodes.csv\)" \
   "${common[@]}" --out "$dir/p" --resume "$dir/saved.ckpt"
 refused resume_other "^train: --resume: the run in $dir/saved has agent.tau = 0.001, and these settings give 0.5; a \
-resumed run keeps its settings but for train.steps, the total$" \
+resumed run keeps its settings but for train.steps, the total, and train.finish_last_episode$" \
   "${common[@]}" --out "$dir/saved" --resume "$dir/saved.ckpt" --agent.tau 0.5
-for f in config.json episodes.csv; do
-  cmp -s "$dir/saved/$f" "$dir/saved-$f" || { echo "FAILED: a refused resume changed $f"; failures=$((failures + 1)); }
+# ... or from another run's checkpoint, one that is not a --checkpoint of a run, or to a total before its records end.
+"$train" "${common[@]}" --agent.tau 0.5 --out "$dir/other" --checkpoint "$dir/other.ckpt" > "$dir/other.log"
+refused resume_other_checkpoint "^train: --resume: the checkpoint $dir/other.ckpt has agent.tau = 0.5, and these \
+settings give 0.001;" "${common[@]}" --out "$dir/saved" --resume "$dir/other.ckpt"
+refused resume_final_agent "^train: --resume $dir/other/agent.ckpt: is not a checkpoint train saved with --checkpoint" \
+  "${common[@]}" --out "$dir/saved" --resume "$dir/other/agent.ckpt"
+refused resume_shorter "^train: --resume: train.steps 200 would end the run before its records do: the checkpoint is \
+at step 400 of a run of train.steps 400; give train.steps 400 or more$" --env pendulum --algo ddpg --steps 200 \
+  --warmup 100 --eval-episodes 1 --quiet --no-plot --out "$dir/saved" --resume "$dir/saved.ckpt"
+# ... or into records that end before the checkpoint does (a run of 200 steps, a checkpoint of the same settings
+# at 400): refused before config.json or summary.json is touched.
+"$train" --env pendulum --algo ddpg --steps 200 --warmup 100 --eval-episodes 1 --quiet --no-plot --out "$dir/short" \
+  > "$dir/short.log"
+cp "$dir/short/config.json" "$dir/short-config.json" && cp "$dir/short/summary.json" "$dir/short-summary.json"
+refused resume_fewer_rows "^train: --resume: $dir/short/episodes.csv holds 1 episodes, and the checkpoint \
+$dir/saved.ckpt was saved after 2;" "${common[@]}" --out "$dir/short" --resume "$dir/saved.ckpt"
+for f in config.json summary.json; do
+  cmp -s "$dir/short/$f" "$dir/short-$f" || { echo "FAILED: a refused resume changed $f"; failures=$((failures + 1)); }
 done
+# A checkpoint that is one of the run's own records would be overwritten by it (the final agent.ckpt).
+refused checkpoint_record "^train: --checkpoint $dir/saved/agent.ckpt: is agent.ckpt, a record train writes into \
+--out $dir/saved;" "${common[@]}" --out "$dir/saved" --checkpoint "$dir/saved/agent.ckpt"
+for f in config.json episodes.csv; do
+  cmp -s "$dir/saved/$f" "$dir/saved-$f" || { echo "FAILED: a refused start changed $f"; failures=$((failures + 1)); }
+done
+# A flag given an empty value with '=' (what --out="$UNSET" becomes): CLI11 would take the next word for it.
+pushd "$dir" > /dev/null
+refused empty_assignment "^train: --out=: no value after '='" "${common[@]}" --out= --seed 4
+refused empty_assignment_checkpoint "^train: --checkpoint=: no value after '='" "${common[@]}" --out "$dir/r" \
+  --checkpoint= --quiet
+if [ -e ./--seed ] || [ -e ./--quiet ]; then
+  echo "FAILED: an empty --flag= took the next word"; failures=$((failures + 1))
+fi
+popd > /dev/null
 # Refused once the agent is known: still no directory.
 refused a3c_every "--checkpoint-every is for the off-policy agents" --env pendulum --algo a3c --steps 2000 --quiet \
   --out "$dir/g" --checkpoint "$dir/g.ckpt" --checkpoint-every 100
@@ -82,7 +115,7 @@ fails 1 out_under_file "^train: mapg: --out: $dir/file/m: cannot create the dire
 # Networks that no machine's address space holds (4 · 10^14 bytes a layer): the sizes named, no directory made.
 fails 1 huge "^train: mapg: agent: not enough memory to build agent ddpg .*critic_hidden = \[10000000,10000000\]" \
   "${common[@]}" --out "$dir/n" --agent.critic_hidden 10000000,10000000
-for out in a b c d e f g h i k l n p; do
+for out in a b c d e f g h i k l n p r; do
   if [ -e "$dir/$out" ]; then echo "FAILED: a refused start left $dir/$out behind"; failures=$((failures + 1)); fi
 done
 [ ! -e "$dir/g.ckpt.tmp" ] || { echo "FAILED: the writability check left $dir/g.ckpt.tmp"; failures=$((failures + 1)); }

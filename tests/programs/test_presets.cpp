@@ -99,6 +99,7 @@ TEST_CASE("baselines2018 sets every value of baselines' 2018 DDPG over whatever 
   CHECK(agent.critic_l2_output);  // baselines' filter `'output' not in name` matched no layer of its critic
   CHECK(agent.normalize_observations);
   CHECK(agent.observation_clip == 5.0);
+  CHECK(agent.simultaneous_gradients);  // ddpg.py's train(): both gradients from one session run
   CHECK(settings.noise.type == "ornstein_uhlenbeck");
   CHECK(ou.mu == 0.0);
   CHECK(ou.sigma == 0.2);

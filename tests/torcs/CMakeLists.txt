@@ -34,6 +34,10 @@ if(MAPG_BUILD_EXAMPLES)
   mapg_command_line_test(example.drive_unknown_flag drive "--no-such-flag 3" 2 "no-such-flag")
   mapg_command_line_test(example.drive_relation drive "--env.car.rpm_tickover 9500" 2 "env\\.car\\.rpm_tickover")
   mapg_command_line_test(example.drive_bad_track drive "--track nowhere" 2 "no shipped track named 'nowhere'")
+  mapg_command_line_test(example.drive_warmup drive "--driver ddpg --steps 10 --warmup 1000" 2
+    "--warmup: must be < --steps \\(10\\)")
+  mapg_command_line_test(example.drive_no_update drive "--driver mapg --steps 50 --warmup 0" 2
+    "--steps: no update would ever run")
   mapg_command_line_test(example.torcs_server_help torcs_server "--help" 0 "--server\\.tick.*--server\\.car\\.mass")
   mapg_command_line_test(example.torcs_server_bad_value torcs_server "--tick=5" 2 "--server\\.tick.*5")
   # A port beyond 16 bits and negative limits (which would mean "no limit") are refused; the server listens on

@@ -19,7 +19,9 @@ struct A3cTraining {
   template <class MakeEnv, class Env, class Agent>
   TrainSummary operator()(const MakeEnv& make_env, Env& /*env*/, Agent& agent, const TrainConfig& schedule, Rng& rng,
                           const TrainHooks& hooks) const {
-    return train_a3c(make_env, agent, {.steps = schedule.steps, .progress = schedule.progress}, rng, hooks);
+    const A3cTrainConfig config{
+        .steps = schedule.steps, .finish_last_episode = schedule.finish_last_episode, .progress = schedule.progress};
+    return train_a3c(make_env, agent, config, rng, hooks);
   }
 };
 

@@ -25,6 +25,10 @@ public:
     }
     center_ = (high + low) / S(2);
     half_range_ = (high - low) / S(2);
+    // A bound maps to ±1 up to the rounding of (a − center) / half_range, which grows with |center| / half_range
+    // (a narrow box far from 0): a few ulps of the centre, in units of the half range.
+    slack_ = (S(16) * Eigen::NumTraits<S>::epsilon()) *
+             (S(1) + center_.array().abs() / half_range_.array()).matrix();
   }
 
   [[nodiscard]] Index size() const noexcept { return center_.size(); }
@@ -41,19 +45,22 @@ public:
     out = ((normalized.array().colwise() * half_range_.array()).colwise() + center_.array()).matrix();
   }
 
-  /// The normalised action for an env-scale one; throws unless it lies in the box and is finite.
+  /// The normalised action for an env-scale one, in [-1, 1]; throws unless it lies in the box and is finite. An
+  /// action on a bound, or one the agent handed out (to_env of a value in [-1, 1]), maps back to within rounding
+  /// of ±1, and that rounding is taken off: the result is exactly within [-1, 1], as the replay requires.
   template <class Derived>
   void to_normalized(const Eigen::MatrixBase<Derived>& action, Vector<S>& out, std::string_view where) const {
     if (action.size() != size()) fail(std::string(where), "action has ", action.size(), " entries, the env takes ", size());
     out = (action - center_).cwiseQuotient(half_range_);
-    constexpr S slack = S(1) + S(16) * Eigen::NumTraits<S>::epsilon();
-    if (!(out.array().abs() <= slack).all()) {  // also catches NaN
+    if (!(out.array().abs() <= S(1) + slack_.array()).all()) {  // also catches NaN
       fail(std::string(where), "action is outside the env's bounds or not finite (normalised: ", out.transpose(), ")");
     }
+    out = out.cwiseMax(S(-1)).cwiseMin(S(1));
   }
 
 private:
   Vector<S> center_, half_range_;
+  Vector<S> slack_;  // per dimension: how far past ±1 rounding can take a bound (normalised units)
 };
 
 }  // namespace mapg

@@ -58,6 +58,10 @@ struct MapgConfig {
   bool critic_l2_output = false;        ///< the output layer's weights are decayed too (baselines 2018 did)
   bool normalize_observations = false;  ///< the networks see running-normalised observations (observation_normalizer.hpp)
   double observation_clip = 5;          ///< normalised observations are clipped to ±observation_clip
+  /// true: the actor's gradient is taken under the critic as it was before this update's step, both gradients
+  /// from the same parameters, as baselines' 2018 DDPG computed them (in one session run); false: under the
+  /// critic after its step, Algorithm 1's order (DDPG paper, thesis), as Fujimoto's TD3 code does.
+  bool simultaneous_gradients = false;
 
   template <class Self, class Visit>
   static void describe(Self& self, Visit&& visit) {
@@ -88,6 +92,8 @@ struct MapgConfig {
                   "feed the networks running-normalised observations (mean and std of the stored ones)"));
     visit(Setting("observation_clip", self.observation_clip, "normalised observations are clipped to +-this")
               .above(0));
+    visit(Setting("simultaneous_gradients", self.simultaneous_gradients,
+                  "the actor's gradient under the critic before its step, as baselines 2018 (false: after it)"));
   }
 
   /// Throws mapg::Error naming the first field that is out of range (as `name.field`), and its value.

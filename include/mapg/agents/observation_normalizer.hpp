@@ -29,14 +29,11 @@ public:
 
   /// Statistics of `size` components; normalized values are clipped to [−clip, clip].
   ObservationNormalizer(Index size, double clip)
-      : clip_(clip),
-        sum_(Vector<double>::Zero(size)),
+      : clip_(checked_clip(clip)),
+        sum_(Vector<double>::Zero(checked_size(size))),
         sum_squares_(Vector<double>::Constant(size, prior)),
         mean_(Vector<S>::Zero(size)),
-        inverse_std_(Vector<S>::Ones(size)) {
-    require(size > 0, "ObservationNormalizer", "size must be positive", size);
-    require(clip > 0, "ObservationNormalizer", "clip must be positive", clip);
-  }
+        inverse_std_(Vector<S>::Ones(size)) {}
 
   [[nodiscard]] Index size() const noexcept { return sum_.size(); }
   [[nodiscard]] double clip() const noexcept { return clip_; }
@@ -102,6 +99,16 @@ public:
   }
 
 private:
+  // The constructor's checks, run before anything is allocated (a negative size would reach Eigen's assertion).
+  static Index checked_size(Index size) {
+    require(size > 0, "ObservationNormalizer", "size must be positive", size);
+    return size;
+  }
+  static double checked_clip(double clip) {
+    require(clip > 0, "ObservationNormalizer", "clip must be positive", clip);
+    return clip;
+  }
+
   // The mean and the variance (floored) of one component from its sums.
   static std::pair<double, double> moments(double sum, double sum_squares, double count) {
     const double mean = sum / count;

@@ -31,8 +31,9 @@ namespace mapg {
 /// What one gradient update measured.
 struct UpdateStats {
   double critic_loss = 0;  ///< mean squared TD error of the batch (first critic), before its step
-  double mean_q = 0;       ///< mean Q(s, ρ_j(s)) of the batch under the updated critic (−actor loss); NaN if the
-                           ///< actor was not updated this time (TD3's delay)
+  double mean_q = 0;       ///< mean Q(s, ρ_j(s)) of the batch under the critic the actor's gradient is taken
+                           ///< under (−actor loss; MapgConfig::simultaneous_gradients); NaN if the actor was not
+                           ///< updated this time (TD3's delay)
 };
 
 namespace detail {
@@ -206,16 +207,22 @@ public:
                 S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated, const char* where) {
     if (head < 0 || head >= heads()) fail(where, "head ", head, " is outside [0, ", heads(), ")");
     box_.to_normalized(action, normalized_, where);
+    replay_.check(observation, normalized_, head, reward, next_observation);
+    if constexpr (!local) {
+      // baselines summed the statistics over the workers at every stored observation: here every replica adds
+      // every replica's observation, in replica order, so the statistics are the same everywhere (and with one
+      // replica the same arithmetic as a single process). Gathered before anything changes: a gather that
+      // fails leaves the replay and the statistics as they were.
+      if (config_.normalize_observations) {
+        sync_.gather(std::span<const S>(observation.data(), static_cast<std::size_t>(observation.size())),
+                     std::span<S>(gathered_.data(), static_cast<std::size_t>(gathered_.size())));
+      }
+    }
     replay_.push(observation, normalized_, head, reward, next_observation, terminated);
     if (!config_.normalize_observations) return;
     if constexpr (local) {
       normalizer_.update(observation);
     } else {
-      // baselines summed the statistics over the workers at every stored observation: here every replica adds
-      // every replica's observation, in replica order, so the statistics are the same everywhere (and with one
-      // replica the same arithmetic as a single process).
-      sync_.gather(std::span<const S>(observation.data(), static_cast<std::size_t>(observation.size())),
-                   std::span<S>(gathered_.data(), static_cast<std::size_t>(gathered_.size())));
       for (Index r = 0; r < gathered_.cols(); ++r) normalizer_.update(gathered_.col(r));
     }
   }
@@ -299,19 +306,21 @@ public:
         critic.net.add_weight_decay(static_cast<S>(config_.critic_l2), config_.critic_l2_output);
       }
     }
+    refuse_unless_finite(critic.net.gradients(), "critic", where);
     if constexpr (!local) sync_.average(flat(critic.net.gradients()));
     critic.optimizer.stage(critic.net.parameters(), critic.net.gradients(), critic.updated.parameters());
     return loss;
   }
 
   /// The actor's gradient for ascending (1/B) Σ Q_0(s, ρ_j(actor_input)), j the stored head, under the first
-  /// critic as its prepared step leaves it (prepare_critic(0) first): only head j's branch of the last layer gets
-  /// it (thesis §4.3). Returns the batch's mean Q; throws if it is not finite.
+  /// critic as its prepared step leaves it (prepare_critic(0) first), or with `simultaneous_gradients` as it was
+  /// before that step: only head j's branch of the last layer gets it (thesis §4.3). Returns the batch's mean Q;
+  /// throws if it or the gradient is not finite.
   template <class Derived>
   double prepare_actor(const Eigen::MatrixBase<Derived>& actor_input, const char* where) {
     const Index batch = config_.batch_size;
     const S inverse_batch = S(1) / static_cast<S>(batch);
-    auto& critic = critics_[0].updated;
+    auto& critic = config_.simultaneous_gradients ? critics_[0].net : critics_[0].updated;
     actor_.zero_gradients();
     const Matrix<S>& stacked = actor_.forward(actor_input);
     selected_.resize(action_size_, batch);
@@ -328,6 +337,7 @@ public:
     stacked_gradient_.resize(heads_.output_size(), batch);
     heads_.scatter(action_gradient, batch_.head, stacked_gradient_);
     detail::backward_parameters(actor_, stacked_gradient_);
+    refuse_unless_finite(actor_.gradients(), "actor", where);
     if constexpr (!local) sync_.average(flat(actor_.gradients()));
     return mean_q;
   }
@@ -388,6 +398,15 @@ private:
       critic.updated.parameters() = critic.net.parameters();
     }
     gathered_.resize(observation_size_, sync_.replicas());
+  }
+
+  // Throws if a gradient of `network` holds a value that is not finite (a loss and a Q can be finite while a
+  // product in the backward pass overflows), before it reaches the average or the optimiser.
+  template <class Buffer>
+  void refuse_unless_finite(Buffer&& gradients, const char* network, const char* where) {
+    if (gradients.allFinite()) return;
+    if constexpr (!local) stop_replicas(gradients);
+    fail(where, network, " gradient is not finite at update ", updates_, "; the agent stopped before training on it");
   }
 
   // This replica's update failed its check: the others are (or will be) waiting in the gradient's average, so it

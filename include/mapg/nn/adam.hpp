@@ -40,6 +40,7 @@ public:
     require(std::isfinite(learning_rate) && learning_rate > 0, "Adam.learning_rate", "must be positive and finite",
             learning_rate);
     config.validate();
+    require(size >= 0, "Adam.size", "must be >= 0", size);
     m_ = Vector<S>::Zero(size);
     v_ = Vector<S>::Zero(size);
     staged_m_ = Vector<S>::Zero(size);

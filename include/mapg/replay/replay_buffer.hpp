@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <span>
 #include <vector>
 
@@ -29,7 +30,7 @@ namespace mapg {
 /// but the two small per-slot arrays, so on Linux (and any OS that backs pages when first written) the resident
 /// memory grows as the ring fills, while pushes never allocate or copy the ring; the address space is reserved
 /// at once, so a capacity the machine cannot hold under strict overcommit or a `ulimit -v` fails at
-/// construction, not hours into a run. `bytes()` tells what a buffer reserved.
+/// construction (mapg::Error naming the capacity and the bytes), not hours into a run. `bytes()` tells what a buffer reserved.
 template <Scalar S>
 class ReplayBuffer {
 public:
@@ -61,24 +62,34 @@ public:
     require(capacity > 0, "ReplayBuffer.capacity", "must be > 0", capacity);
     require(observation_size > 0, "ReplayBuffer.observation_size", "must be > 0", observation_size);
     require(action_size > 0, "ReplayBuffer.action_size", "must be > 0", action_size);
-    observation_.resize(observation_size, capacity);
-    action_.resize(action_size, capacity);
-    next_observation_.resize(observation_size, capacity);
-    reward_.resize(capacity);
-    terminated_.resize(static_cast<std::size_t>(capacity));
-    head_.resize(static_cast<std::size_t>(capacity));
+    try {
+      observation_.resize(observation_size, capacity);
+      action_.resize(action_size, capacity);
+      next_observation_.resize(observation_size, capacity);
+      reward_.resize(capacity);
+      terminated_.resize(static_cast<std::size_t>(capacity));
+      head_.resize(static_cast<std::size_t>(capacity));
+    } catch (const std::bad_alloc&) {
+      fail("ReplayBuffer.capacity", "not enough memory for ", capacity, " transitions (",
+           bytes_for(capacity, observation_size, action_size), " bytes)");
+    }
   }
 
-  /// Stores one transition, overwriting the oldest when full. Sizes must match and values be finite:
-  /// a NaN in the memory would poison every batch that draws it.
-  void push(const Eigen::Ref<const Vector<S>>& observation, const Eigen::Ref<const Vector<S>>& action, int head,
-            S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated) {
+  /// Throws what push would throw for this transition, and changes nothing: sizes must match and values be
+  /// finite, since a NaN in the memory would poison every batch that draws it.
+  void check(const Eigen::Ref<const Vector<S>>& observation, const Eigen::Ref<const Vector<S>>& action, int head,
+             S reward, const Eigen::Ref<const Vector<S>>& next_observation) const {
     check_vector(observation, observation_size_, "observation");
     check_vector(action, action_size_, "action");
     check_vector(next_observation, observation_size_, "next_observation");
     require(std::isfinite(static_cast<double>(reward)), "ReplayBuffer.push", "reward must be finite", reward);
     require(head >= 0, "ReplayBuffer.push", "head must be >= 0", head);
+  }
 
+  /// Stores one transition, overwriting the oldest when full; refuses one that check() refuses.
+  void push(const Eigen::Ref<const Vector<S>>& observation, const Eigen::Ref<const Vector<S>>& action, int head,
+            S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated) {
+    check(observation, action, head, reward, next_observation);
     observation_.col(next_) = observation;
     action_.col(next_) = action;
     next_observation_.col(next_) = next_observation;

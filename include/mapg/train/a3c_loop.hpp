@@ -28,8 +28,9 @@ namespace mapg {
 /// The schedule of `mapg::train_a3c`: the total env steps of all workers together, and the progress display.
 /// A3C updates after every rollout, so there is no warm-up or update schedule (TrainConfig's other fields).
 struct A3cTrainConfig {
-  std::int64_t steps = 1'000'000;  ///< env steps summed over all workers (> 0)
-  ProgressOptions progress{};      ///< the progress display (default: off; `{.stream = stderr}` turns it on)
+  std::int64_t steps = 1'000'000;    ///< env steps summed over all workers (> 0)
+  bool finish_last_episode = false;  ///< every worker runs the episode it is in at the budget to its end
+  ProgressOptions progress{};        ///< the progress display (default: off; `{.stream = stderr}` turns it on)
 };
 
 /// Throws mapg::Error naming the first bad field of `config` and its value.
@@ -115,7 +116,7 @@ TrainSummary train_a3c(MakeEnv&& make_env, A3c<E, Networks>& agent, const A3cTra
       return false;
     }
     if (claimed.fetch_add(1, std::memory_order_relaxed) < config.steps) return true;
-    if (!hooks.finish_last_episode || worker.at_episode_boundary()) return false;
+    if (!config.finish_last_episode || worker.at_episode_boundary()) return false;
     finishing.fetch_add(1, std::memory_order_relaxed);
     return true;
   };

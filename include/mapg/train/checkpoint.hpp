@@ -46,6 +46,10 @@ static_assert(std::endian::native == std::endian::little,
 struct CheckpointOptions {
   bool include_replay = false;  ///< the replay can be large (obs·capacity); without it, training resumes empty
   const TrainPosition* position = nullptr;  ///< where the train loop stands (TrainSummary::position()), if any
+  /// The caller's name for the run the checkpoint belongs to, written to the header as `label` if not empty
+  /// (CheckpointReader::header("label") reads it back). The train program writes a hash of its run's settings
+  /// there, and resumes only a checkpoint of its own settings.
+  std::string_view label{};
 };
 
 namespace detail {
@@ -82,7 +86,14 @@ class CheckpointWriter {
 public:
   static constexpr bool reading = false;
 
+  /// Adds the header line `key=value`; mapg::Error if the key is empty or either holds what would break the line
+  /// (a newline; '=' in the key).
   void header(std::string_view key, std::string_view value) {
+    constexpr auto npos = std::string_view::npos;
+    if (key.empty() || key.find_first_of("=\n") != npos || value.find('\n') != npos) {
+      fail("CheckpointWriter::header", "needs a key without '=' or a newline and a value without a newline (got key '",
+           key, "', value '", value, "')");
+    }
     header_ += std::string(key) + "=" + std::string(value) + "\n";
   }
 
@@ -162,6 +173,7 @@ public:
     if (it == header_.end()) fail(where(), "the header has no '", key, "'");
     return it->second;
   }
+  [[nodiscard]] bool has_header(const std::string& key) const { return header_.count(key) != 0; }
   [[nodiscard]] bool has_field(const std::string& name) const { return fields_.count(name) != 0; }
 
   /// Refuses a checkpoint made for another agent, env, scalar or head count, naming what differs.
@@ -339,6 +351,7 @@ void write_checkpoint_header(CheckpointWriter& writer, const Agent& agent, std::
                              const CheckpointOptions& options) {
   for (const auto& [key, value] : checkpoint_identity(agent, env_name)) writer.header(key, value);
   writer.header("replay", options.include_replay ? "1" : "0");
+  if (!options.label.empty()) writer.header("label", options.label);
 }
 
 }  // namespace detail

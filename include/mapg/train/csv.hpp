@@ -11,6 +11,7 @@
 #include <concepts>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -204,7 +205,9 @@ public:
   /// Appends one row of numbers, one per header column (else mapg::Error): for tables whose width is known
   /// only at run time (an observation's size, say).
   void add_numeric_row(std::span<const double> values) {
-    if (values.size() != columns_) fail("CsvTable", "has ", columns_, " columns, the row has ", values.size(), " values");
+    if (values.size() != columns_) {
+      fail("CsvTable", "has ", columns_, " columns, the row has ", values.size(), " values");
+    }
     for (std::size_t i = 0; i < values.size(); ++i) {
       if (i > 0) text_ += ',';
       detail::append_number(text_, values[i]);
@@ -226,24 +229,48 @@ private:
   std::size_t rows_ = 0;
 };
 
+namespace detail {
+
+/// The bytes of CSV `text` up to the end of its header and its first `rows` rows, and how many of those rows it
+/// has (fewer than `rows` if the text ends first; a row counts when its line break is there). Quoted fields may
+/// hold line breaks.
+struct CsvPrefix {
+  std::size_t bytes = 0;
+  std::size_t rows = 0;
+};
+inline CsvPrefix csv_prefix(std::string_view text, std::size_t rows) {
+  std::size_t lines = 0;  // the header, then the rows
+  std::size_t end = 0;
+  bool quoted = false;
+  while (lines <= rows && end < text.size()) {
+    const char c = text[end++];
+    if (c == '"') quoted = !quoted;
+    if (c == '\n' && !quoted) ++lines;
+  }
+  return {.bytes = end, .rows = lines == 0 ? 0 : lines - 1};
+}
+
+}  // namespace detail
+
+/// The number of complete rows of the CSV file at `path`, its header aside: those whose line break is there (a
+/// process killed while writing leaves a last row without one). mapg::Error with the path if it cannot be read.
+inline std::size_t count_csv_rows(const std::filesystem::path& path) {
+  return detail::csv_prefix(read_file(path, "count_csv_rows"), std::numeric_limits<std::size_t>::max()).rows;
+}
+
 /// Cuts the CSV file at `path` back to its header and its first `rows` rows, atomically: a run resumed from a
 /// checkpoint taken after `rows` rows drops the rows a killed process wrote after it. Quoted fields may hold line
 /// breaks. mapg::Error with the path if the file cannot be read or written, or has fewer rows than `rows`.
 inline void truncate_csv_rows(const std::filesystem::path& path, std::size_t rows) {
   const std::string text = read_file(path, "truncate_csv_rows");
-  std::size_t lines = 0;  // the header, then the rows
-  std::size_t end = 0;
-  bool quoted = false;
-  while (lines < rows + 1 && end < text.size()) {
-    const char c = text[end++];
-    if (c == '"') quoted = !quoted;
-    if (c == '\n' && !quoted) ++lines;
+  const detail::CsvPrefix kept = detail::csv_prefix(text, rows);
+  if (kept.rows < rows) {
+    fail("truncate_csv_rows", "'", path.string(), "' has ", kept.rows, " complete rows, fewer than the ", rows,
+         " to keep");
   }
-  if (lines < rows + 1) {
-    fail("truncate_csv_rows", "'", path.string(), "' has ", lines == 0 ? 0 : lines - 1, " complete rows, fewer than the ",
-         rows, " to keep");
+  if (kept.bytes < text.size()) {
+    write_file_atomically(path, std::string_view(text).substr(0, kept.bytes), "truncate_csv_rows");
   }
-  if (end < text.size()) write_file_atomically(path, std::string_view(text).substr(0, end), "truncate_csv_rows");
 }
 
 }  // namespace mapg

@@ -54,7 +54,7 @@ inline constexpr double saturation_threshold = 0.99;
 /// What `mapg::train` returns.
 struct TrainSummary {
   std::int64_t steps = 0;         ///< env steps done (less than TrainConfig::steps if stopped; more if the last
-                                  ///< episode was finished, TrainHooks::finish_last_episode)
+                                  ///< episode was finished, TrainConfig::finish_last_episode)
   std::int64_t episodes = 0;      ///< episodes finished (and reported)
   std::int64_t updates = 0;       ///< gradient updates run
   double seconds = 0.0;           ///< wall-clock duration
@@ -72,17 +72,14 @@ struct TrainSummary {
 /// another thread) ends the run cleanly after the current step, or, with `stop_at_episode_end`, once the
 /// current episode is over (so that the run can be checkpointed and resumed exactly). `resume` continues a
 /// run that stopped between episodes: steps, episodes and updates count on from there, and with the agent and
-/// engine restored from a checkpoint the run goes on bit for bit as if it had never stopped.
-/// `finish_last_episode` makes the step budget end the run at an episode's end too: the episode running when
-/// `steps` is reached goes on to its end (past the budget, by less than one episode; with A3C every worker's), so
-/// the run always ends at a boundary, where a checkpoint resumes exactly (an env's state mid-episode is not in one).
+/// engine restored from a checkpoint the run goes on bit for bit as if it had never stopped. (For the step budget
+/// to end a run between episodes too, see TrainConfig::finish_last_episode.)
 struct TrainHooks {
   std::function<void(const EpisodeRecord&)> on_episode{};
   std::function<void(const TrainPosition&)> on_boundary{};
   const std::atomic<bool>* stop = nullptr;
   bool stop_at_episode_end = false;
   TrainPosition resume{};
-  bool finish_last_episode = false;
 };
 
 namespace detail {
@@ -198,7 +195,7 @@ TrainSummary train(E& env, A& agent, const TrainConfig& config, Rng& rng, const 
           "needs an agent with proposals() and head_values(); got", config.measure_head_spread);
 
   // With finish_last_episode, steps past the budget finish the episode they are in (need_reset is false).
-  for (std::int64_t t = hooks.resume.steps + 1; t <= config.steps || (hooks.finish_last_episode && !need_reset);
+  for (std::int64_t t = hooks.resume.steps + 1; t <= config.steps || (config.finish_last_episode && !need_reset);
        ++t) {
     if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed) &&
         (need_reset || !hooks.stop_at_episode_end)) {

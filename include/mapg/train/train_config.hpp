@@ -31,6 +31,10 @@ struct TrainConfig {
   /// true: a time-limit end is stored as terminal (no bootstrap), as baselines' 2018 DDPG stored gym's `done`.
   /// A known flaw, offered only to replay that code faithfully; the default bootstraps through truncations.
   bool time_limit_terminal = false;
+  /// true: the step budget ends the run at an episode's end. The episode running when `steps` is reached goes on
+  /// to its end (past the budget, by less than one episode; with A3C every worker's), so the run ends between
+  /// episodes, where a checkpoint resumes exactly (an env's state inside an episode is not in one).
+  bool finish_last_episode = false;
   ProgressOptions progress{};  ///< the progress display (default: off; `{.stream = stderr}` turns it on); not a setting
 
   template <class Self, class Visit>
@@ -45,6 +49,8 @@ struct TrainConfig {
                   "log the heads' action sigma and Eq. 5.1 Q deviation per episode (changes nothing else)"));
     visit(Setting("time_limit_terminal", self.time_limit_terminal,
                   "store a time-limit end as terminal, without bootstrap (baselines 2018's flaw; default false)"));
+    visit(Setting("finish_last_episode", self.finish_last_episode,
+                  "run the episode the step budget ends in to its end, past train.steps (--checkpoint sets it)"));
   }
 };
 
