@@ -532,7 +532,15 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   CHECK_THAT(error_of([&] { mapg::experiment::inspect(runs[3], experiment, files, expected); }),
              Contains(dir.string() + ": holds a run with other settings") &&
                  Contains("config.json has agent.tau = 0.01 where train now gives 0.001"));
+  // Another output directory's complete run is reused only with the same settings recorded.
+  recorded["agent"]["tau"] = 0.001;
+  mapg::experiment::write_json_file(files.config, recorded);
+  CHECK(mapg::experiment::holds_complete(runs[3], experiment, files, expected));
+  Json changed = expected;
+  changed["agent"]["tau"] = 0.01;  // what a changed preset gives for the same arguments
+  CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, changed));
   std::filesystem::remove(files.config);
+  CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, expected));
 
   auto other = runs[3];
   other.args.back() = "--agent.heads=5";
