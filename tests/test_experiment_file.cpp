@@ -507,17 +507,23 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   const auto dir = scratch() / "runs" / runs[3].id;
   std::filesystem::remove_all(dir);
   const mapg::experiment::RunFiles files(dir);
+  // The records as they are (the runner has train fill in the defaults of settings a record predates).
+  const mapg::experiment::ConfigReader read = [](const std::filesystem::path& file) {
+    return mapg::experiment::read_json_file(file);
+  };
   // train's config.json for the run's cell, as --dry-run prints it for the cell's first seed.
   const Json expected = Json::parse(R"({"format": "mapg.train.config", "version": 2, "git_commit": "abc", "seed": 1,
       "agent": {"name": "mapg", "heads": 4, "tau": 0.001}, "train": {"steps": 5000, "finish_last_episode": false}})");
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::fresh);
+  using mapg::experiment::RunState;
+  const auto state = [&] { return mapg::experiment::inspect(runs[3], experiment, files, expected, read); };
+  CHECK(state() == RunState::fresh);
   std::filesystem::create_directories(dir);
   mapg::experiment::write_json_file(files.record, mapg::experiment::run_record(runs[3], experiment));
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::fresh);
+  CHECK(state() == RunState::fresh);
   std::ofstream(files.checkpoint) << "x";
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::resumable);
+  CHECK(state() == RunState::resumable);
   std::ofstream(files.summary) << R"({"status": "complete"})";
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::complete);
+  CHECK(state() == RunState::complete);
 
   // The run's config.json: its own seed, another commit and a final checkpoint's finish_last_episode are the same
   // run; another value of a setting, as a changed preset gives with the same arguments, is another run.
@@ -526,25 +532,25 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   recorded["git_commit"] = "def";
   recorded["train"]["finish_last_episode"] = true;
   mapg::experiment::write_json_file(files.config, recorded);
-  CHECK(mapg::experiment::inspect(runs[3], experiment, files, expected) == mapg::experiment::RunState::complete);
+  CHECK(state() == RunState::complete);
   recorded["agent"]["tau"] = 0.01;
   mapg::experiment::write_json_file(files.config, recorded);
-  CHECK_THAT(error_of([&] { mapg::experiment::inspect(runs[3], experiment, files, expected); }),
+  CHECK_THAT(error_of([&] { state(); }),
              Contains(dir.string() + ": holds a run with other settings") &&
                  Contains("config.json has agent.tau = 0.01 where train now gives 0.001"));
   // Another output directory's complete run is reused only with the same settings recorded.
   recorded["agent"]["tau"] = 0.001;
   mapg::experiment::write_json_file(files.config, recorded);
-  CHECK(mapg::experiment::holds_complete(runs[3], experiment, files, expected));
+  CHECK(mapg::experiment::holds_complete(runs[3], experiment, files, expected, read));
   Json changed = expected;
   changed["agent"]["tau"] = 0.01;  // what a changed preset gives for the same arguments
-  CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, changed));
+  CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, changed, read));
   std::filesystem::remove(files.config);
-  CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, expected));
+  CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, expected, read));
 
   auto other = runs[3];
   other.args.back() = "--agent.heads=5";
-  CHECK_THAT(error_of([&] { mapg::experiment::inspect(other, experiment, files, expected); }),
+  CHECK_THAT(error_of([&] { mapg::experiment::inspect(other, experiment, files, expected, read); }),
              Contains(dir.string() + ": holds a run with other settings") &&
                  Contains(R"(it was started with "--agent.heads=4" where the experiment now has "--agent.heads=5")"));
 }

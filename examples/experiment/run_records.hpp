@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -67,10 +68,16 @@ struct RunFiles {
         config(run_dir / "config.json") {}
 };
 
-/// Where the settings train recorded for a run (its config.json, `recorded`) differ from those it would run `run`
-/// with now (`expected`: train's config.json for the run's cell, from --dry-run, which differs from the run's only
-/// in the seed), or nothing. Arguments can stay the same while the settings they give change, as when a preset
-/// does. train.finish_last_episode is left out: it says only whether a final checkpoint finished the last episode.
+/// How the runner reads a run's config.json: as the settings train would run that record with, `train --config
+/// FILE --dry-run`, which gives a setting the record predates its default (the value the run had). mapg::Error if
+/// train cannot run the record.
+using ConfigReader = std::function<Json(const fs::path& config_file)>;
+
+/// Where the settings train recorded for a run (its config.json, as `read` reads it: `recorded`) differ from those
+/// it would run `run` with now (`expected`: train's config.json for the run's cell, from --dry-run, which differs
+/// from the run's only in the seed), or nothing. Arguments can stay the same while the settings they give change,
+/// as when a preset does. train.finish_last_episode is left out: it says only whether a final checkpoint finished
+/// the last episode.
 inline std::optional<examples::SettingsDifference> settings_difference(const Json& recorded, const Json& expected,
                                                                        const Run& run, const std::string& where) {
   Json had = examples::config_settings(recorded, where);
@@ -92,9 +99,10 @@ inline Json run_record(const Run& run, const Experiment& experiment) {
 }
 
 /// Where `run` stands, after checking that its directory belongs to it (the same train arguments, and, once train
-/// has written its config.json, the same settings as `expected`, train's config.json for it): mapg::Error naming
-/// the directory and the first argument or setting that differs when it holds another run.
-inline RunState inspect(const Run& run, const Experiment& experiment, const RunFiles& files, const Json& expected) {
+/// has written its config.json, the same settings as `expected`, train's config.json for it, read by `read`):
+/// mapg::Error naming the directory and the first argument or setting that differs when it holds another run.
+inline RunState inspect(const Run& run, const Experiment& experiment, const RunFiles& files, const Json& expected,
+                        const ConfigReader& read) {
   if (!fs::exists(files.dir)) return RunState::fresh;
   if (fs::exists(files.record)) {
     const Json recorded = read_json_file(files.record);
@@ -112,7 +120,7 @@ inline RunState inspect(const Run& run, const Experiment& experiment, const RunF
     }
   }
   if (fs::exists(files.config)) {
-    const Json recorded = read_json_file(files.config);
+    const Json recorded = read(files.config);
     if (const auto difference = settings_difference(recorded, expected, run, files.config.string())) {
       fail(files.dir.string(), "holds a run with other settings than the experiment's (", files.config.string(),
            " has ", difference->path, " = ", difference->first.dump(), " where train now gives ",
@@ -126,17 +134,17 @@ inline RunState inspect(const Run& run, const Experiment& experiment, const RunF
 }
 
 /// Whether `source`, a run directory of another output directory, holds `run` complete: its run.json has the same
-/// train arguments as `run` here, its config.json the settings of `expected` (train's config.json for it), and its
-/// summary.json says complete.
-inline bool holds_complete(const Run& run, const Experiment& experiment, const RunFiles& source,
-                           const Json& expected) {
+/// train arguments as `run` here, its config.json (read by `read`) the settings of `expected` (train's config.json
+/// for it), and its summary.json says complete.
+inline bool holds_complete(const Run& run, const Experiment& experiment, const RunFiles& source, const Json& expected,
+                           const ConfigReader& read) {
   if (!fs::exists(source.record) || !fs::exists(source.summary) || !fs::exists(source.config)) return false;
   const Json recorded = read_json_file(source.record);
   const Json expected_record = run_record(run, experiment);
   return recorded.value("version", 0) == expected_record["version"] &&
          recorded.value("args", Json()) == expected_record["args"] &&
-         !settings_difference(read_json_file(source.config), expected, run, source.config.string()) &&
-         read_json_file(source.summary).value("status", "") == "complete";
+         read_json_file(source.summary).value("status", "") == "complete" &&
+         !settings_difference(read(source.config), expected, run, source.config.string());
 }
 
 /// Copies the records of a complete run, the run directory `source`, into `target`, a run that has not started here

@@ -227,11 +227,17 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
     lock_directory(dir, o.wait, [] { return detail::stop_requests > 0; });
   }
 
+  // A run's config.json, as train would run it again: a setting the record predates has its default.
+  const ConfigReader read_config = [&](const fs::path& config_file) {
+    TrainVerdict verdict = ask_train(o.train, {"--config", config_file.string()}, o.child);
+    if (!verdict.refusal.empty()) fail(config_file.string(), "train cannot run this record again: ", verdict.refusal);
+    return verdict.config;
+  };
   std::vector<RunFiles> files;
   std::vector<RunState> states;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     files.emplace_back(dir / "runs" / runs[i].id);
-    states.push_back(inspect(runs[i], experiment, files.back(), configs[i]));
+    states.push_back(inspect(runs[i], experiment, files.back(), configs[i], read_config));
   }
   // Runs that have not started here but are complete in a --reuse directory with the same arguments and settings:
   // all found first (a record there that cannot be read stops the runner before anything is copied), then copied,
@@ -240,7 +246,7 @@ inline int run_experiment(const RunnerOptions& o, RunPool& pool) {
   for (std::size_t i = 0; i < runs.size(); ++i) {
     for (const auto& other : o.reuse) {
       const RunFiles source(fs::path(other) / "runs" / runs[i].id);
-      if (states[i] == RunState::fresh && holds_complete(runs[i], experiment, source, configs[i])) {
+      if (states[i] == RunState::fresh && holds_complete(runs[i], experiment, source, configs[i], read_config)) {
         complete_elsewhere[i] = source.dir;
         break;
       }
