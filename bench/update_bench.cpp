@@ -177,7 +177,7 @@ double seconds_since(Clock::time_point start) {
 // scratch (mapg::detail::multiply, Eigen's kernel and blocking) instead of mallocing Eigen's packing blocks.
 // glibc raises its mmap threshold to the size of any mmap'ed block that is freed, so freeing these blocks of
 // several MiB would let every later allocation of a few hundred KiB come from the heap without a page fault:
-// the bench would hide a per-update allocation of the code it measures (issue 12), which is exactly what an
+// the bench would hide a per-update allocation of the code it measures, which is exactly what an
 // ordinary program that does no such large product first pays for.
 Timing eigen_sgemm_gflops(Index n, int reps, double min_seconds = 0) {
   struct Product {
@@ -303,7 +303,7 @@ void print_help() {
       "  --help             this text\n"
       "\n"
       "Run it on one core: taskset -c 1 ./update_bench\n"
-      "The wide cases of issue 12: --widths 256,400-300 --filter 17,6 --heads 1 --batch 256\n");
+      "The wide cases: --widths 256,400-300 --filter 17,6 --heads 1 --batch 256\n");
 }
 
 template <class T>

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The side-by-side comparison of issue 12: one DDPG update (M = 1) in mapg (update_bench) and in PyTorch
+# The side-by-side comparison at wide networks: one DDPG update (M = 1) in mapg (update_bench) and in PyTorch
 # (torch_reference.py) for the wide cases and the 64-64 one, interleaved case by case on one pinned core for
 # several rounds, so that both sides see the same load. Prints each measurement as it comes, then per case
 # the min and median over the rounds of each side's updates/s, for the best timed window ("window") and for

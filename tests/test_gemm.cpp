@@ -29,7 +29,7 @@ bool same_bits(const A& a, const B& b) {
 }
 
 // (rows, cols, depth): a lazy product, matrix-vector products both ways, depth 1, the thesis's 64, and the
-// wide shapes of issue 12 (256-256 with batch 256, the TD3 paper's 400-300 with batch 100, Humanoid's 376).
+// wide shapes (256-256 with batch 256, the TD3 paper's 400-300 with batch 100, Humanoid's 376).
 constexpr std::array<std::tuple<mapg::Index, mapg::Index, mapg::Index>, 10> shapes{{
     {3, 4, 5}, {1, 256, 64}, {64, 1, 17}, {256, 256, 1}, {64, 64, 64},
     {256, 256, 256}, {300, 100, 400}, {400, 100, 17}, {256, 256, 376}, {17, 256, 256},

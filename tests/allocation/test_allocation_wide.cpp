@@ -1,4 +1,4 @@
-// Wide networks allocate nothing per update either (issue 12): at 256-256 with batch 256, the TD3 paper's
+// Wide networks allocate nothing per update either: at 256-256 with batch 256, the TD3 paper's
 // 400-300 with batch 100 and Humanoid's (376, 17) at 256-256, every agent's update after the first — MAPG and
 // DDPG, TD3, SVG(0), and the gradients and synchronisation of an A3C worker — makes no heap allocation. Below
 // these sizes Eigen's GEMM packs on the stack; above them it would malloc its packing blocks on every product

@@ -2,8 +2,8 @@
 // FlushDenormals: while one lives, the calling thread's floating-point unit treats denormal (subnormal) numbers as
 // zero, in its inputs and its results. An arithmetic operation on a denormal can cost a hundred times a normal one,
 // and training makes them: weight decay and Adam's moments drive unused weights and their statistics towards zero.
-// With critic L2, DDPG with one update per step trained the pendulum at 950 steps/s without this and 3300 with it. TensorFlow's
-// CPU threads, which the thesis's baselines code ran on, flush denormals too.
+// With critic L2, DDPG with one update per step trained the pendulum at 950 steps/s without this and 3300 with it.
+// TensorFlow's CPU threads, which the thesis's baselines code ran on, flush denormals too.
 
 #if defined(__SSE__) || defined(__x86_64__) || defined(_M_X64)
 #include <xmmintrin.h>

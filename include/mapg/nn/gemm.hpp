@@ -6,7 +6,7 @@
 // the stack up to EIGEN_STACK_ALLOCATION_LIMIT (128 KiB) and mallocs them above it — from 256-wide layers with
 // batch 256 on. Whether glibc then hands out fresh pages (an mmap, or a heap top it trims back) depends on the
 // process's malloc history; when it does, they fault in on first touch in every product of every update:
-// 612 page faults and 1.2× the time of a 256-256 update with batch 256 here, 4× where issue 12 measured it.
+// 612 page faults and 1.2× the time of a 256-256 update with batch 256 here (docs/performance.md).
 // A library must not tune the process's malloc or its users' Eigen macros, so it brings its own memory.
 //
 // Bit for bit the same as Eigen: a product that Eigen's own dispatch would run as a coefficient-based lazy

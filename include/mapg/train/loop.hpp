@@ -68,12 +68,13 @@ struct TrainSummary {
 /// Optional hooks of `mapg::train`.
 /// `on_episode` runs after each finished episode (write a CSV row there; an exception it throws ends
 /// the run and propagates). `on_boundary` runs after it with the run's position: the agent and the engine are
-/// then exactly where a stopped run would leave them, so a checkpoint saved there resumes exactly. `stop` is read before every env step; setting it (from a signal handler or
-/// another thread) ends the run cleanly after the current step, or, with `stop_at_episode_end`, once the
-/// current episode is over (so that the run can be checkpointed and resumed exactly). `resume` continues a
-/// run that stopped between episodes: steps, episodes and updates count on from there, and with the agent and
-/// engine restored from a checkpoint the run goes on bit for bit as if it had never stopped. (For the step budget
-/// to end a run between episodes too, see TrainConfig::finish_last_episode.)
+/// then exactly where a stopped run would leave them, so a checkpoint saved there resumes exactly. `stop` is read
+/// before every env step; setting it (from a signal handler or another thread) ends the run cleanly after the
+/// current step, or, with `stop_at_episode_end`, once the current episode is over (so that the run can be
+/// checkpointed and resumed exactly). `resume` continues a run that stopped between episodes: steps, episodes and
+/// updates count on from there, and with the agent and engine restored from a checkpoint the run goes on bit for
+/// bit as if it had never stopped. (For the step budget to end a run between episodes too, see
+/// TrainConfig::finish_last_episode.)
 struct TrainHooks {
   std::function<void(const EpisodeRecord&)> on_episode{};
   std::function<void(const TrainPosition&)> on_boundary{};
