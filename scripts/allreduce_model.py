@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The alpha-beta model of data-parallel training's gradient averages (docs/distributed.md).
 
 A ring allreduce of n bytes over p ranks takes T(p, n) = 2 (p - 1) alpha + 2 (p - 1) / p * n * beta: a

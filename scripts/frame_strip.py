@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """A strip of frames side by side, for the docs: every K-th of the PNGs that `rollout --frames DIR` wrote.
 
     scripts/frame_strip.py FRAMES_DIR OUT.png [--count N] [--every K] [--first F]

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Rewrites the settings tables of docs/torcs.md and docs/mujoco.md from the programs' --list-settings output.
 
 The tables are made from the settings' descriptions in the code; the ctest entries *_settings_table fail when a

@@ -545,6 +545,11 @@ TEST_CASE("experiment.json holds what the report reads, and run.json keeps a dir
   Json changed = expected;
   changed["agent"]["tau"] = 0.01;  // what a changed preset gives for the same arguments
   CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, changed, read));
+  // A record train cannot read is not reused (and the runner goes on: the run is trained).
+  const mapg::experiment::ConfigReader refusing = [](const std::filesystem::path& file) -> Json {
+    mapg::fail(file.string(), "train cannot run this record again");
+  };
+  CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, expected, refusing));
   std::filesystem::remove(files.config);
   CHECK_FALSE(mapg::experiment::holds_complete(runs[3], experiment, files, expected, read));
 

@@ -135,16 +135,24 @@ inline RunState inspect(const Run& run, const Experiment& experiment, const RunF
 
 /// Whether `source`, a run directory of another output directory, holds `run` complete: its run.json has the same
 /// train arguments as `run` here, its config.json (read by `read`) the settings of `expected` (train's config.json
-/// for it), and its summary.json says complete.
+/// for it), and its summary.json says complete. A config.json that train cannot read is not that run's: it is
+/// named on stderr, and the run is trained here.
 inline bool holds_complete(const Run& run, const Experiment& experiment, const RunFiles& source, const Json& expected,
                            const ConfigReader& read) {
   if (!fs::exists(source.record) || !fs::exists(source.summary) || !fs::exists(source.config)) return false;
   const Json recorded = read_json_file(source.record);
   const Json expected_record = run_record(run, experiment);
-  return recorded.value("version", 0) == expected_record["version"] &&
-         recorded.value("args", Json()) == expected_record["args"] &&
-         read_json_file(source.summary).value("status", "") == "complete" &&
-         !settings_difference(read(source.config), expected, run, source.config.string());
+  if (recorded.value("version", 0) != expected_record["version"] ||
+      recorded.value("args", Json()) != expected_record["args"] ||
+      read_json_file(source.summary).value("status", "") != "complete") {
+    return false;
+  }
+  try {
+    return !settings_difference(read(source.config), expected, run, source.config.string());
+  } catch (const Error& e) {
+    std::fprintf(stderr, "mapg-experiment: --reuse: not reusing %s: %s\n", source.dir.string().c_str(), e.what());
+    return false;
+  }
 }
 
 /// Copies the records of a complete run, the run directory `source`, into `target`, a run that has not started here

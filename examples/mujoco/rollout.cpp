@@ -241,7 +241,8 @@ int parse_and_run(int argc, char** argv) {
                "reward, forward, ctrl_cost, healthy, x_velocity, terminated, truncated, obs_0.., act_0..",
                "rollout");
   app.get_formatter()->column_width(40);
-  app.footer("The env settings are those of the task --env names: rollout --env humanoid --help lists Humanoid's.");
+  app.footer("The env settings are those of the task --env names: rollout --env humanoid --help lists Humanoid's.\n"
+             "rollout --run DIR rolls out a trained run's agent instead (rollout --run DIR --help).");
   add_flags(app, o, list);
   mapg::examples::add_setting_flags(app, settings, "env.", std::string("Env settings (") + std::string(T::name) + ")");
   if (const auto status = mapg::examples::parse_flags(app, argc, argv, "rollout")) return *status;

@@ -9,7 +9,7 @@
 //
 //   drive --track oval --out runs/oval                       # the scripted driver, one lap-long episode
 //   drive --driver mapg --track ridge --validation canyon --steps 100000 --out runs/mapg
-//   drive --scr 127.0.0.1:3001 --out runs/scr                 # against torcs_server or a real TORCS
+//   drive --scr 127.0.0.1:3001                                # against torcs_server or a real TORCS
 //   drive --track ridge --video ridge.mp4                     # the scripted driver's lap, filmed
 //   drive --env.random_start true --env.stuck_speed 2 --scripted.max_speed 60
 

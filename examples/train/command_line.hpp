@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -345,34 +346,38 @@ inline void remove_earlier_records(const std::filesystem::path& out) {
                   [](std::string_view name) { return name.starts_with("step-") && name.ends_with(".mp4"); });
 }
 
-/// Refuses (UsageError naming the flag) a --checkpoint or --resume file that is one of the records train writes
-/// into `options.out`: the final agent.ckpt would replace the checkpoint, and the records would overwrite it.
+/// Refuses (UsageError) a --checkpoint file that is one of the records train writes into `options.out`: the
+/// final agent.ckpt would replace the checkpoint, and the other records would overwrite it.
 inline void check_checkpoint_not_a_record(const TrainOptions& options) {
   namespace fs = std::filesystem;
+  if (options.checkpoint.empty()) return;
   std::error_code error;
-  const fs::path out = fs::weakly_canonical(options.out, error);
-  using Flag = std::pair<const char*, const std::string*>;
-  for (const auto& [flag, file] : {Flag{"--checkpoint", &options.checkpoint}, Flag{"--resume", &options.resume}}) {
-    if (file->empty()) continue;
-    const fs::path path = fs::weakly_canonical(*file, error);
-    if (path.parent_path() == out && is_run_record(path.filename().string())) {
-      throw UsageError{std::string(flag) + " " + *file + ": is " + path.filename().string() + ", a record train " +
-                       "writes into --out " + options.out + "; give the checkpoint another name (e.g. " +
-                       (fs::path(options.out) / "checkpoint.ckpt").string() + ")"};
-    }
+  const fs::path path = fs::weakly_canonical(options.checkpoint, error);
+  if (path.parent_path() == fs::weakly_canonical(options.out, error) && is_run_record(path.filename().string())) {
+    throw UsageError{"--checkpoint " + options.checkpoint + ": is " + path.filename().string() + ", a record train " +
+                     "writes into --out " + options.out + "; give the checkpoint another name (e.g. " +
+                     (fs::path(options.out) / "checkpoint.ckpt").string() + ")"};
   }
 }
 
-/// The settings a checkpoint of a run records and a resume must keep: config.json's settings (config_settings)
-/// but for where the run ends, train.steps (the total, which a resume may raise) and train.finish_last_episode
-/// (a run saved between episodes goes on alike with either).
-inline Json resumable_settings(const Json& config, const std::string& where) {
-  Json settings = config_settings(config, where);
+/// The settings a resume must keep, of a settings document (config_settings of a config.json): all but those of
+/// where the run ends, train.steps (the total, which a resume may raise) and train.finish_last_episode (a run
+/// saved between episodes goes on alike with either).
+inline Json without_run_end(Json settings) {
   if (settings.contains("train") && settings["train"].is_object()) {
     for (const char* key : {"steps", "finish_last_episode"}) settings["train"].erase(key);
   }
   return settings;
 }
+
+/// The settings a checkpoint of a run records and a resume must keep: without_run_end of config.json's settings.
+inline Json resumable_settings(const Json& config, const std::string& where) {
+  return without_run_end(config_settings(config, where));
+}
+
+/// A recorded settings document (`where` names it) as the settings train would run it with: a setting the record
+/// predates has its default, the value the run had (what `train --config` does).
+using RecordedSettingsReader = std::function<Json(const Json& settings, const std::string& where)>;
 
 /// What train writes to its checkpoints' `label` header (CheckpointOptions::label): the run's resumable_settings
 /// as one line of JSON, so that --resume continues only a checkpoint of the same run.
@@ -381,12 +386,14 @@ inline std::string checkpoint_label(const Json& config) { return resumable_setti
 /// Refuses (UsageError), before anything is written, to resume `options.resume` into `options.out` with the
 /// settings of `config` (the resumed run's config.json) unless
 /// - `out` holds that run's records, config.json, episodes.csv and episode_times.csv, with the same settings
-///   (resumable_settings): the resumed run appends to the records, and its config.json describes the whole run;
-/// - the checkpoint was saved by a run with those settings (its label, checkpoint_label), and holds a position;
+///   (resumable_settings, both read by `as_run`): the resumed run appends to the records, and its config.json
+///   describes the whole run;
+/// - the checkpoint holds a position, and was saved by a run with those settings (its label, checkpoint_label;
+///   a checkpoint of an older train has none, and is taken on its config.json's word);
 /// - train.steps does not end the run before what the records already hold (the checkpoint's step, or the
 ///   recorded train.steps when the last episode ran past it);
 /// - the episode records hold the checkpoint's episodes (a resume cuts them back to those).
-inline void check_resume(const TrainOptions& options, const Json& config) {
+inline void check_resume(const TrainOptions& options, const Json& config, const RecordedSettingsReader& as_run) {
   namespace fs = std::filesystem;
   const fs::path out = options.out;
   const fs::path recorded_file = out / "config.json";
@@ -405,21 +412,25 @@ inline void check_resume(const TrainOptions& options, const Json& config) {
                        "train.finish_last_episode"};
     }
   };
-  refuse_difference("the run in " + out.string(), resumable_settings(recorded_config, recorded_file.string()), given);
+  const std::string recorded_where = recorded_file.string();
+  refuse_difference("the run in " + out.string(),
+                    without_run_end(as_run(config_settings(recorded_config, recorded_where), recorded_where)), given);
 
   CheckpointReader checkpoint(options.resume);
-  if (!checkpoint.has_header("label") || !checkpoint.has_field("train.steps")) {
-    throw UsageError{"--resume " + options.resume + ": is not a checkpoint train saved with --checkpoint (it has no " +
-                     (checkpoint.has_header("label") ? "train position" : "run settings") +
-                     "); a run's agent.ckpt is its final agent, for rollout, and cannot be resumed"};
+  if (!checkpoint.has_field("train.steps")) {
+    throw UsageError{"--resume " + options.resume + ": is not a checkpoint train saved with --checkpoint (it has no "
+                     "train position); a run's agent.ckpt is its final agent, for rollout, and cannot be resumed"};
   }
-  Json saved;
-  try {
-    saved = Json::parse(checkpoint.header("label"));
-  } catch (const Json::exception&) {
-    throw UsageError{"--resume " + options.resume + ": its label is not the run settings train writes there"};
+  if (checkpoint.has_header("label")) {
+    Json saved;
+    try {
+      saved = Json::parse(checkpoint.header("label"));
+    } catch (const Json::exception&) {
+      throw UsageError{"--resume " + options.resume + ": its label is not the run settings train writes there"};
+    }
+    const std::string where = "the label of " + options.resume;
+    refuse_difference("the checkpoint " + options.resume, without_run_end(as_run(saved, where)), given);
   }
-  refuse_difference("the checkpoint " + options.resume, saved, given);
 
   std::int64_t at_step = 0;
   std::int64_t episodes = 0;

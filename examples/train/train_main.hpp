@@ -91,10 +91,15 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   // A final checkpoint resumes exactly only between episodes, so with one the episode the step budget ends in runs
   // to its end. It is a setting, so that config.json records it and `train --config` repeats the run without
   // --checkpoint too.
-  if (!options.checkpoint.empty() && options.final_checkpoint) {
-    if (app.get_option("--train.finish_last_episode")->count() > 0 && !settings.train.finish_last_episode) {
+  const bool finish_given = app.get_option("--train.finish_last_episode")->count() > 0;
+  if (!options.checkpoint.empty() && options.final_checkpoint && !settings.train.finish_last_episode) {
+    if (finish_given) {
       throw UsageError{"--train.finish_last_episode false: --checkpoint saves the run at its end, which resumes "
                        "exactly only between episodes; add --no-final-checkpoint to save only when stopped"};
+    }
+    if (given.contains("train.finish_last_episode")) {
+      std::fprintf(stderr, "train: --checkpoint: the last episode runs to its end, past train.steps "
+                           "(train.finish_last_episode true; %s has false)\n", choice.config.c_str());
     }
     settings.train.finish_last_episode = true;
   }
@@ -110,8 +115,10 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
                        ": not over MPI ranks yet" + launch + "; a checkpoint holds one rank's replay and noise"};
     }
     if (settings.train.finish_last_episode) {
-      throw UsageError{"--train.finish_last_episode: not over MPI ranks yet" + launch +
-                       "; the ranks' episodes end at different steps, and every update waits for all of them"};
+      throw UsageError{std::string(finish_given ? "--train.finish_last_episode" : "train.finish_last_episode true") +
+                       (finish_given ? "" : " (from --config " + choice.config + ")") + ": not over MPI ranks yet" +
+                       launch + "; the ranks' episodes end at different steps, and every update waits for all of "
+                       "them" + (finish_given ? "" : "; add --train.finish_last_episode false")};
     }
   }
   const bool rollout = !options.rollout.run.empty();
@@ -142,7 +149,16 @@ int train_main(int argc, char** argv, const RunChoice& choice, Ranks& ranks) {
   }
 
   const Json config = config_json(settings, EnvKind::info(settings.env.config), source_commit(), preset_used);
-  if (!options.resume.empty() && !rollout) check_resume(options, config);
+  if (!options.resume.empty() && !rollout) {
+    // A recorded settings document as this train runs it: a setting the record predates has its default.
+    const auto as_run = [](const Json& recorded, const std::string& where) {
+      RunSettings<EnvKind, AgentKind> run;
+      GivenSettings ignored;
+      read_recorded_settings(recorded, run, where, ignored);
+      return config_settings(config_json(run, Json::object(), "", ""), where);
+    };
+    check_resume(options, config, as_run);
+  }
   if (options.dry_run) {
     std::printf("%s\n", config.dump(2).c_str());
     return 0;

@@ -5,7 +5,8 @@
 # saves at 1400, then resumed to 3000. Both evaluate every 1000 steps while training (evaluation.every), and the
 # resumed run's eval_curve.csv is the uninterrupted run's. A3C on two threads, whose workers rarely end together,
 # saves at its end too.
-# A run saved at its last step and stopped before its records were written is resumed to those records. Last, a
+# A run saved at its last step and stopped before its records were written is resumed to those records, and so is a
+# run of an older train (a config.json without the settings added since, a checkpoint without its label). Last, a
 # run with evaluation.every has the episodes.csv and eval.csv of the same run without.
 # Usage: train_resume.sh TRAIN_PROGRAM SCRATCH_DIR
 set -euo pipefail
@@ -73,6 +74,30 @@ for f in episodes.csv eval.csv eval_curve.csv; do
 done
 [ -f "$dir/ended/summary.json" ] || { echo "the ended run's resume wrote no summary.json"; exit 1; }
 echo "a run saved at its last step and stopped before its records: resumed, $(grep '^evaluation:' "$dir/ended.log")"
+
+# A run saved by an older train resumes: its config.json predates the settings added since, which read as their
+# defaults, and its checkpoint has no label with the run's settings, so it is taken on config.json's word.
+"$train" "${common[@]}" --steps 2000 --out "$dir/older" --checkpoint "$dir/older.ckpt" > /dev/null
+/usr/bin/python3 - "$dir/older/config.json" "$dir/older.ckpt" <<'PY'
+import json, struct, sys
+config = json.load(open(sys.argv[1]))
+del config["agent"]["simultaneous_gradients"], config["train"]["finish_last_episode"]
+json.dump(config, open(sys.argv[1], "w"), indent=2)
+data = open(sys.argv[2], "rb").read()
+size = struct.unpack("<I", data[12:16])[0]
+lines = data[16:16 + size].decode().split("\n")
+assert any(line.startswith("label=") for line in lines)
+header = "".join(line + "\n" for line in lines if line and not line.startswith("label="))
+body = data[:12] + struct.pack("<I", len(header)) + header.encode() + data[16 + size:-8]
+checksum = 0xcbf29ce484222325  # FNV-1a of everything before it, as train/checkpoint.hpp writes it
+for byte in body:
+    checksum = ((checksum ^ byte) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+open(sys.argv[2], "wb").write(body + struct.pack("<Q", checksum))
+PY
+"$train" "${common[@]}" --steps 3000 --out "$dir/older" --resume "$dir/older.ckpt" > "$dir/older.log" 2>&1 ||
+  { cat "$dir/older.log"; echo "a run of an older train was not resumed"; exit 1; }
+grep -q "resuming from .* at step 2000" "$dir/older.log" || { cat "$dir/older.log"; exit 1; }
+echo "a run of an older train, without the settings added since and its checkpoint's label: resumed"
 
 # The evaluations while training leave the run as it is: the same episodes and final evaluation as without them.
 plain=(--env pendulum --algo ddpg --steps 2000 --seed 3 --eval-episodes 3 --quiet --no-plot)

@@ -30,7 +30,8 @@ namespace mapg {
 /// but the two small per-slot arrays, so on Linux (and any OS that backs pages when first written) the resident
 /// memory grows as the ring fills, while pushes never allocate or copy the ring; the address space is reserved
 /// at once, so a capacity the machine cannot hold under strict overcommit or a `ulimit -v` fails at
-/// construction (mapg::Error naming the capacity and the bytes), not hours into a run. `bytes()` tells what a buffer reserved.
+/// construction (mapg::Error naming the capacity and the bytes), not hours into a run. `bytes()` tells what a
+/// buffer reserved.
 template <Scalar S>
 class ReplayBuffer {
 public:
