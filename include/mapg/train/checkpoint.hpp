@@ -47,8 +47,8 @@ struct CheckpointOptions {
   bool include_replay = false;  ///< the replay can be large (obs·capacity); without it, training resumes empty
   const TrainPosition* position = nullptr;  ///< where the train loop stands (TrainSummary::position()), if any
   /// The caller's name for the run the checkpoint belongs to, written to the header as `label` if not empty
-  /// (CheckpointReader::header("label") reads it back). The train program writes a hash of its run's settings
-  /// there, and resumes only a checkpoint of its own settings.
+  /// (CheckpointReader::header("label") reads it back). The train program writes its run's settings there, as
+  /// one line of JSON, and resumes only a checkpoint of its own settings.
   std::string_view label{};
 };
 
