@@ -9,6 +9,7 @@
 #include <mapg/core/error.hpp>
 
 #include <array>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -37,6 +38,14 @@ inline Json config_settings(const Json& record, const std::string& where) {
   }
   Json settings = record;
   for (const auto key : config_metadata) settings.erase(std::string(key));
+  return settings;
+}
+
+/// `settings` (a settings document) without the schedule settings `keys`, which a comparison leaves out.
+inline Json without_train_settings(Json settings, std::initializer_list<std::string_view> keys) {
+  if (const auto train = settings.find("train"); train != settings.end() && train->is_object()) {
+    for (const auto key : keys) train->erase(std::string(key));
+  }
   return settings;
 }
 

@@ -80,14 +80,10 @@ using ConfigReader = std::function<Json(const fs::path& config_file)>;
 /// the last episode.
 inline std::optional<examples::SettingsDifference> settings_difference(const Json& recorded, const Json& expected,
                                                                        const Run& run, const std::string& where) {
-  Json had = examples::config_settings(recorded, where);
-  Json wanted = examples::config_settings(expected, "train's config.json");
+  using examples::config_settings, examples::without_train_settings;
+  const Json had = without_train_settings(config_settings(recorded, where), {"finish_last_episode"});
+  Json wanted = without_train_settings(config_settings(expected, "train's config.json"), {"finish_last_episode"});
   wanted["seed"] = run.seed;
-  for (Json* settings : {&had, &wanted}) {
-    if (settings->contains("train") && (*settings)["train"].is_object()) {
-      (*settings)["train"].erase("finish_last_episode");
-    }
-  }
   return examples::first_difference(had, wanted);
 }
 

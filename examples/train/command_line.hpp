@@ -364,10 +364,7 @@ inline void check_checkpoint_not_a_record(const TrainOptions& options) {
 /// where the run ends, train.steps (the total, which a resume may raise) and train.finish_last_episode (a run
 /// saved between episodes goes on alike with either).
 inline Json without_run_end(Json settings) {
-  if (settings.contains("train") && settings["train"].is_object()) {
-    for (const char* key : {"steps", "finish_last_episode"}) settings["train"].erase(key);
-  }
-  return settings;
+  return without_train_settings(std::move(settings), {"steps", "finish_last_episode"});
 }
 
 /// The settings a checkpoint of a run records and a resume must keep: without_run_end of config.json's settings.
