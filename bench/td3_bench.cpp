@@ -117,6 +117,7 @@ Case td3_modern_case() {
   mapg::Td3Config config;
   config.actor_critic.actor_hidden = {256, 256};
   config.actor_critic.critic_hidden = {256, 256};
+  config.actor_critic.critic_action_layer = 0;  // Q([s; a])
   config.actor_critic.batch_size = 256;
   config.actor_critic.actor_lr = 3e-4;
   config.actor_critic.critic_lr = 3e-4;

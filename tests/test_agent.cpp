@@ -1,5 +1,5 @@
 // The MAPG/DDPG agent: one update checked against a hand computation, the Eq. 4.2 target, the head mask,
-// M = 1 ≡ DDPG, configuration errors and determinism.
+// M = 1 ≡ DDPG, configuration errors, the order of an update's steps and determinism.
 
 #include <mapg/agents/a3c.hpp>
 #include <mapg/agents/mapg.hpp>
@@ -573,6 +573,84 @@ TEST_CASE("an update whose gradient overflows while its loss and policy value ar
     CHECK_THROWS_WITH(agent.update(rng), Catch::Contains("critic gradient is not finite"));
     CHECK(VecF(agent.critic(1).parameters()) == twin);
     CHECK(VecF(agent.actor().parameters()) == actor);
+  }
+}
+
+TEST_CASE("the agent's critic has the hidden layers and the action layer its config names", "[agent]") {
+  TinyEnv env;
+  mapg::Rng rng(6);
+  auto config = lockstep_config();
+  config.critic_hidden = {3, 4, 5};
+  config.critic_action_layer = 2;
+  mapg::Ddpg<TinyEnv> agent(env, config, rng);
+  const auto layers = agent.critic().layers();
+  REQUIRE(layers.size() == 4);
+  CHECK(layers[0].inputs == 2);
+  CHECK(layers[1].inputs == 3);
+  CHECK(layers[2].inputs == 4 + 1);  // the action joins here
+  CHECK(layers[3].inputs == 5);
+  CHECK(agent.target_critic().parameters().size() == agent.critic().parameter_count());
+  for (int i = 0; i < 8; ++i) {
+    agent.remember(fill(2, 0.1 * i, 0.2), Vec::Constant(1, 0.1 * i), 0, 1.0, fill(2, 0.3, 0.1), false);
+  }
+  CHECK(std::isfinite(agent.update(rng).critic_loss));
+  config.critic_action_layer = 3;
+  CHECK_THROWS_WITH((mapg::Ddpg<TinyEnv>(env, config, rng)), Catch::Contains("MapgConfig.critic_action_layer"));
+}
+
+TEST_CASE("the off-policy core refuses an update's steps out of order, and a refused step changes nothing",
+          "[agent][errors]") {
+  TinyEnv env;
+  mapg::Rng rng(5);
+  auto config = lockstep_config();
+  config.batch_size = 2;
+  mapg::detail::OffPolicyCore<mapg::MapgNetworks<double>> core(env, config, 2, 2, 0, rng, {});
+  for (int i = 0; i < 4; ++i) {
+    core.remember(fill(2, 0.1 * i, 0.3), Vec::Constant(1, 0.5 - 0.25 * i), i % 2, 0.1 * i, fill(2, 0.2, 0.1), false,
+                  "test");
+  }
+  const Vec actor = core.actor().parameters(), critic = core.critic(0).net.parameters();
+  const auto out_of_order = [](std::string_view step) {
+    return Catch::Contains(std::string(step) + ": called out of order");
+  };
+  const auto targets = [&] { core.set_targets(core.target_proposals(core.batch().next_observation), 2, rng); };
+
+  CHECK_THROWS_WITH(core.apply_update(true), out_of_order("OffPolicyCore::apply_update"));
+  CHECK_THROWS_WITH(core.set_targets(Mat(), 1, rng), out_of_order("OffPolicyCore::set_targets"));
+  core.sample_batch(rng, "test");
+  CHECK_THROWS_WITH(core.prepare_critic(0, "test"), out_of_order("OffPolicyCore::prepare_critic"));
+  CHECK_THROWS_WITH(core.set_targets(Mat(), 3, rng), Catch::Contains("critics_used is 3; the agent has 2 critics"));
+  targets();
+  CHECK_THROWS_WITH(targets(), out_of_order("OffPolicyCore::set_targets"));
+  CHECK_THROWS_WITH(core.prepare_critic(1, "test"), out_of_order("OffPolicyCore::prepare_critic"));
+  CHECK_THROWS_WITH(core.prepare_actor(core.batch().observation, "test"),
+                    out_of_order("OffPolicyCore::prepare_actor") && Catch::Contains("0 of 2 critics prepared"));
+  core.prepare_critic(0, "test");
+  CHECK_THROWS_WITH(core.apply_update(false), out_of_order("OffPolicyCore::apply_update"));
+  core.prepare_critic(1, "test");
+  CHECK_THROWS_WITH(core.prepare_critic(2, "test"), out_of_order("OffPolicyCore::prepare_critic"));
+  CHECK_THROWS_WITH(core.apply_update(true), out_of_order("OffPolicyCore::apply_update"));
+  CHECK(Vec(core.actor().parameters()) == actor);
+  CHECK(Vec(core.critic(0).net.parameters()) == critic);
+  CHECK(core.updates() == 0);
+
+  core.prepare_actor(core.batch().observation, "test");
+  CHECK_THROWS_WITH(core.prepare_actor(core.batch().observation, "test"), out_of_order("OffPolicyCore::prepare_actor"));
+  CHECK_THROWS_WITH(core.apply_update(false), out_of_order("OffPolicyCore::apply_update"));
+  core.apply_update(true);
+  CHECK(core.updates() == 1);
+  CHECK(Vec(core.actor().parameters()) != actor);
+  CHECK(Vec(core.critic(0).net.parameters()) != critic);
+  CHECK_THROWS_WITH(core.apply_update(true), out_of_order("OffPolicyCore::apply_update"));
+
+  SECTION("sample_batch abandons an update in progress and starts anew") {
+    core.sample_batch(rng, "test");
+    targets();
+    core.prepare_critic(0, "test");
+    core.sample_batch(rng, "test");
+    CHECK_THROWS_WITH(core.prepare_critic(1, "test"), out_of_order("OffPolicyCore::prepare_critic"));
+    targets();
+    CHECK_NOTHROW(core.prepare_critic(0, "test"));
   }
 }
 

@@ -1,6 +1,6 @@
-// Networks: finite-difference gradient checks (double) for every layer kind, the MLP, the critic's
-// parameter and action gradients, its weight decay and the multi-head mask; the initialisation schemes against
-// the engine's draws; Adam and the soft target update by hand. Layer norm: test_layer_norm.cpp.
+// Networks: finite-difference gradient checks (double) for every layer kind, the MLP, the critic's parameter and
+// action gradients at every depth and action layer, its weight decay and the multi-head mask; the initialisation
+// schemes against the engine's draws; Adam and the soft target update by hand. Layer norm: test_layer_norm.cpp.
 
 #include <mapg/nn/adam.hpp>
 #include <mapg/nn/critic.hpp>
@@ -258,11 +258,35 @@ TEST_CASE("MLP gradients match finite differences and accumulate", "[nn]") {
   }
 }
 
-TEST_CASE("critic parameter and action gradients match finite differences", "[nn]") {
-  mapg::Rng rng(3);
-  mapg::Critic<double> critic(4, 2, {6, 5});
+TEST_CASE("critic parameter and action gradients match finite differences, at every depth and action layer",
+          "[nn]") {
+  struct Shape {
+    std::vector<mapg::Index> hidden;
+    mapg::Index action_layer;
+  };
+  // The first is the thesis's critic; the others join the action elsewhere or have other depths.
+  const std::vector<Shape> shapes{{{6, 5}, 1}, {{6}, 0}, {{6, 5}, 0}, {{6, 5, 4}, 0}, {{6, 5, 4}, 1}, {{6, 5, 4}, 2}};
+  const auto index = GENERATE(range(std::size_t{0}, std::size_t{6}));
+  const auto normalization = GENERATE(mapg::HiddenNormalization::none, mapg::HiddenNormalization::layer_norm);
+  const Shape& shape = shapes[index];
+  INFO(shape.hidden.size() << " hidden layers, the action joining layer " << shape.action_layer << ", normalization "
+                           << mapg::to_string(normalization));
+  mapg::Rng rng(41);
+  mapg::Critic<double> critic(4, 2, shape.hidden, normalization, shape.action_layer);
+  REQUIRE(critic.action_layer() == shape.action_layer);
+  const auto layers = critic.layers();
+  REQUIRE(layers.size() == shape.hidden.size() + 1);
+  for (std::size_t l = 0; l < shape.hidden.size(); ++l) {
+    const mapg::Index previous = l == 0 ? 4 : shape.hidden[l - 1];
+    CHECK(layers[l].inputs == previous + (static_cast<mapg::Index>(l) == shape.action_layer ? 2 : 0));
+    CHECK(layers[l].outputs == shape.hidden[l]);
+  }
+  CHECK(layers.back().inputs == shape.hidden.back());
+  CHECK(layers.back().outputs == 1);
+  if (index == 0 && normalization == mapg::HiddenNormalization::none) {
+    REQUIRE(critic.parameter_count() == (4 * 6 + 6) + ((6 + 2) * 5 + 5) + (5 + 1));
+  }
   critic.initialize(rng, 0.7);
-  REQUIRE(critic.parameter_count() == (4 * 6 + 6) + ((6 + 2) * 5 + 5) + (5 + 1));
   Mat s = random_matrix(4, 7, rng, 1.0);
   Mat a = random_matrix(2, 7, rng, 1.0);
   const Mat weights = random_matrix(1, 7, rng, 1.0);
@@ -271,40 +295,63 @@ TEST_CASE("critic parameter and action gradients match finite differences", "[nn
     return critic.predict(s, a, ws).cwiseProduct(weights).sum();
   };
 
+  mapg::Critic<double>::Workspace inference;
+  const Mat predicted = critic.predict(s, a, inference);
   critic.zero_gradients();
-  critic.forward(s, a);
+  CHECK((critic.forward(s, a) - predicted).norm() < 1e-12);
   critic.backward(weights);
   const Vec param_grad = critic.gradients();
   const Vec action_grad = Eigen::Map<const Vec>(critic.action_gradient(weights).data(), a.size());
   auto params = critic.parameters();
   CHECK(relative_error(param_grad, numeric_gradient(params, loss)) < 1e-6);
   CHECK(relative_error(action_grad, numeric_gradient(a, loss)) < 1e-6);
+  CHECK(relative_error(Vec(critic.gradients()), param_grad) < 1e-15);  // action_gradient left them alone
 
-  SECTION("action_gradient leaves the parameter gradients alone") {
-    critic.forward(s, a);
-    critic.action_gradient(weights);
-    CHECK(relative_error(Vec(critic.gradients()), param_grad) < 1e-15);
-  }
-}
-
-TEST_CASE("critic evaluates M actions per state exactly as M separate passes", "[nn]") {
-  mapg::Rng rng(5);
-  mapg::Critic<double> critic(3, 2, {8, 8});
-  critic.initialize(rng, 0.5);
-  const int heads = 4;
-  const Mat s = random_matrix(3, 5, rng, 1.0);
-  const Mat actions = random_matrix(2, 5 * heads, rng, 1.0);  // column i·heads + m: action m of state i
+  // M actions per state in one pass are M separate passes: the state's path is shared, not changed.
+  const int heads = 3;
+  const Mat actions = random_matrix(2, 7 * heads, rng, 1.0);  // column i·heads + m: action m of state i
   mapg::Critic<double>::Workspace ws;
   const Mat q = critic.predict_heads(s, actions, heads, ws);
   REQUIRE(q.rows() == heads);
-  REQUIRE(q.cols() == 5);
+  REQUIRE(q.cols() == 7);
   for (int m = 0; m < heads; ++m) {
-    Mat a(2, 5);
-    for (int i = 0; i < 5; ++i) a.col(i) = actions.col(i * heads + m);
+    Mat head(2, 7);
+    for (int i = 0; i < 7; ++i) head.col(i) = actions.col(i * heads + m);
     mapg::Critic<double>::Workspace single;
-    const Mat expected = critic.predict(s, a, single);
-    CHECK((q.row(m) - expected).norm() < 1e-12);
+    CHECK((q.row(m) - critic.predict(s, head, single)).norm() < 1e-12);
   }
+}
+
+TEST_CASE("a critic whose action joins at the input is an MLP over [s; a]", "[nn]") {
+  mapg::Rng rng(42);
+  mapg::Critic<double> critic(4, 2, {6, 5}, mapg::HiddenNormalization::none, 0);
+  critic.initialize(rng, 0.5);
+  mapg::Mlp<double> mlp(6, {6, 5, 1}, mapg::Activation::relu, mapg::Activation::linear);
+  REQUIRE(mlp.parameter_count() == critic.parameter_count());
+  mlp.parameters() = critic.parameters();  // the same layout: W0's first 4 columns act on s, its last 2 on a
+  const Mat s = random_matrix(4, 7, rng, 1.0);
+  const Mat a = random_matrix(2, 7, rng, 1.0);
+  Mat joined(6, 7);
+  joined << s, a;
+  const Mat weights = random_matrix(1, 7, rng, 1.0);
+  CHECK((critic.forward(s, a) - mlp.forward(joined)).norm() < 1e-12);
+  critic.zero_gradients();
+  mlp.zero_gradients();
+  critic.backward(weights);
+  const Mat input_gradient = mlp.backward(weights);
+  CHECK(relative_error(Vec(critic.gradients()), Vec(mlp.gradients())) < 1e-12);
+  const Mat action_gradient = critic.action_gradient(weights);
+  CHECK((action_gradient - input_gradient.bottomRows(2)).norm() < 1e-12);
+}
+
+TEST_CASE("a critic's shape is checked when it is built", "[nn]") {
+  CHECK_THROWS_WITH((mapg::Critic<double>(4, 2, {6, 5}, mapg::HiddenNormalization::none, 2)),
+                    "mapg: Critic: the action joins hidden layer 2, but the critic has 2 hidden layers (0 to 1)");
+  CHECK_THROWS_WITH((mapg::Critic<double>(4, 2, {6}, mapg::HiddenNormalization::none, -1)),
+                    Catch::Contains("the action joins hidden layer -1"));
+  CHECK_THROWS_WITH((mapg::Critic<double>(4, 2, std::vector<mapg::Index>{})),
+                    Catch::Contains("needs at least one hidden layer"));
+  CHECK_THROWS_WITH((mapg::Critic<double>(4, 2, {6, 0})), Catch::Contains("every hidden width must be positive"));
 }
 
 TEST_CASE("multi-head mask: gradient reaches only the executed head's branch", "[nn]") {

@@ -160,6 +160,12 @@ TEST_CASE("validate names the field through the description", "[settings]") {
   CHECK_THROWS_WITH(td3.validate(), Catch::StartsWith("mapg: Td3Config.batch_size: must be > 0"));
   CHECK_THROWS_WITH((mapg::MapgConfig{.batch_size = 128, .replay_capacity = 100}.validate()),
                     Catch::Contains("MapgConfig.replay_capacity: must hold at least one batch"));
+  CHECK_THROWS_WITH((mapg::MapgConfig{.critic_hidden = {64}}.validate()),
+                    "mapg: MapgConfig.critic_action_layer: must name one of the 1 hidden layers of critic_hidden, "
+                    "0 to 0 (got 1)");
+  CHECK_THROWS_WITH((mapg::MapgConfig{.critic_hidden = {}}.validate()),
+                    Catch::StartsWith("mapg: MapgConfig.critic_hidden: "));
+  CHECK_NOTHROW((mapg::MapgConfig{.critic_hidden = {64}, .critic_action_layer = 0}.validate()));
   CHECK_THROWS_WITH((mapg::A3cConfig{.initial_sigma = 0.01, .sigma_floor = 0.01}.validate()),
                     Catch::Contains("A3cConfig.initial_sigma: must be above sigma_floor"));
   CHECK_THROWS_WITH((mapg::OrnsteinUhlenbeckConfig{.theta = 1.0, .dt = 2.0}.validate()),

@@ -36,6 +36,7 @@ inline const std::vector<Preset>& presets() {
        Json{{"agent",
              {{"actor_hidden", {64, 64}},
               {"critic_hidden", {64, 64}},
+              {"critic_action_layer", 1},  // the action joins after the first layer (thesis §5.2.1)
               {"actor_lr", 1e-4},
               {"critic_lr", 1e-3},
               {"gamma", 0.99},
@@ -65,6 +66,7 @@ inline const std::vector<Preset>& presets() {
        Json{{"agent",
              {{"actor_hidden", {64, 64}},
               {"critic_hidden", {64, 64}},
+              {"critic_action_layer", 1},  // the action joins after the first layer (thesis §5.2.1)
               {"actor_lr", 1e-4},
               {"critic_lr", 1e-3},
               {"gamma", 0.99},
@@ -83,12 +85,14 @@ inline const std::vector<Preset>& presets() {
             {"train",
              {{"warmup_steps", 1000}, {"train_every", 1}, {"updates_per_step", 1}, {"uniform_warmup", false}}}}},
       {"td3_modern",
-       "TD3 as its authors' current code and CleanRL run it: 256-256 networks, batch 256, lr 3e-4, tau 0.005, "
-       "Gaussian exploration 0.1, 25k uniform start steps, PyTorch's default output initialisation",
+       "TD3 as its authors' current code and CleanRL run it: 256-256 networks, the action at the critic's input, "
+       "batch 256, lr 3e-4, tau 0.005, Gaussian exploration 0.1, 25k uniform start steps, PyTorch's default "
+       "output initialisation",
        {"td3", "mapg", "ddpg", "svg0"},
        Json{{"agent",
              {{"actor_hidden", {256, 256}},
               {"critic_hidden", {256, 256}},
+              {"critic_action_layer", 0},  // Q([s; a]): the action joins at the input
               {"actor_lr", 3e-4},
               {"critic_lr", 3e-4},
               {"gamma", 0.99},

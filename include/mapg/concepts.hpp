@@ -158,7 +158,8 @@ concept NetworkFactory = requires(const F& f, const ActorShape& actor, const Sha
 /// - `f.critic(cs, config, rng)`: a critic of `cs`'s sizes, initialised from `rng`; called once per critic
 ///   (two for TD3), after the actor, so one seed gives one run.
 /// The agent checks the built sizes and throws mapg::Error naming the network otherwise. The network settings a
-/// factory reads come from the config (MapgNetworks reads actor_hidden, critic_hidden and output_init_scale).
+/// factory reads come from the config (MapgNetworks reads actor_hidden, critic_hidden, critic_action_layer and
+/// output_init_scale).
 template <class F, class Config>
 concept ActorCriticNetworks = Network<typename F::Actor> && ActionValueNetwork<typename F::Critic> &&
                               detail::NetworkFactory<F, Config, CriticShape>;

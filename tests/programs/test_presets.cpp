@@ -63,7 +63,8 @@ TEST_CASE("baselines2018 sets every value of baselines' 2018 DDPG over whatever 
   RunSettings<PendulumEnv, DdpgAgent> settings;
   auto& agent = settings.agent.config;
   agent.actor_hidden = {32};
-  agent.critic_hidden = {16, 16};
+  agent.critic_hidden = {16, 16, 16};
+  agent.critic_action_layer = 2;
   agent.actor_lr = agent.critic_lr = agent.gamma = agent.tau = 0.5;
   agent.batch_size = 7;
   agent.replay_capacity = 99;
@@ -82,7 +83,8 @@ TEST_CASE("baselines2018 sets every value of baselines' 2018 DDPG over whatever 
 
   // The values of OpenAI baselines' DDPG of mid-2018 (docs/guide.md §3): networks, learning, exploration, schedule.
   CHECK(agent.actor_hidden == std::vector<mapg::Index>{64, 64});
-  CHECK(agent.critic_hidden == std::array<mapg::Index, 2>{64, 64});
+  CHECK(agent.critic_hidden == std::vector<mapg::Index>{64, 64});
+  CHECK(agent.critic_action_layer == 1);  // models.py: the action joins the first layer's output
   CHECK(agent.layer_norm);
   CHECK(agent.initialization == mapg::Initialization::glorot);
   CHECK(agent.output_init_scale == 3e-3);
@@ -129,7 +131,8 @@ TEST_CASE("td3_modern sets TD3's current settings and leaves out TD3's own on DD
   CHECK(left_out.empty());
   const auto& ac = td3.agent.config.actor_critic;
   CHECK(ac.actor_hidden == std::vector<mapg::Index>{256, 256});
-  CHECK(ac.critic_hidden == std::array<mapg::Index, 2>{256, 256});
+  CHECK(ac.critic_hidden == std::vector<mapg::Index>{256, 256});
+  CHECK(ac.critic_action_layer == 0);  // Q([s; a]), as TD3's code and CleanRL's
   CHECK(ac.batch_size == 256);
   CHECK(ac.actor_lr == 3e-4);
   CHECK(ac.critic_lr == 3e-4);

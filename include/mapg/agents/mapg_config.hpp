@@ -41,7 +41,8 @@ inline constexpr int dynamic_heads = 0;
 struct MapgConfig {
   int heads = 0;  ///< M for `Mapg<E, dynamic_heads>` (>= 1); with a compile-time M leave 0 or give M itself
   std::vector<Index> actor_hidden{64, 64};     ///< actor hidden widths, ReLU; the output is M·act with tanh
-  std::array<Index, 2> critic_hidden{64, 64};  ///< critic: obs → [0], action joins, → [1] → 1
+  std::vector<Index> critic_hidden{64, 64};    ///< critic hidden widths, ReLU; the output is Q, linear
+  Index critic_action_layer = 1;               ///< the critic's hidden layer the action joins (0: the input)
   double actor_lr = 1e-4;
   double critic_lr = 1e-3;
   double gamma = 0.99;   ///< discount
@@ -69,8 +70,12 @@ struct MapgConfig {
     visit(Setting("actor_hidden", self.actor_hidden, "actor hidden widths (ReLU); the output is M x act, tanh")
               .not_empty()
               .above(0));
-    visit(Setting("critic_hidden", self.critic_hidden, "critic widths: obs -> [0], the action joins, -> [1] -> Q")
+    visit(Setting("critic_hidden", self.critic_hidden, "critic hidden widths (ReLU); the output is Q, linear")
+              .not_empty()
               .above(0));
+    visit(Setting("critic_action_layer", self.critic_action_layer,
+                  "critic hidden layer the action joins: 1 after the first (thesis), 0 the input (TD3's code)")
+              .at_least(0));
     visit(Setting("actor_lr", self.actor_lr, "actor Adam learning rate").above(0));
     visit(Setting("critic_lr", self.critic_lr, "critic Adam learning rate").above(0));
     visit(Setting("gamma", self.gamma, "discount").at_least(0).at_most(1));
@@ -102,6 +107,10 @@ struct MapgConfig {
     if (replay_capacity < batch_size) {
       fail(std::string(name) + ".replay_capacity", "must hold at least one batch of batch_size = ", batch_size,
            " (got ", replay_capacity, ")");
+    }
+    if (critic_action_layer >= static_cast<Index>(critic_hidden.size())) {
+      fail(std::string(name) + ".critic_action_layer", "must name one of the ", critic_hidden.size(),
+           " hidden layers of critic_hidden, 0 to ", critic_hidden.size() - 1, " (got ", critic_action_layer, ")");
     }
   }
 };

@@ -17,7 +17,8 @@
 namespace mapg {
 
 /// The thesis's actor and critic, built from MapgConfig: the actor `input → actor_hidden… → M·act` (ReLU, tanh
-/// out), the critic `obs → critic_hidden[0]`, the action joined to that layer's output, `→ critic_hidden[1] → 1`.
+/// out), the critic `obs → critic_hidden… → 1` (ReLU, linear out) with the action joining hidden layer
+/// `critic_action_layer` (1, after the first: the thesis's; 0, at the input: TD3's code).
 /// Both start with `initialization` (the DDPG paper's fan-in scheme, or Glorot-uniform) and U(±output_init_scale)
 /// output weights; with `layer_norm` every hidden layer of both is normalised (nn/layer_norm.hpp).
 /// Models ActorCriticNetworks<MapgConfig>; derive from it to replace one of the two networks only.
@@ -35,7 +36,8 @@ struct MapgNetworks {
   }
 
   [[nodiscard]] Critic critic(const CriticShape& shape, const MapgConfig& config, Rng& rng) const {
-    Critic critic(shape.observation, shape.action, config.critic_hidden, hidden_normalization(config));
+    Critic critic(shape.observation, shape.action, config.critic_hidden, hidden_normalization(config),
+                  config.critic_action_layer);
     critic.initialize(rng, config.output_init_scale, config.initialization);
     return critic;
   }

@@ -228,18 +228,22 @@ public:
   }
 
   // --- The steps of an update ----------------------------------------------------------------------------
-  // An update computes and checks everything first (prepare_critic for each critic, then prepare_actor), and
-  // only then applies it (apply_update): a value that is not finite throws before any learning state changes.
+  // An update computes and checks everything first (sample_batch, set_targets, prepare_critic for each critic in
+  // turn, then prepare_actor), and only then applies it (apply_update): a value that is not finite throws before
+  // any learning state changes. The core checks that order: a step called out of it throws mapg::Error naming
+  // the step, and sample_batch always starts a new update (so one that threw is simply abandoned).
 
   /// Draws the update's batch from the replay; with `normalize_observations` its observations and next
   /// observations are normalised by the current statistics (the replay keeps the raw ones).
   void sample_batch(Rng& rng, const char* where) {
+    pending_ = {};
     if (replay_.size() == 0) fail(where, "the replay buffer is empty; remember a transition first");
     replay_.sample(batch_, config_.batch_size, rng);
     if (config_.normalize_observations) {
       normalizer_.normalize(batch_.observation);
       normalizer_.normalize(batch_.next_observation);
     }
+    pending_.sampled = true;
   }
 
   /// The target actor's stacked outputs for a batch of actor inputs.
@@ -252,6 +256,11 @@ public:
   /// in `next_stacked` at s': the minimum over the first `critics_used` critics for each action (TD3; 1 = plain),
   /// then the mean over heads (Eq. 4.2) or the value of one uniformly drawn head (CriticTarget::sampled_head).
   void set_targets(const Matrix<S>& next_stacked, int critics_used, Rng& rng) {
+    expect(pending_.sampled && !pending_.targets, "OffPolicyCore::set_targets", "once, after sample_batch");
+    if (critics_used < 1 || critics_used > static_cast<int>(critics_.size())) {
+      fail("OffPolicyCore::set_targets", "critics_used is ", critics_used, "; the agent has ", critics_.size(),
+           " critics");
+    }
     const Index batch = config_.batch_size;
     const auto& next_observation = batch_.next_observation;
     if (config_.target == CriticTarget::mean_over_heads || heads() == 1) {
@@ -281,6 +290,7 @@ public:
       }
     }
     targets_.array() = batch_.reward.array() + static_cast<S>(config_.gamma) * batch_.continuation.array() * targets_.array();
+    pending_.targets = true;
   }
 
   /// The gradient of critic k's loss (1/B) Σ (y − Q_k(s, a))² + critic_l2 · ½‖W‖² (W: the critic's hidden weight
@@ -288,6 +298,8 @@ public:
   /// (`CriticSet::updated`), the step itself staged for apply_update. Returns the squared-error part; throws if it
   /// is not finite.
   double prepare_critic(std::size_t k, const char* where) {
+    expect(pending_.targets && k == pending_.critics && k < critics_.size() && !pending_.actor,
+           "OffPolicyCore::prepare_critic", "for each critic in turn from critic 0, after set_targets");
     auto& critic = critics_[k];
     const S inverse_batch = S(1) / static_cast<S>(config_.batch_size);
     critic.net.zero_gradients();
@@ -309,6 +321,7 @@ public:
     refuse_unless_finite(critic.net.gradients(), "critic", where);
     if constexpr (!local) sync_.average(flat(critic.net.gradients()));
     critic.optimizer.stage(critic.net.parameters(), critic.net.gradients(), critic.updated.parameters());
+    ++pending_.critics;
     return loss;
   }
 
@@ -318,6 +331,8 @@ public:
   /// throws if it or the gradient is not finite.
   template <class Derived>
   double prepare_actor(const Eigen::MatrixBase<Derived>& actor_input, const char* where) {
+    expect(pending_.critics == critics_.size() && !pending_.actor, "OffPolicyCore::prepare_actor",
+           "once, after prepare_critic for every critic");
     const Index batch = config_.batch_size;
     const S inverse_batch = S(1) / static_cast<S>(batch);
     auto& critic = config_.simultaneous_gradients ? critics_[0].net : critics_[0].updated;
@@ -339,6 +354,7 @@ public:
     detail::backward_parameters(actor_, stacked_gradient_);
     refuse_unless_finite(actor_.gradients(), "actor", where);
     if constexpr (!local) sync_.average(flat(actor_.gradients()));
+    pending_.actor = true;
     return mean_q;
   }
 
@@ -346,6 +362,9 @@ public:
   /// prepared in every update); with `with_actor` the actor's Adam step and then Eq. 2.10 on the actor's target
   /// and every critic's (TD3 delays both); then counts the update.
   void apply_update(bool with_actor) {
+    expect(pending_.critics == critics_.size() && pending_.actor == with_actor, "OffPolicyCore::apply_update",
+           "after prepare_critic for every critic, and after prepare_actor exactly when with_actor is true");
+    pending_ = {};
     for (auto& critic : critics_) {
       critic.optimizer.commit();
       critic.net.parameters() = critic.updated.parameters();
@@ -382,6 +401,24 @@ public:
 
 
 private:
+  // How far the update in progress has come (sample_batch starts one, apply_update ends it).
+  struct PendingUpdate {
+    bool sampled = false;     ///< sample_batch drew the batch
+    bool targets = false;     ///< set_targets set y
+    std::size_t critics = 0;  ///< critics prepared, in order
+    bool actor = false;       ///< prepare_actor took the actor's gradient
+  };
+
+  // Throws unless `in_order`: `step` is called out of an update's order, which `order` states.
+  void expect(bool in_order, const char* step, const char* order) const {
+    if (!in_order) {
+      fail(step, "called out of order: it comes ", order, " (the update so far: batch ",
+           pending_.sampled ? "drawn" : "not drawn", ", targets ", pending_.targets ? "set" : "not set", ", ",
+           pending_.critics, " of ", critics_.size(), " critics prepared, actor ",
+           pending_.actor ? "prepared" : "not prepared", ")");
+    }
+  }
+
   template <class Buffer>
   static std::span<S> flat(Buffer&& buffer) {
     return std::span<S>(buffer.data(), static_cast<std::size_t>(buffer.size()));
@@ -497,6 +534,7 @@ private:
   Matrix<S> gathered_;  // every replica's observation, one column each (a data-parallel run only)
   Matrix<S> head_targets_, targets_, residual_, policy_gradient_, selected_, next_selected_, stacked_gradient_;
   long long updates_ = 0;
+  PendingUpdate pending_;
 };
 
 /// The state of a noise process that has one (Ornstein–Uhlenbeck's x), for checkpoints.

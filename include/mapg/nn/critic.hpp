@@ -1,7 +1,8 @@
 #pragma once
-// The action-value network Q(s, a) of thesis §5.2.1: the state passes one dense layer, the action is
-// concatenated to that layer's output, then one more hidden layer and a linear output. One flat buffer.
-// Options: layer norm in both hidden layers, Glorot initialisation, and L2 weight decay of the hidden weights.
+// The action-value network Q(s, a): dense ReLU layers over the state, the action joining one of them, and a linear
+// output, in one flat buffer. The thesis's critic (§5.2.1) joins the action to the first layer's output; TD3's
+// and CleanRL's join it at the input. Options: layer norm in every hidden layer, Glorot initialisation, and L2
+// weight decay of the hidden weights.
 
 #include "mapg/concepts.hpp"
 #include "mapg/core/error.hpp"
@@ -13,16 +14,18 @@
 #include "mapg/nn/initialization.hpp"
 #include "mapg/nn/layer_norm.hpp"
 
-#include <array>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace mapg {
 
-/// Q(s, a) = w3ᵀ relu(W2 [relu(W1 s + b1); a] + b2) + b3, over batches (columns are samples).
-/// W2 is stored as one `hidden2 x (hidden1 + act)` matrix whose first hidden1 columns act on the state
-/// features and whose last act columns act on the action, so the concatenation is never materialised.
-/// With HiddenNormalization::layer_norm both hidden layers are relu(LN(·)), the second normalising the whole
-/// W2 [f; a] + b2 of each column (baselines' DDPG critic).
+/// Q(s, a) over batches (columns are samples): hidden layers h_l = relu(W_l x_l + b_l), l = 0 … H−1, where x_0 = s
+/// and x_l = h_{l−1}, except that the layer `action_layer` takes [x_l; a]; then Q = wᵀ h_{H−1} + b. The joining
+/// layer's W is one `width x (inputs + act)` matrix whose first columns act on x_l and whose last act columns act
+/// on the action, so the concatenation is never materialised. `hidden = {64, 64}` with `action_layer = 1` is the
+/// thesis's critic; `action_layer = 0` is Q([s; a]). With HiddenNormalization::layer_norm every hidden layer is
+/// relu(LN(·)), the joining one normalising its whole W [x; a] + b (baselines' DDPG critic).
 template <Scalar S>
 class Critic {
 public:
@@ -30,65 +33,92 @@ public:
 
   /// Buffers of one inference pass (no backward), reusable across calls of the same batch size.
   struct Workspace {
-    Matrix<S> features, base, hidden;
+    std::vector<Matrix<S>> hidden;   ///< each hidden layer's output
+    Matrix<S> state_part;            ///< W_state x + b of the joining layer, once per state
     Matrix<S> q;
     detail::GemmScratch<S> scratch;  ///< packing memory of the products (nn/gemm.hpp)
   };
 
   Critic() = default;
-  Critic(Index observation_size, Index action_size, std::array<Index, 2> hidden = {64, 64},
-         HiddenNormalization normalization = HiddenNormalization::none)
-      : observation_size_(observation_size), action_size_(action_size), normalization_(normalization) {
+  Critic(Index observation_size, Index action_size, std::span<const Index> hidden,
+         HiddenNormalization normalization = HiddenNormalization::none, Index action_layer = 1)
+      : observation_size_(observation_size),
+        action_size_(action_size),
+        action_layer_(action_layer),
+        normalization_(normalization) {
     require(observation_size > 0, "Critic", "observation size must be positive", observation_size);
     require(action_size > 0, "Critic", "action size must be positive", action_size);
-    require(hidden[0] > 0 && hidden[1] > 0, "Critic", "hidden widths must be positive",
-            std::to_string(hidden[0]) + "," + std::to_string(hidden[1]));
+    require(!hidden.empty(), "Critic", "needs at least one hidden layer; widths given", hidden.size());
+    for (const Index width : hidden) require(width > 0, "Critic", "every hidden width must be positive", width);
+    const auto count = static_cast<Index>(hidden.size());
+    if (action_layer < 0 || action_layer >= count) {
+      fail("Critic", "the action joins hidden layer ", action_layer, ", but the critic has ", count,
+           " hidden layers (0 to ", count - 1, ")");
+    }
     const bool norm = normalization == HiddenNormalization::layer_norm;
-    first_ = DenseLayer{observation_size, hidden[0], 0, Activation::relu, norm};
-    second_ = DenseLayer{hidden[0] + action_size, hidden[1], first_.parameter_count(), Activation::relu, norm};
-    output_ = DenseLayer{hidden[1], 1, second_.offset + second_.parameter_count(), Activation::linear};
-    const Index count = output_.offset + output_.parameter_count();
-    parameters_ = Vector<S>::Zero(count);
-    gradients_ = Vector<S>::Zero(count);
-    detail::reset_layer_norm(first_, parameters_.data());
-    detail::reset_layer_norm(second_, parameters_.data());
+    Index offset = 0;
+    Index previous = observation_size;
+    for (Index l = 0; l < count; ++l) {
+      const Index inputs = previous + (l == action_layer ? action_size : 0);
+      const Index width = hidden[static_cast<std::size_t>(l)];
+      layers_.push_back(DenseLayer{inputs, width, offset, Activation::relu, norm});
+      offset += layers_.back().parameter_count();
+      previous = width;
+    }
+    layers_.push_back(DenseLayer{previous, 1, offset, Activation::linear});
+    offset += layers_.back().parameter_count();
+    parameters_ = Vector<S>::Zero(offset);
+    gradients_ = Vector<S>::Zero(offset);
+    for (const DenseLayer& layer : layers_) detail::reset_layer_norm(layer, parameters_.data());
+    hidden_.resize(hidden.size());
+    deltas_.resize(hidden.size());
+    norms_.resize(hidden.size());
   }
 
+  Critic(Index observation_size, Index action_size, std::initializer_list<Index> hidden = {64, 64},
+         HiddenNormalization normalization = HiddenNormalization::none, Index action_layer = 1)
+      : Critic(observation_size, action_size, std::span<const Index>(hidden.begin(), hidden.size()), normalization,
+               action_layer) {}
+
   /// Draws the parameters under `scheme` (nn/initialization.hpp); the default is the DDPG paper's: hidden layers
-  /// U(±1/√fan_in), the output layer U(±output_scale). The second layer's fan-in is hidden[0] + action size.
+  /// U(±1/√fan_in), the output layer U(±output_scale). The joining layer's fan-in counts the action.
   void initialize(Rng& rng, double output_scale = 3e-3, Initialization scheme = Initialization::fan_in) {
-    detail::initialize_layer(first_, parameters_.data(), false, output_scale, scheme, rng);
-    detail::initialize_layer(second_, parameters_.data(), false, output_scale, scheme, rng);
-    detail::initialize_layer(output_, parameters_.data(), true, output_scale, scheme, rng);
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      detail::initialize_layer(layers_[l], parameters_.data(), l + 1 == layers_.size(), output_scale, scheme, rng);
+    }
   }
 
   [[nodiscard]] Index observation_size() const noexcept { return observation_size_; }
   [[nodiscard]] Index action_size() const noexcept { return action_size_; }
   [[nodiscard]] Index parameter_count() const noexcept { return parameters_.size(); }
+  /// The hidden layer the action joins (0: the input, Q([s; a])).
+  [[nodiscard]] Index action_layer() const noexcept { return action_layer_; }
   [[nodiscard]] HiddenNormalization normalization() const noexcept { return normalization_; }
-  /// The layers in buffer order: the state's layer, the joint layer (W2 acting on [features; action]), the output.
-  [[nodiscard]] std::array<DenseLayer, 3> layers() const noexcept { return {first_, second_, output_}; }
+  /// The layers in buffer order: the hidden layers (the joining one's W acting on [x; action]), then the output.
+  [[nodiscard]] std::span<const DenseLayer> layers() const noexcept { return layers_; }
   [[nodiscard]] VectorMap<S> parameters() noexcept { return {parameters_.data(), parameters_.size()}; }
   [[nodiscard]] ConstVectorMap<S> parameters() const noexcept { return {parameters_.data(), parameters_.size()}; }
   [[nodiscard]] VectorMap<S> gradients() noexcept { return {gradients_.data(), gradients_.size()}; }
   [[nodiscard]] ConstVectorMap<S> gradients() const noexcept { return {gradients_.data(), gradients_.size()}; }
   void zero_gradients() noexcept { gradients_.setZero(); }
 
-  /// L2 weight decay (baselines' critic_l2_reg): adds coefficient · W to the gradients of the two hidden
-  /// layers' weights, W1 and all of W2 (state and action columns), and with `include_output` of the output
-  /// layer's weights w3 too; biases and layer norms are not decayed. It is the gradient of
+  /// L2 weight decay (baselines' critic_l2_reg): adds coefficient · W to the gradients of every hidden layer's
+  /// weights (the joining layer's state and action columns alike), and with `include_output` of the output
+  /// layer's weights too; biases and layer norms are not decayed. It is the gradient of
   /// coefficient · weight_penalty(include_output).
   void add_weight_decay(S coefficient, bool include_output = false) {
-    first_.weights(g()) += coefficient * first_.weights(p());
-    second_.weights(g()) += coefficient * second_.weights(p());
-    if (include_output) output_.weights(g()) += coefficient * output_.weights(p());
+    for (std::size_t l = 0; l < decayed(include_output); ++l) {
+      layers_[l].weights(g()) += coefficient * layers_[l].weights(p());
+    }
   }
 
-  /// ½ (‖W1‖² + ‖W2‖²) (+ ½‖w3‖² with `include_output`), the penalty whose gradient add_weight_decay adds.
+  /// ½ Σ ‖W_l‖² over the hidden layers (and the output layer with `include_output`), the penalty whose gradient
+  /// add_weight_decay adds.
   [[nodiscard]] double weight_penalty(bool include_output = false) const {
-    double penalty = first_.weights(p()).template cast<double>().squaredNorm() +
-                     second_.weights(p()).template cast<double>().squaredNorm();
-    if (include_output) penalty += output_.weights(p()).template cast<double>().squaredNorm();
+    double penalty = 0;
+    for (std::size_t l = 0; l < decayed(include_output); ++l) {
+      penalty += layers_[l].weights(p()).template cast<double>().squaredNorm();
+    }
     return 0.5 * penalty;
   }
 
@@ -99,48 +129,56 @@ public:
     check(observations.rows(), actions.rows(), observations.cols(), actions.cols(), "Critic::forward");
     observations_ = observations;
     actions_ = actions;
-    features_.resize(first_.outputs, observations.cols());
-    detail::dense_forward(first_, p(), observations_, features_, scratch_, first_.layer_norm ? &first_norm_ : nullptr);
-    hidden_.resize(second_.outputs, observations.cols());
-    detail::multiply(hidden_, state_weights(), features_, scratch_);
-    detail::multiply_add(hidden_, action_weights(), actions_, scratch_);
-    hidden_.colwise() += second_.bias(p());
-    if (second_.layer_norm) detail::layer_norm_forward(hidden_, second_.gain(p()), second_.shift(p()), &second_norm_);
-    detail::activate(Activation::relu, hidden_);
-    q_.resize(1, observations.cols());
-    detail::dense_forward(output_, p(), hidden_, q_, scratch_);
+    const Index batch = observations.cols();
+    for (std::size_t l = 0; l < hidden_.size(); ++l) {
+      const DenseLayer& layer = layers_[l];
+      const Matrix<S>& input = l == 0 ? observations_ : hidden_[l - 1];
+      Matrix<S>& h = hidden_[l];
+      h.resize(layer.outputs, batch);
+      detail::LayerNormTape<S>* tape = layer.layer_norm ? &norms_[l] : nullptr;
+      if (joins(l)) {
+        detail::multiply(h, state_weights(), input, scratch_);
+        detail::multiply_add(h, action_weights(), actions_, scratch_);
+        h.colwise() += layer.bias(p());
+        if (layer.layer_norm) detail::layer_norm_forward(h, layer.gain(p()), layer.shift(p()), tape);
+        detail::activate(Activation::relu, h);
+      } else {
+        detail::dense_forward(layer, p(), input, h, scratch_, tape);
+      }
+    }
+    q_.resize(1, batch);
+    detail::dense_forward(output(), p(), hidden_.back(), q_, scratch_);
     return q_;
   }
 
   /// Backward for the last forward with dq = dL/dQ (`1 x batch`): adds dL/dθ to gradients().
   template <class Derived>
   void backward(const Eigen::MatrixBase<Derived>& dq) {
-    hidden_delta(dq, true);
-    const Index batch = q_.cols();
-    detail::multiply_add(output_.weights(g()), dq, hidden_.transpose(), scratch_);
-    output_.bias(g())(0) += dq.sum();
-    auto w2 = second_.weights(g());
-    detail::multiply_add(w2.leftCols(first_.outputs), hidden_delta_, features_.transpose(), scratch_);
-    detail::multiply_add(w2.rightCols(action_size_), hidden_delta_, actions_.transpose(), scratch_);
-    second_.bias(g()).noalias() += hidden_delta_.rowwise().sum();
-    features_delta_.resize(first_.outputs, batch);
-    detail::multiply(features_delta_, state_weights().transpose(), hidden_delta_, scratch_);
-    detail::multiply_derivative(Activation::relu, features_delta_, features_);
-    if (first_.layer_norm) {
-      detail::layer_norm_parameter_gradients(features_delta_, first_norm_, first_.gain(g()), first_.shift(g()));
-      detail::layer_norm_input_gradient(features_delta_, first_norm_, first_.gain(p()));
+    propagate(dq, 0, true);
+    detail::multiply_add(output().weights(g()), dq, hidden_.back().transpose(), scratch_);
+    output().bias(g())(0) += dq.sum();
+    for (std::size_t l = hidden_.size(); l-- > 0;) {
+      const DenseLayer& layer = layers_[l];
+      const Matrix<S>& delta = deltas_[l];
+      const Matrix<S>& input = l == 0 ? observations_ : hidden_[l - 1];
+      auto w = layer.weights(g());
+      if (joins(l)) {
+        detail::multiply_add(w.leftCols(layer.inputs - action_size_), delta, input.transpose(), scratch_);
+        detail::multiply_add(w.rightCols(action_size_), delta, actions_.transpose(), scratch_);
+      } else {
+        detail::multiply_add(w, delta, input.transpose(), scratch_);
+      }
+      layer.bias(g()).noalias() += delta.rowwise().sum();
     }
-    detail::multiply_add(first_.weights(g()), features_delta_, observations_.transpose(), scratch_);
-    first_.bias(g()).noalias() += features_delta_.rowwise().sum();
   }
 
   /// dL/d(action) for the last forward with dq = dL/dQ, without touching the parameter gradients:
   /// the actor update needs only this (thesis Algorithm 1: ∇_a Q(s, a)).
   template <class Derived>
   const Matrix<S>& action_gradient(const Eigen::MatrixBase<Derived>& dq) {
-    hidden_delta(dq, false);
+    propagate(dq, action_layer_, false);
     action_gradient_.resize(action_size_, q_.cols());
-    detail::multiply(action_gradient_, action_weights().transpose(), hidden_delta_, scratch_);
+    detail::multiply(action_gradient_, action_weights().transpose(), deltas_[joining()], scratch_);
     return action_gradient_;
   }
 
@@ -153,29 +191,47 @@ public:
   }
 
   /// Q for `heads` actions per state: `actions` is `act x (heads·batch)`, column i·heads + m being action m of
-  /// state i. Returns a `heads x batch` matrix. The state's path (first layer and its share of the second) is
-  /// computed once per state, not once per action, which makes the Eq. 4.2 mean over heads cheap.
+  /// state i. Returns a `heads x batch` matrix. The state's path (the layers before the action joins, and the
+  /// joining layer's state part) is computed once per state, not once per action, which makes the Eq. 4.2 mean
+  /// over heads cheap.
   template <class DerivedS, class DerivedA>
   const Matrix<S>& predict_heads(const Eigen::MatrixBase<DerivedS>& observations,
                                  const Eigen::MatrixBase<DerivedA>& actions, int heads,
                                  Workspace& workspace) const {
     const Index batch = observations.cols();
     check(observations.rows(), actions.rows(), batch * heads, actions.cols(), "Critic::predict_heads");
-    workspace.features.resize(first_.outputs, batch);
-    detail::dense_forward(first_, p(), observations, workspace.features, workspace.scratch);
-    workspace.base.resize(second_.outputs, batch);
-    detail::multiply(workspace.base, state_weights(), workspace.features, workspace.scratch);
-    workspace.base.colwise() += second_.bias(p());
-    workspace.hidden.resize(second_.outputs, batch * heads);
-    detail::multiply(workspace.hidden, action_weights(), actions, workspace.scratch);
-    for (Index i = 0; i < batch; ++i) {
-      workspace.hidden.middleCols(i * heads, heads).colwise() += workspace.base.col(i);
+    workspace.hidden.resize(hidden_.size());
+    const std::size_t join = joining();
+    for (std::size_t l = 0; l < join; ++l) {
+      Matrix<S>& h = workspace.hidden[l];
+      h.resize(layers_[l].outputs, batch);
+      if (l == 0) {
+        detail::dense_forward(layers_[l], p(), observations, h, workspace.scratch);
+      } else {
+        detail::dense_forward(layers_[l], p(), workspace.hidden[l - 1], h, workspace.scratch);
+      }
     }
-    // Each column of hidden is now the whole W2 [f_i; a] + b2 of one (state, head) pair: normalise it as forward does.
-    if (second_.layer_norm) detail::layer_norm_forward(workspace.hidden, second_.gain(p()), second_.shift(p()));
-    detail::activate(Activation::relu, workspace.hidden);
+    const DenseLayer& joint = layers_[join];
+    workspace.state_part.resize(joint.outputs, batch);
+    if (join == 0) {
+      detail::multiply(workspace.state_part, state_weights(), observations, workspace.scratch);
+    } else {
+      detail::multiply(workspace.state_part, state_weights(), workspace.hidden[join - 1], workspace.scratch);
+    }
+    workspace.state_part.colwise() += joint.bias(p());
+    Matrix<S>& h = workspace.hidden[join];
+    h.resize(joint.outputs, batch * heads);
+    detail::multiply(h, action_weights(), actions, workspace.scratch);
+    for (Index i = 0; i < batch; ++i) h.middleCols(i * heads, heads).colwise() += workspace.state_part.col(i);
+    // Each column of h is now the whole W [x_i; a] + b of one (state, head) pair: normalise it as forward does.
+    if (joint.layer_norm) detail::layer_norm_forward(h, joint.gain(p()), joint.shift(p()));
+    detail::activate(Activation::relu, h);
+    for (std::size_t l = join + 1; l < hidden_.size(); ++l) {
+      workspace.hidden[l].resize(layers_[l].outputs, batch * heads);
+      detail::dense_forward(layers_[l], p(), workspace.hidden[l - 1], workspace.hidden[l], workspace.scratch);
+    }
     workspace.q.resize(1, batch * heads);
-    detail::dense_forward(output_, p(), workspace.hidden, workspace.q, workspace.scratch);
+    detail::dense_forward(output(), p(), workspace.hidden.back(), workspace.q, workspace.scratch);
     workspace.q.resize(heads, batch);  // same storage: column-major (1, i·heads + m) is (m, i)
     return workspace.q;
   }
@@ -183,8 +239,18 @@ public:
 private:
   [[nodiscard]] const S* p() const noexcept { return parameters_.data(); }
   [[nodiscard]] S* g() noexcept { return gradients_.data(); }
-  [[nodiscard]] auto state_weights() const { return second_.weights(p()).leftCols(first_.outputs); }
-  [[nodiscard]] auto action_weights() const { return second_.weights(p()).rightCols(action_size_); }
+  [[nodiscard]] const DenseLayer& output() const noexcept { return layers_.back(); }
+  [[nodiscard]] std::size_t joining() const noexcept { return static_cast<std::size_t>(action_layer_); }
+  [[nodiscard]] bool joins(std::size_t l) const noexcept { return l == joining(); }
+  [[nodiscard]] std::size_t decayed(bool include_output) const noexcept {
+    return include_output ? layers_.size() : hidden_.size();
+  }
+  // The joining layer's weights on its state-path input and on the action.
+  [[nodiscard]] auto state_weights() const {
+    const DenseLayer& joint = layers_[joining()];
+    return joint.weights(p()).leftCols(joint.inputs - action_size_);
+  }
+  [[nodiscard]] auto action_weights() const { return layers_[joining()].weights(p()).rightCols(action_size_); }
 
   void check(Index observation_rows, Index action_rows, Index observation_cols, Index action_cols,
              const char* where) const {
@@ -199,33 +265,45 @@ private:
     }
   }
 
-  // hidden_delta_ ← dL/d(W2 [f; a] + b2) for dq; with `parameters`, also adds the second layer norm's gradients.
+  // deltas_[l] ← dL/d(W_l x_l + b_l) for dq, for the hidden layers from the last down to `lowest`; with
+  // `parameters`, also adds their layer norms' gradients.
   template <class Derived>
-  void hidden_delta(const Eigen::MatrixBase<Derived>& dq, bool parameters) {
+  void propagate(const Eigen::MatrixBase<Derived>& dq, Index lowest, bool parameters) {
     if (dq.rows() != 1 || dq.cols() != q_.cols()) {
       fail("Critic::backward", "dq is ", dq.rows(), "x", dq.cols(), ", the last forward gave 1x", q_.cols());
     }
-    hidden_delta_.resize(second_.outputs, q_.cols());
-    detail::multiply(hidden_delta_, output_.weights(p()).transpose(), dq, scratch_);
-    detail::multiply_derivative(Activation::relu, hidden_delta_, hidden_);
-    if (second_.layer_norm) {
-      if (parameters) {
-        detail::layer_norm_parameter_gradients(hidden_delta_, second_norm_, second_.gain(g()), second_.shift(g()));
+    const Index batch = q_.cols();
+    for (std::size_t l = hidden_.size(); l-- > static_cast<std::size_t>(lowest);) {
+      const DenseLayer& layer = layers_[l];
+      Matrix<S>& delta = deltas_[l];
+      delta.resize(layer.outputs, batch);
+      if (l + 1 == hidden_.size()) {
+        detail::multiply(delta, output().weights(p()).transpose(), dq, scratch_);
+      } else {
+        const DenseLayer& above = layers_[l + 1];
+        const Index state_inputs = above.inputs - (joins(l + 1) ? action_size_ : 0);
+        detail::multiply(delta, above.weights(p()).leftCols(state_inputs).transpose(), deltas_[l + 1], scratch_);
       }
-      detail::layer_norm_input_gradient(hidden_delta_, second_norm_, second_.gain(p()));
+      detail::multiply_derivative(Activation::relu, delta, hidden_[l]);
+      if (layer.layer_norm) {
+        if (parameters) detail::layer_norm_parameter_gradients(delta, norms_[l], layer.gain(g()), layer.shift(g()));
+        detail::layer_norm_input_gradient(delta, norms_[l], layer.gain(p()));
+      }
     }
   }
 
   Index observation_size_ = 0;
   Index action_size_ = 0;
+  Index action_layer_ = 1;
   HiddenNormalization normalization_ = HiddenNormalization::none;
-  DenseLayer first_, second_, output_;
+  std::vector<DenseLayer> layers_;  // the hidden layers, then the output layer
   Vector<S> parameters_;
   Vector<S> gradients_;
   // Training tape of the last forward.
-  Matrix<S> observations_, actions_, features_, hidden_, q_;
-  Matrix<S> hidden_delta_, features_delta_, action_gradient_;
-  detail::LayerNormTape<S> first_norm_, second_norm_;  // ẑ and 1/σ of the hidden layer norms (when on)
+  Matrix<S> observations_, actions_, q_;
+  std::vector<Matrix<S>> hidden_, deltas_;       // per hidden layer: its output, and dL/d(its W x + b)
+  std::vector<detail::LayerNormTape<S>> norms_;  // ẑ and 1/σ of each hidden layer norm (when on)
+  Matrix<S> action_gradient_;
   detail::GemmScratch<S> scratch_;  // packing memory of the training products (nn/gemm.hpp)
 };
 
