@@ -434,7 +434,7 @@ void rejects_wrong_observations(Agent& agent, std::string_view name, mapg::Rng& 
   const Vec three = Vec::Zero(3);
   const Vec two = Vec::Zero(2);
   const std::string expected = "observation has 3 entries, the agent expects 2 (made for env 'pendulum-ish')";
-  const auto call = [&](const char* method) { return std::string(name) + "." + method + ": "; };
+  const auto call = [&](const char* method) { return std::string(name) + "::" + method + ": "; };
   mapg::UniformHead uniform;
   CHECK_THROWS_WITH(agent.act(three, uniform, rng), Contains(call("act") + expected));
   CHECK_THROWS_WITH(agent.explore(three, rng), Contains(call("explore") + expected));
@@ -463,7 +463,7 @@ TEST_CASE("a wrong observation size is named at the agent's door, with the env, 
     mapg::A3c<SizedEnv> a3c(env, mapg::A3cConfig{.threads = 1}, rng);
     mapg::UniformHead uniform;
     CHECK_THROWS_WITH(a3c.act(Vec::Zero(3), uniform, rng),
-                      Catch::Contains("A3c.act: observation has 3 entries, the agent expects 2 (made for env "
+                      Catch::Contains("A3c::act: observation has 3 entries, the agent expects 2 (made for env "
                                       "'pendulum-ish')"));
   }
   SECTION("train and evaluate on an env of other sizes name both") {

@@ -200,12 +200,12 @@ TEST_CASE("Noises reject bad sizes, use before reset and bad Gaussian sigma", "[
   OrnsteinUhlenbeck ou;
   GaussianNoise gauss;
   NoNoise none;
-  REQUIRE_THROWS_WITH(ou.sample(rng), Contains("OrnsteinUhlenbeck.sample") && Contains("reset"));
-  REQUIRE_THROWS_WITH(gauss.sample(rng), Contains("GaussianNoise.sample") && Contains("reset"));
-  REQUIRE_THROWS_WITH(none.sample(rng), Contains("NoNoise.sample") && Contains("reset"));
-  REQUIRE_THROWS_WITH(ou.reset(0), Contains("OrnsteinUhlenbeck.reset") && Contains("got 0"));
-  REQUIRE_THROWS_WITH(gauss.reset(-1), Contains("GaussianNoise.reset"));
-  REQUIRE_THROWS_WITH(none.reset(0), Contains("NoNoise.reset"));
+  REQUIRE_THROWS_WITH(ou.sample(rng), Contains("OrnsteinUhlenbeck::sample") && Contains("reset"));
+  REQUIRE_THROWS_WITH(gauss.sample(rng), Contains("GaussianNoise::sample") && Contains("reset"));
+  REQUIRE_THROWS_WITH(none.sample(rng), Contains("NoNoise::sample") && Contains("reset"));
+  REQUIRE_THROWS_WITH(ou.reset(0), Contains("OrnsteinUhlenbeck::reset") && Contains("got 0"));
+  REQUIRE_THROWS_WITH(gauss.reset(-1), Contains("GaussianNoise::reset"));
+  REQUIRE_THROWS_WITH(none.reset(0), Contains("NoNoise::reset"));
   REQUIRE_THROWS_WITH(GaussianNoise({.sigma = -0.2}), Contains("GaussianNoiseConfig.sigma") && Contains("-0.2"));
   REQUIRE_THROWS_WITH(GaussianNoise({.sigma = std::numeric_limits<double>::infinity()}),
                       Contains("GaussianNoiseConfig.sigma"));

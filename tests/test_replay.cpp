@@ -244,11 +244,11 @@ TEST_CASE("ReplayBuffer rejects bad sizes, values, indices and use when empty", 
 
   Rng rng(0);
   ReplayBuffer<float>::Batch batch;
-  REQUIRE_THROWS_WITH(buffer.sample(batch, 4, rng), Contains("ReplayBuffer.sample") && Contains("empty"));
+  REQUIRE_THROWS_WITH(buffer.sample(batch, 4, rng), Contains("ReplayBuffer::sample") && Contains("empty"));
   buffer.push(obs, act, 0, 0.0f, obs, false);
   REQUIRE_THROWS_WITH(buffer.sample(batch, 0, rng), Contains("batch_size"));
   const std::vector<Index> outside{0, 1};
-  REQUIRE_THROWS_WITH(buffer.gather(batch, outside), Contains("ReplayBuffer.gather") && Contains("index 1"));
+  REQUIRE_THROWS_WITH(buffer.gather(batch, outside), Contains("ReplayBuffer::gather") && Contains("index 1"));
   const std::vector<Index> negative{-1};
   REQUIRE_THROWS_WITH(buffer.gather(batch, negative), Contains("index -1"));
 }

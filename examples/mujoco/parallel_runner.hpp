@@ -85,7 +85,7 @@ public:
 
   /// Resets env i with rngs[i]; returns the first observations (index i for env i).
   std::vector<Vector<Scalar>> reset(std::vector<Rng>& rngs) {
-    require(static_cast<int>(rngs.size()) == size(), "ParallelRunner.reset", "needs one Rng per env", rngs.size());
+    require(static_cast<int>(rngs.size()) == size(), "ParallelRunner::reset", "needs one Rng per env", rngs.size());
     std::vector<Vector<Scalar>> observations(envs_.size());
     run([&](int i, E& env) {
       const auto k = static_cast<std::size_t>(i);
@@ -96,7 +96,7 @@ public:
 
   /// Steps env i with actions.col(i) (an `action_size x N` matrix), all at once; result i is env i's.
   const std::vector<Step<Scalar>>& step(const Matrix<Scalar>& actions) {
-    require(actions.cols() == size(), "ParallelRunner.step", "needs one action column per env", actions.cols());
+    require(actions.cols() == size(), "ParallelRunner::step", "needs one action column per env", actions.cols());
     run([&](int i, E& env) {
       steps_[static_cast<std::size_t>(i)] = env.step(actions.col(i));
     });

@@ -122,7 +122,7 @@ public:
   }
 
 protected:
-  /// `name` ("Mapg", "Td3", ...) prefixes the agent's error messages, e.g. "Mapg.act".
+  /// `name` ("Mapg", "Td3", ...) prefixes the agent's error messages, e.g. "Mapg::act".
   template <class E>
   ActorCriticAgent(std::string_view name, const E& env, const MapgConfig& config, int heads, int critics,
                    Index extra_inputs, Rng& rng, N noise, TrainSampler sampler, const Networks& networks,

@@ -183,7 +183,7 @@ public:
     } else {
       head = sampler.select(heads(), std::span<const double>(), rng);
     }
-    if (head < 0 || head >= heads()) fail("Sampler.select", "returned head ", head, ", outside [0, ", heads(), ")");
+    if (head < 0 || head >= heads()) fail("Sampler::select", "returned head ", head, ", outside [0, ", heads(), ")");
     return head;
   }
 

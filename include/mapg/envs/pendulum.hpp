@@ -119,8 +119,8 @@ public:
   /// Overwrites the physical state; for tests and analyses that need a given start. θdot is not clipped here:
   /// the next step clips it.
   void set_state(double theta, double theta_dot) {
-    require(std::isfinite(theta), "Pendulum.set_state", "theta must be finite", theta);
-    require(std::isfinite(theta_dot), "Pendulum.set_state", "theta_dot must be finite", theta_dot);
+    require(std::isfinite(theta), "Pendulum::set_state", "theta must be finite", theta);
+    require(std::isfinite(theta_dot), "Pendulum::set_state", "theta_dot must be finite", theta_dot);
     state_.theta = theta;
     state_.theta_dot = theta_dot;
   }

@@ -35,13 +35,13 @@ public:
 
   /// Sets the action size; there is no state to clear.
   void reset(Index size) {
-    require(size > 0, "GaussianNoise.reset", "size must be > 0", size);
+    require(size > 0, "GaussianNoise::reset", "size must be > 0", size);
     value_.setZero(size);
   }
 
   /// A fresh draw of size from the last reset.
   const Vector<double>& sample(Rng& rng) {
-    if (value_.size() == 0) fail("GaussianNoise.sample", "called before reset(size)");
+    if (value_.size() == 0) fail("GaussianNoise::sample", "called before reset(size)");
     for (Index i = 0; i < value_.size(); ++i) value_[i] = config_.sigma * standard_normal(rng);
     return value_;
   }

@@ -19,13 +19,13 @@ public:
 
   /// Sets the action size of the zero vector.
   void reset(Index size) {
-    require(size > 0, "NoNoise.reset", "size must be > 0", size);
+    require(size > 0, "NoNoise::reset", "size must be > 0", size);
     zero_.setZero(size);
   }
 
   /// The zero vector of size from the last reset.
   const Vector<double>& sample(Rng& /*rng*/) {
-    if (zero_.size() == 0) fail("NoNoise.sample", "called before reset(size)");
+    if (zero_.size() == 0) fail("NoNoise::sample", "called before reset(size)");
     return zero_;
   }
 

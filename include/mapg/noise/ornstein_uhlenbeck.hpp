@@ -55,13 +55,13 @@ public:
 
   /// Starts a new episode for an action of `size` dimensions, with every component at μ.
   void reset(Index size) {
-    require(size > 0, "OrnsteinUhlenbeck.reset", "size must be > 0", size);
+    require(size > 0, "OrnsteinUhlenbeck::reset", "size must be > 0", size);
     state_.setConstant(size, config_.mu);
   }
 
   /// Advances the process one step and returns it (size from the last reset).
   const Vector<double>& sample(Rng& rng) {
-    if (state_.size() == 0) fail("OrnsteinUhlenbeck.sample", "called before reset(size)");
+    if (state_.size() == 0) fail("OrnsteinUhlenbeck::sample", "called before reset(size)");
     const double decay = config_.theta * config_.dt;
     const double scale = config_.sigma * std::sqrt(config_.dt);
     for (Index i = 0; i < state_.size(); ++i) {
@@ -74,7 +74,7 @@ public:
   [[nodiscard]] const Vector<double>& state() const noexcept { return state_; }
   /// Continues the process from a saved state (checkpoints); the values must be finite.
   void set_state(const Vector<double>& state) {
-    if (!state.allFinite()) fail("OrnsteinUhlenbeck.set_state", "state must be finite, got ", state.transpose());
+    if (!state.allFinite()) fail("OrnsteinUhlenbeck::set_state", "state must be finite, got ", state.transpose());
     state_ = state;
   }
   [[nodiscard]] const OrnsteinUhlenbeckConfig& config() const noexcept { return config_; }

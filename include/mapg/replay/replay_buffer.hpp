@@ -83,8 +83,8 @@ public:
     check_vector(observation, observation_size_, "observation");
     check_vector(action, action_size_, "action");
     check_vector(next_observation, observation_size_, "next_observation");
-    require(std::isfinite(static_cast<double>(reward)), "ReplayBuffer.push", "reward must be finite", reward);
-    require(head >= 0, "ReplayBuffer.push", "head must be >= 0", head);
+    require(std::isfinite(static_cast<double>(reward)), "ReplayBuffer::push", "reward must be finite", reward);
+    require(head >= 0, "ReplayBuffer::push", "head must be >= 0", head);
   }
 
   /// Stores one transition, overwriting the oldest when full; refuses one that check() refuses.
@@ -120,8 +120,8 @@ public:
   /// It is `gather` with indices uniform_index(rng, size()) drawn in order; `batch` is resized only when
   /// its size differs, so repeated calls with one batch size do not allocate.
   void sample(Batch& batch, Index batch_size, Rng& rng) const {
-    require(batch_size > 0, "ReplayBuffer.sample", "batch_size must be > 0", batch_size);
-    if (size_ == 0) fail("ReplayBuffer.sample", "the buffer is empty; push transitions before sampling");
+    require(batch_size > 0, "ReplayBuffer::sample", "batch_size must be > 0", batch_size);
+    if (size_ == 0) fail("ReplayBuffer::sample", "the buffer is empty; push transitions before sampling");
     prepare(batch, batch_size);
     for (Index b = 0; b < batch_size; ++b) {
       copy(batch, b, static_cast<Index>(uniform_index(rng, static_cast<std::uint64_t>(size_))));
@@ -131,7 +131,7 @@ public:
   /// Fills `batch` with the transitions at the given ages (0 = oldest); every index must be < size().
   void gather(Batch& batch, std::span<const Index> indices) const {
     for (const Index i : indices) {
-      if (i < 0 || i >= size_) fail("ReplayBuffer.gather", "index ", i, " is outside [0, ", size_, ")");
+      if (i < 0 || i >= size_) fail("ReplayBuffer::gather", "index ", i, " is outside [0, ", size_, ")");
     }
     const auto batch_size = static_cast<Index>(indices.size());
     prepare(batch, batch_size);
@@ -141,9 +141,9 @@ public:
 private:
   void check_vector(const Eigen::Ref<const Vector<S>>& v, Index expected, const char* field) const {
     if (v.size() != expected) {
-      fail("ReplayBuffer.push", field, " has size ", v.size(), ", expected ", expected);
+      fail("ReplayBuffer::push", field, " has size ", v.size(), ", expected ", expected);
     }
-    if (!v.allFinite()) fail("ReplayBuffer.push", field, " is not finite");
+    if (!v.allFinite()) fail("ReplayBuffer::push", field, " is not finite");
   }
 
   // Resizing an Eigen matrix or std::vector to its current size keeps its storage; the explicit test

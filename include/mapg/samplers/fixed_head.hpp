@@ -18,7 +18,7 @@ struct FixedHead {
   int head = 0;  ///< the head to execute, in [0, heads)
 
   int select(int heads, std::span<const double> /*q*/, Rng& /*rng*/) const {
-    require(heads > 0, "FixedHead.select", "heads must be > 0", heads);
+    require(heads > 0, "FixedHead::select", "heads must be > 0", heads);
     if (head < 0 || head >= heads) {
       fail("FixedHead.head", "head ", head, " does not exist: the policy has M = ", heads, " heads, numbered 0..",
            heads - 1);

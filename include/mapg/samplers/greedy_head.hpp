@@ -18,15 +18,15 @@ struct GreedyHead {
   static constexpr bool needs_q_values = true;
 
   int select(int heads, std::span<const double> q, Rng& /*rng*/) const {
-    require(heads > 0, "GreedyHead.select", "heads must be > 0", heads);
+    require(heads > 0, "GreedyHead::select", "heads must be > 0", heads);
     if (q.size() != static_cast<std::size_t>(heads)) {
-      fail("GreedyHead.select", "needs one Q value per head: got ", q.size(), " values for ", heads, " heads");
+      fail("GreedyHead::select", "needs one Q value per head: got ", q.size(), " values for ", heads, " heads");
     }
     int best = 0;
     for (int m = 0; m < heads; ++m) {
       const double value = q[static_cast<std::size_t>(m)];
       // A NaN would make every comparison false and silently pick head 0; report it instead.
-      if (!std::isfinite(value)) fail("GreedyHead.select", "Q value of head ", m, " is not finite (", value, ")");
+      if (!std::isfinite(value)) fail("GreedyHead::select", "Q value of head ", m, " is not finite (", value, ")");
       if (value > q[static_cast<std::size_t>(best)]) best = m;  // strict: ties keep the lowest index
     }
     return best;

@@ -17,7 +17,7 @@ struct UniformHead {
   static constexpr bool needs_q_values = false;
 
   int select(int heads, std::span<const double> /*q*/, Rng& rng) const {
-    require(heads > 0, "UniformHead.select", "heads must be > 0", heads);
+    require(heads > 0, "UniformHead::select", "heads must be > 0", heads);
     if (heads == 1) return 0;  // draws nothing, so MAPG with M = 1 consumes the same numbers as DDPG
     return static_cast<int>(uniform_index(rng, static_cast<std::uint64_t>(heads)));
   }

@@ -217,7 +217,7 @@ public:
   }
 
   /// Writes the table to `path` atomically; mapg::Error with the path on failure.
-  void save(const std::filesystem::path& path) const { write_file_atomically(path, text_, "CsvTable.save"); }
+  void save(const std::filesystem::path& path) const { write_file_atomically(path, text_, "CsvTable::save"); }
 
   [[nodiscard]] const std::string& text() const noexcept { return text_; }
   [[nodiscard]] std::size_t rows() const noexcept { return rows_; }
