@@ -376,10 +376,11 @@ TEST_CASE("bad configurations and inputs are rejected with the field and value",
     mapg::Mapg<TinyEnv, 2> agent(env, config, rng);
     CHECK_THROWS_WITH(agent.update(rng), Catch::Contains("empty"));
     CHECK_THROWS_WITH(agent.remember(Vec::Zero(2), Vec::Constant(1, 2.5), 0, 0.0, Vec::Zero(2), false),
-                      Catch::Contains("outside the env's bounds"));
-    CHECK_THROWS(agent.remember(Vec::Zero(2), Vec::Constant(1, std::nan("")), 0, 0.0, Vec::Zero(2), false));
+                      Catch::Contains("Mapg::remember: action is outside the env's bounds"));
+    CHECK_THROWS_WITH(agent.remember(Vec::Zero(2), Vec::Constant(1, std::nan("")), 0, 0.0, Vec::Zero(2), false),
+                      Catch::Contains("Mapg::remember: action is outside the env's bounds or not finite"));
     CHECK_THROWS_WITH(agent.remember(Vec::Zero(2), Vec::Constant(1, 0.0), 2, 0.0, Vec::Zero(2), false),
-                      Catch::Contains("head 2"));
+                      Catch::Contains("Mapg::remember: head 2 is outside [0, 2)"));
     CHECK(agent.replay_size() == 0);  // nothing was stored
   }
 }

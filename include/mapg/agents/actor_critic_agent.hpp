@@ -9,6 +9,7 @@
 #include "mapg/core/types.hpp"
 
 #include <concepts>
+#include <string>
 #include <string_view>
 #include <utility>
 
@@ -90,7 +91,7 @@ public:
                 S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated) {
     core_.check_observation(observation.size(), name_, "remember");
     core_.check_observation(next_observation.size(), name_, "remember", "next_observation");
-    core_.remember(observation, action, head, reward, next_observation, terminated, "remember");
+    core_.remember(observation, action, head, reward, next_observation, terminated, remember_where_);
   }
 
   [[nodiscard]] Index replay_size() const noexcept { return core_.replay().size(); }
@@ -130,7 +131,8 @@ protected:
       : core_(env, config, heads, critics, extra_inputs, rng, networks, std::move(sync)),
         noise_(std::move(noise)),
         sampler_(std::move(sampler)),
-        name_(name) {
+        name_(name),
+        remember_where_(std::string(name) + "::remember") {
     noise_.reset(core_.action_size());
   }
 
@@ -138,6 +140,7 @@ protected:
   N noise_;
   TrainSampler sampler_;
   std::string_view name_;  // a string literal of the derived agent's
+  std::string remember_where_;  // "Mapg::remember", ...: made once, as remember runs at every env step
   int last_head_ = 0;
 };
 

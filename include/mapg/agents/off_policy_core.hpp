@@ -204,8 +204,8 @@ public:
   }
 
   void remember(const Eigen::Ref<const Vector<S>>& observation, const Eigen::Ref<const Vector<S>>& action, int head,
-                S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated, const char* where) {
-    if (head < 0 || head >= heads()) fail(where, "head ", head, " is outside [0, ", heads(), ")");
+                S reward, const Eigen::Ref<const Vector<S>>& next_observation, bool terminated, std::string_view where) {
+    if (head < 0 || head >= heads()) fail(std::string(where), "head ", head, " is outside [0, ", heads(), ")");
     box_.to_normalized(action, normalized_, where);
     replay_.check(observation, normalized_, head, reward, next_observation);
     if constexpr (!local) {

@@ -15,7 +15,6 @@
 #include "mapg/nn/layer_norm.hpp"
 
 #include <span>
-#include <string>
 #include <vector>
 
 namespace mapg {
